@@ -1,0 +1,54 @@
+"""Errors raised by :mod:`ismpc_edu` (one place, as in qpsolvers)."""
+
+from __future__ import annotations
+
+
+class ParameterError(ValueError):
+    """A parameter is outside its allowed range.
+
+    The message always names the parameter, the allowed range and the value given.
+    """
+
+
+def check_range(
+    name: str,
+    value: float,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+) -> float:
+    """Return ``value`` if it lies in the interval, else raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    name : str
+        Name of the parameter, as the user spells it (e.g. ``"delta_max"``).
+    value : float
+        Value to check.
+    low, high : float or None
+        Interval ends; ``None`` means unbounded on that side.
+    low_open, high_open : bool
+        Whether the corresponding end is excluded.
+    unit : str
+        Unit appended to the message.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{name} must be a number, got {value!r}") from exc
+    bad = v != v  # NaN
+    if low is not None:
+        bad |= v <= low if low_open else v < low
+    if high is not None:
+        bad |= v >= high if high_open else v > high
+    if bad:
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        lb = "(" if (low_open or low is None) else "["
+        rb = ")" if (high_open or high is None) else "]"
+        u = f" {unit}" if unit else ""
+        raise ParameterError(f"{name} must be in {lb}{lo}, {hi}{rb}{u}, got {value!r}")
+    return v

@@ -1,0 +1,114 @@
+"""Disturbance observer: estimates w of Eq. (9) from the CoM and the measured ZMP.
+
+Model per axis (a Kalman filter on the LIP with the disturbance as a random walk)::
+
+    state  s = (x_c, xdot_c, w),      input x_z (measured ZMP, held over a tick)
+    s_dot  = [[0, 1, 0], [eta^2, 0, 1], [0, 0, 0]] s + [0, -eta^2, 0] x_z + noise
+    y      = (x_c, xdot_c) + noise     (measured CoM position and velocity)
+
+It is discretised exactly (``scipy.linalg.expm``) and uses the steady-state Kalman
+gain (``scipy.linalg.solve_discrete_are``). This plays the role of the ZMP-based
+observer of [34] used in Sect. IV: the push is never read by the controller, only its
+estimate ``w_hat``, which sets ``w_m^k = w_hat(t_k)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from .exceptions import check_range
+
+
+@dataclass(frozen=True)
+class ObserverParams:
+    """Noise intensities that set the observer's bandwidth.
+
+    Attributes
+    ----------
+    disturbance_rate : float
+        Std of the disturbance random walk per sqrt(s) (m/s^2/sqrt(s)); larger is faster.
+    position_noise, velocity_noise : float
+        Measurement noise std of CoM position (m) and velocity (m/s).
+    """
+
+    disturbance_rate: float = 5.0
+    position_noise: float = 1e-3
+    velocity_noise: float = 1e-2
+
+    def __post_init__(self) -> None:
+        check_range("disturbance_rate", self.disturbance_rate, 0.0, 1e4, low_open=True)
+        check_range("position_noise", self.position_noise, 0.0, 1.0, low_open=True, unit="m")
+        check_range("velocity_noise", self.velocity_noise, 0.0, 10.0, low_open=True,
+                    unit="m/s")
+
+
+class DisturbanceObserver:
+    """Steady-state Kalman observer of (x_c, xdot_c, w) on both axes.
+
+    Parameters
+    ----------
+    eta : float
+        LIP natural frequency.
+    dt : float
+        Update period (s), the control period.
+    params : ObserverParams
+        Noise intensities.
+    """
+
+    def __init__(self, eta: float, dt: float, params: ObserverParams | None = None) -> None:
+        self.params = params or ObserverParams()
+        self.eta, self.dt = eta, dt
+        A = np.array([[0.0, 1.0, 0.0], [eta**2, 0.0, 1.0], [0.0, 0.0, 0.0]])
+        B = np.array([[0.0], [-(eta**2)], [0.0]])
+        M = np.zeros((4, 4))
+        M[:3, :3] = A
+        M[:3, 3:] = B
+        E = sla.expm(M * dt)
+        self.F = E[:3, :3]
+        self.G = E[:3, 3]
+        self.H = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+        p = self.params
+        Q = np.diag([1e-10, 1e-8, p.disturbance_rate**2 * dt])
+        Rm = np.diag([p.position_noise**2, p.velocity_noise**2])
+        P = sla.solve_discrete_are(self.F.T, self.H.T, Q, Rm)
+        S = self.H @ P @ self.H.T + Rm
+        self.K = P @ self.H.T @ np.linalg.inv(S)  # (3, 2) gain of the a-priori form
+        self.state = np.zeros((3, 2))
+        self._last_zmp = np.zeros(2)
+        self._initialised = False
+
+    def reset(self, com=None, com_velocity=None, zmp=None) -> None:
+        """Set the estimate to a measured state with zero disturbance."""
+        self.state = np.zeros((3, 2))
+        if com is not None:
+            self.state[0] = com
+        if com_velocity is not None:
+            self.state[1] = com_velocity
+        self._last_zmp = np.zeros(2) if zmp is None else np.asarray(zmp, dtype=float)
+        self._initialised = True
+
+    def update(self, com, com_velocity, zmp) -> np.ndarray:
+        """Predict over the last period with the mean measured ZMP, correct with the CoM.
+
+        Returns the disturbance estimate ``w_hat`` on (x, y).
+        """
+        com = np.asarray(com, dtype=float)
+        com_velocity = np.asarray(com_velocity, dtype=float)
+        if not self._initialised:
+            self.reset(com, com_velocity, zmp)
+            return self.state[2].copy()
+        zmp = np.asarray(zmp, dtype=float)
+        # the ZMP moved (about linearly) from the last to the new measurement: use the mean
+        pred = self.F @ self.state + np.outer(self.G, 0.5 * (self._last_zmp + zmp))
+        innov = np.vstack([com, com_velocity]) - self.H @ pred
+        self.state = pred + self.K @ innov
+        self._last_zmp = zmp
+        return self.state[2].copy()
+
+    @property
+    def estimate(self) -> np.ndarray:
+        """Current w_hat (2,)."""
+        return self.state[2].copy()

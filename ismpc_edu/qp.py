@@ -1,0 +1,189 @@
+"""Assembly of the IS-MPC quadratic program at time t_k (Sect. II-B and III-B/C).
+
+Decision variables: the ZMP velocities ``Xdot_z^k = (xdot_z^k .. xdot_z^{k+C-1})``.
+Cost ``||Xdot_z^k||^2``. Constraints, on one axis:
+
+* (robust) stability constraint, Eq. (15) (Eq. (7) when ``w_m = 0``)::
+
+      sum_{i=0}^{C-1} e^{-i eta delta} xdot_z^{k+i}
+          = - sum_{i=C}^{P-1} e^{-i eta delta} xdot~_z^{k+i}
+            + eta / (1 - e^{-eta delta}) (x_u^k - x_z^k + w_m^k / eta^2)
+
+* (restricted) ZMP constraint, Eq. (18) (Eq. (5) when R = 0), **sampled** at the
+  prediction grid ``t_k + i delta``, ``i = 1..C``::
+
+      x_z^m(t_k + i delta) + R(i delta) <= x_z^k + delta sum_{j<i} xdot_z^{k+j}
+                                       <= x_z^M(t_k + i delta) - R(i delta)
+
+  The current ZMP ``x_z^k`` is part of the state and is not constrained (footnote 3:
+  the bound at t_k is never restricted). Between samples the predicted ZMP is linear
+  and so are the bounds except where a phase changes inside the interval; with the
+  paper's timing (multiples of 0.1 s) and a 100 Hz controller that happens in at most
+  one interval per prediction and the closed loop measures the resulting violation
+  (``max_zmp_violation``), which is how this sampling choice is documented and checked.
+
+Everything per axis is vectorised over the two axes: arrays have a trailing axis of 2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .footsteps import FootstepPlan
+from .params import GaitParams
+from .restriction import NoRestriction, Restriction
+
+
+@dataclass(frozen=True)
+class HorizonMatrices:
+    """Time-invariant data of the QP for given (eta, delta, C, P).
+
+    Attributes
+    ----------
+    weights : (C,) ndarray
+        ``e^{-i eta delta}``, i = 0..C-1: left side of Eq. (7)/(15).
+    tail_weights : (P-C,) ndarray
+        ``e^{-i eta delta}``, i = C..P-1: weights of the anticipative tail.
+    gain : float
+        ``eta / (1 - e^{-eta delta})`` of Eq. (7)/(15).
+    integrator : (C, C) ndarray
+        ``delta * tril(ones)``: maps velocities to ZMP displacements at samples 1..C.
+    """
+
+    eta: float
+    delta: float
+    C: int
+    P: int
+    weights: np.ndarray
+    tail_weights: np.ndarray
+    gain: float
+    integrator: np.ndarray
+
+    @classmethod
+    def build(cls, gait: GaitParams) -> HorizonMatrices:
+        eta, delta, C, P = gait.eta, gait.delta, gait.C, gait.P
+        i = np.arange(P)
+        e = np.exp(-i * eta * delta)
+        return cls(
+            eta=eta, delta=delta, C=C, P=P, weights=e[:C].copy(), tail_weights=e[C:].copy(),
+            gain=eta / (1.0 - math.exp(-eta * delta)),
+            integrator=delta * np.tril(np.ones((C, C))),
+        )
+
+
+@dataclass
+class HorizonData:
+    """The QP data that change with t_k, for both axes.
+
+    Attributes
+    ----------
+    t : float
+        Current time t_k.
+    lower, upper : (C, 2) ndarray
+        Restricted ZMP bounds at samples 1..C (Eq. 18).
+    nominal_lower, nominal_upper : (2,) ndarray
+        Unrestricted bounds at t_k (Eq. 5), for reporting.
+    tail : (2,) ndarray
+        ``sum_{i=C}^{P-1} e^{-i eta delta} xdot~_z^{k+i}`` (anticipative tail term).
+    tick_lower, tick_upper : (2,) ndarray
+        Unrestricted bounds at the next control tick ``t_k + control_dt``.
+    """
+
+    t: float
+    lower: np.ndarray
+    upper: np.ndarray
+    nominal_lower: np.ndarray
+    nominal_upper: np.ndarray
+    tail: np.ndarray
+    tick_lower: np.ndarray
+    tick_upper: np.ndarray
+
+
+class HorizonBuilder:
+    """Builds :class:`HorizonData` from a plan and a restriction, with a cache on the
+    controller's tick grid (no per-step Python loops over the horizon)."""
+
+    def __init__(self, gait: GaitParams, plan: FootstepPlan,
+                 restriction: Restriction | None = None) -> None:
+        self.gait = gait
+        self.plan = plan
+        self.restriction = restriction or NoRestriction()
+        self.mats = HorizonMatrices.build(gait)
+        C, P, delta = gait.C, gait.P, gait.delta
+        self.R = self.restriction(delta * np.arange(1, C + 1))  # (C,)
+        self._offsets = delta * np.arange(P + 1)
+        self._half = gait.zmp_box / 2.0
+        # cache of box centres on the tick grid, long enough for plan + preview
+        dt = gait.control_dt
+        n = int(math.ceil((plan.duration + gait.preview_horizon + 1.0) / dt)) + 1
+        self._dt = dt
+        self._grid_centres = plan.zmp_centre(dt * np.arange(n))  # (n, 2)
+        self._stride = gait.ticks_per_sample
+        self._n_grid = n
+
+    def centres(self, t: float) -> np.ndarray:
+        """Box centres at ``t + i delta``, i = 0..P, shape (P+1, 2)."""
+        j = t / self._dt
+        jr = int(round(j))
+        last = jr + self._stride * self.mats.P
+        if abs(j - jr) < 1e-9 and jr >= 0 and last < self._n_grid:
+            return self._grid_centres[jr:last + 1:self._stride]
+        return self.plan.zmp_centre(t + self._offsets)
+
+    def at(self, t: float) -> HorizonData:
+        """QP data at t_k = t."""
+        c = self.centres(t)
+        C = self.mats.C
+        inner = c[1:C + 1]
+        R = self.R[:, None]
+        vel = np.diff(c[C:], axis=0) / self.mats.delta  # (P-C, 2): tail velocities
+        tail = self.mats.tail_weights @ vel
+        # box centre at the next control tick: linear in time within [c[0], c[1]] unless a
+        # phase changes inside the first interval; evaluate it exactly
+        c_tick = self._centre_at(t + self._dt)
+        return HorizonData(
+            t=t,
+            lower=inner - self._half + R,
+            upper=inner + self._half - R,
+            nominal_lower=c[0] - self._half,
+            nominal_upper=c[0] + self._half,
+            tail=tail,
+            tick_lower=c_tick - self._half,
+            tick_upper=c_tick + self._half,
+        )
+
+    def _centre_at(self, t: float) -> np.ndarray:
+        j = t / self._dt
+        jr = int(round(j))
+        if abs(j - jr) < 1e-9 and 0 <= jr < self._n_grid:
+            return self._grid_centres[jr]
+        return self.plan.zmp_centre(t)
+
+
+def stability_rhs(mats: HorizonMatrices, x_u, x_z, w_m, tail) -> np.ndarray:
+    """Right-hand side of the stability constraint: Eq. (15) (Eq. (7) for ``w_m = 0``)."""
+    return -np.asarray(tail) + mats.gain * (
+        np.asarray(x_u) - np.asarray(x_z) + np.asarray(w_m) / mats.eta**2
+    )
+
+
+def stability_lhs_range(mats: HorizonMatrices, z0, lower, upper) -> tuple[np.ndarray, np.ndarray]:
+    """Range ``[b_min, b_max]`` of the left side of (7)/(15) over ZMP trajectories that
+    start at ``z0`` and satisfy the sampled (restricted) ZMP constraint.
+
+    With ``z_i`` the ZMP at sample i, ``sum_i e^{-i eta delta} (z_{i+1} - z_i) / delta``
+    has positive weights on ``z_1..z_C``, so its extremes are attained at the bounds.
+    The QP is feasible iff ``lower <= upper`` and ``b_min <= b <= b_max``.
+    """
+    a = mats.weights
+    w = np.empty_like(a)
+    w[:-1] = a[:-1] - a[1:]
+    w[-1] = a[-1]
+    w = w / mats.delta  # weights of z_1..z_C
+    z0 = np.asarray(z0)
+    b_min = w @ lower - a[0] * z0 / mats.delta
+    b_max = w @ upper - a[0] * z0 / mats.delta
+    return b_min, b_max

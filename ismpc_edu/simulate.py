@@ -1,0 +1,181 @@
+"""LIP closed loop: IS-MPC at the control rate on the perturbed LIP (9).
+
+Each tick ``t_k = k * control_dt``:
+
+1. the plant state ``(x_c, xdot_c, x_z)`` is measured (exactly, or with noise);
+2. the observer updates ``w_hat`` from the measured CoM and ZMP;
+3. ``w_m^k`` is taken from the observer, the disturbance's known mid-range (oracle), or 0;
+4. IS-MPC returns ``xdot_z^k`` (or records an infeasibility and applies its fallback);
+5. the plant integrates Eq. (9) exactly over the tick with the *true* disturbance
+   (held over the tick) and the ZMP velocity (:class:`~ismpc_edu.lip.DiscreteLIP`).
+
+A run stops early once ``|x_u - x_z|`` exceeds 10x the divergence threshold (the CoM has
+run away; ``diverged_at`` records when it first crossed the threshold).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .disturbances import Disturbance
+from .exceptions import ParameterError, check_range
+from .footsteps import FootstepPlan
+from .ismpc import ISMPC
+from .lip import DiscreteLIP
+from .observer import DisturbanceObserver, ObserverParams
+from .params import GaitParams, RobustParams
+from .result import SimulationResult
+from .scenarios import CONTROLLERS, MIDRANGE_SOURCES, make_scenario
+
+
+@dataclass(frozen=True)
+class LoopOptions:
+    """Options of the LIP closed loop.
+
+    Attributes
+    ----------
+    duration : float
+        Simulated time (s).
+    midrange_source : str
+        ``"observer"``, ``"oracle"`` or ``"zero"``.
+    solver : str
+        QP backend (``"daqp"`` or ``"cvxpy"``).
+    measurement_noise : float
+        Std of the CoM position noise fed to the observer and controller (m).
+    seed : int
+        Seed of the measurement noise.
+    """
+
+    duration: float = 10.0
+    midrange_source: str = "observer"
+    solver: str = "daqp"
+    measurement_noise: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        check_range("duration", self.duration, 0.01, 600.0, unit="s")
+        if self.midrange_source not in MIDRANGE_SOURCES:
+            raise ParameterError(
+                f"midrange_source must be one of {MIDRANGE_SOURCES}, got {self.midrange_source!r}"
+            )
+        check_range("measurement_noise", self.measurement_noise, 0.0, 0.1, unit="m")
+
+
+def simulate_lip(
+    gait: GaitParams,
+    controller: ISMPC,
+    disturbance: Disturbance,
+    options: LoopOptions | None = None,
+    observer: DisturbanceObserver | None = None,
+    label: str = "",
+) -> SimulationResult:
+    """Run the LIP closed loop with ``controller`` (see module docstring)."""
+    opt = options or LoopOptions()
+    dt = gait.control_dt
+    n = int(round(opt.duration / dt))
+    plant = DiscreteLIP.build(gait.eta, dt)
+    obs = observer or DisturbanceObserver(gait.eta, dt, ObserverParams())
+    rng = np.random.default_rng(opt.seed)
+    plan = controller.plan
+    c0 = plan.zmp_centre(0.0)
+    state = np.array([c0, [0.0, 0.0], c0])
+    rec = {k: np.full((n, 2), np.nan) for k in (
+        "com", "com_velocity", "zmp", "x_u", "zmp_lower", "zmp_upper", "region_lower",
+        "region_upper", "w", "w_hat", "w_m", "relaxation")}
+    feas = np.ones((n, 2), dtype=bool)
+    t_arr = dt * np.arange(n)
+    eta = gait.eta
+    threshold = gait.divergence_threshold
+    diverged_at = None
+    source = opt.midrange_source
+    controller.reset()
+    wall0 = time.perf_counter()
+    last = n
+    for k in range(n):
+        t = k * dt
+        com = state[0]
+        w_true = disturbance.value(t, com)
+        meas = state
+        if opt.measurement_noise > 0:
+            meas = state.copy()
+            meas[0] += rng.normal(0.0, opt.measurement_noise, 2)
+        w_hat = obs.update(meas[0], meas[1], meas[2])
+        if source == "observer":
+            w_m = w_hat
+        elif source == "oracle":
+            w_m = disturbance.midrange(t, com)
+        else:
+            w_m = np.zeros(2)
+        out = controller.step(t, meas, w_m)
+        hz = out.horizon
+        rec["com"][k] = state[0]
+        rec["com_velocity"][k] = state[1]
+        rec["zmp"][k] = state[2]
+        rec["x_u"][k] = state[0] + state[1] / eta
+        rec["zmp_lower"][k] = hz.nominal_lower
+        rec["zmp_upper"][k] = hz.nominal_upper
+        rec["region_lower"][k] = out.x_u_lower
+        rec["region_upper"][k] = out.x_u_upper
+        rec["w"][k] = w_true
+        rec["w_hat"][k] = w_hat
+        rec["w_m"][k] = w_m
+        rec["relaxation"][k] = out.relaxation
+        feas[k] = out.feasible
+        state = plant.step(state, out.zmp_velocity, w_true)
+        div = float(np.max(np.abs(rec["x_u"][k] - rec["zmp"][k])))
+        if diverged_at is None and div > threshold:
+            diverged_at = t
+        if div > 10 * threshold or not np.all(np.isfinite(state)):
+            last = k + 1
+            break
+    wall = time.perf_counter() - wall0
+    sl = slice(0, last)
+    return SimulationResult(
+        label=label or ("robust" if controller.is_robust else "nominal"),
+        plant="lip", gait=gait, plan=plan, t=t_arr[sl],
+        feasible=feas[sl], events=list(controller.events), wall_s=wall,
+        diverged_at=diverged_at,
+        **{k: v[sl] for k, v in rec.items()},
+    )
+
+
+def run_scenario(
+    scenario: str = "push",
+    controller: str = "robust",
+    gait: GaitParams | None = None,
+    robust: RobustParams | None = None,
+    duration: float = 10.0,
+    seed: int = 0,
+    solver: str = "daqp",
+    midrange_source: str | None = None,
+    plan: FootstepPlan | None = None,
+) -> SimulationResult:
+    """Run one of the paper's scenarios on the LIP with the nominal or robust controller.
+
+    ``robust`` overrides the scenario's robust parameters (e.g. another r).
+    """
+    from .params import preset
+
+    if controller not in CONTROLLERS:
+        raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+    gait = gait or preset("paper")
+    sc = make_scenario(scenario, gait, seed=seed, duration=duration)
+    rp = robust or sc.robust
+    plan = plan or FootstepPlan.generate(gait)
+    ctrl = ISMPC(gait, plan, rp if controller == "robust" else None, solver=solver)
+    src = midrange_source or sc.midrange_source
+    res = simulate_lip(gait, ctrl, sc.disturbance,
+                       LoopOptions(duration=duration, midrange_source=src, solver=solver,
+                                   seed=seed),
+                       label=f"{controller} / {scenario}")
+    res.extra.update({
+        "scenario": scenario, "controller": controller, "push_start": sc.push_start,
+        "delta_max": rp.delta_max if controller == "robust" else 0.0,
+        "restriction": ctrl.restriction.name,
+        "r": getattr(ctrl.restriction, "r", None),
+        "disturbance": sc.disturbance.label,
+    })
+    return res
