@@ -1,0 +1,534 @@
+"""Mirror dartpy skeletons into a MeshCat scene, with the overlays a teacher needs.
+
+A :class:`MeshcatScene` speaks MeshCat's own command protocol (``set_object``,
+``set_transform``, ``set_property``, ``set_animation``, ``delete``: the dictionaries that
+meshcat-python lowers and packs with msgpack). It always keeps the latest command per
+path in a :class:`SceneState`, so the scene can be
+
+* exported as a self-contained HTML page (:meth:`MeshcatScene.static_html`, no server
+  needed: the page inlines MeshCat's viewer bundle and the packed commands),
+* shown live in any notebook front end through the kernel's own connection
+  (``backend="widget"``, see :mod:`ismpc_edu.viz.meshcat_widget`),
+* or shown live through meshcat-python's server in an iframe (``backend="server"``, for
+  local use only).
+
+Paths: robot ``name``'s shapes live under ``/meshcat/<name>/<shape node name>`` and its
+overlays under ``/meshcat/<name>/overlays/...``; the group ``/meshcat/<name>`` carries the
+robot's lateral offset, so two robots (nominal and robust) can stand side by side.
+Each shape node's transform is exactly DART's ``getWorldTransform()``; shape-specific
+fixes (the cylinder axis, ellipsoid radii) sit in the object's intrinsic matrix.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+from collections import deque
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import umsgpack
+
+from . import meshcat_overlays as ov
+from .meshcat_geometry import Json, column_major, shape_node_object
+
+ROOT = "/meshcat"
+CAMERA_PATH = "/Cameras/default/rotated/<object>"
+VIEWER_JS = Path(__import__("meshcat").__file__).parent / "viewer" / "dist" / "main.min.js"
+
+
+def pack(cmd: Json) -> bytes:
+    """Pack one command exactly as meshcat-python does (msgpack, floats as float64)."""
+    return umsgpack.packb(cmd)
+
+
+def matrix_from_command(cmd: Json) -> np.ndarray:
+    """The 4x4 matrix of a ``set_transform`` command (stored column-major)."""
+    return np.asarray(cmd["matrix"], dtype=float).reshape(4, 4).T
+
+
+def _clean(name: str) -> str:
+    return name.replace("/", "_").strip() or "_"
+
+
+class SceneState:
+    """The latest MeshCat command for each path, replayable in a valid order.
+
+    ``set_object`` replaces a node's object, ``set_transform`` its transform,
+    ``set_property`` one property, ``delete`` drops the subtree, ``set_animation``
+    replaces the one animation. :meth:`commands` returns objects, then properties, then
+    transforms, then the animation, which is what a fresh viewer needs.
+    """
+
+    def __init__(self) -> None:
+        self.objects: dict[str, Json] = {}
+        self.properties: dict[tuple[str, str], Json] = {}
+        self.transforms: dict[str, Json] = {}
+        self.animation: Json | None = None
+
+    def apply(self, cmd: Json) -> None:
+        """Fold one command into the state."""
+        kind, path = cmd["type"], cmd.get("path", "")
+        if kind == "set_object":
+            self.objects[path] = cmd
+        elif kind == "set_transform":
+            self.transforms[path] = cmd
+        elif kind == "set_property":
+            self.properties[(path, cmd["property"])] = cmd
+        elif kind == "set_animation":
+            self.animation = cmd
+        elif kind == "delete":
+            self._delete(path)
+        else:
+            raise ValueError(f"unknown MeshCat command type {kind!r}")
+
+    def _delete(self, path: str) -> None:
+        def inside(p: str) -> bool:
+            return p == path or p.startswith(path.rstrip("/") + "/")
+
+        self.objects = {p: c for p, c in self.objects.items() if not inside(p)}
+        self.transforms = {p: c for p, c in self.transforms.items() if not inside(p)}
+        self.properties = {k: c for k, c in self.properties.items() if not inside(k[0])}
+
+    def commands(self) -> list[Json]:
+        """All commands needed to rebuild the scene in a fresh viewer."""
+        out = [*self.objects.values(), *self.properties.values(), *self.transforms.values()]
+        if self.animation is not None:
+            out.append(self.animation)
+        return out
+
+    def transform(self, path: str) -> np.ndarray:
+        """The 4x4 transform last set on ``path`` (identity if none)."""
+        cmd = self.transforms.get(path)
+        return np.eye(4) if cmd is None else matrix_from_command(cmd)
+
+    def world_transform(self, path: str) -> np.ndarray:
+        """Product of the transforms of ``path`` and all its ancestors, as the viewer does."""
+        parts = [p for p in path.split("/") if p]
+        T = np.eye(4)
+        for i in range(1, len(parts) + 1):
+            T = T @ self.transform("/" + "/".join(parts[:i]))
+        return T
+
+
+@dataclass
+class MirroredSkeleton:
+    """Book-keeping for one skeleton mirrored into the scene.
+
+    Attributes
+    ----------
+    name : str
+        Robot name; its group path is ``/meshcat/<name>``.
+    node_names : list of str
+        Names of the mirrored shape nodes, in the order of :attr:`shape_nodes`.
+    shape_nodes : list
+        The dartpy ``ShapeNode`` objects (kept to update transforms quickly).
+    offset : numpy.ndarray
+        Translation of the robot's group (for side-by-side views).
+    skipped : list of str
+        Shape nodes with a visual aspect whose shape type has no MeshCat counterpart.
+    """
+
+    name: str
+    node_names: list[str]
+    shape_nodes: list[Any]
+    offset: np.ndarray
+    skipped: list[str] = field(default_factory=list)
+    skeleton: Any = None
+
+    @property
+    def path(self) -> str:
+        return f"{ROOT}/{self.name}"
+
+    def node_path(self, node_name: str) -> str:
+        return f"{self.path}/{_clean(node_name)}"
+
+
+def visual_shape_nodes(skeleton: Any) -> list[Any]:
+    """The skeleton's shape nodes that have a visual aspect and are not hidden."""
+    out = []
+    for body in skeleton.getBodyNodes():
+        for node in body.getShapeNodes():
+            if node.hasVisualAspect() and not node.getVisualAspect().isHidden():
+                out.append(node)
+    return out
+
+
+def skeleton_transforms(nodes: Sequence[Any]) -> np.ndarray:
+    """World transforms ``(n_nodes, 4, 4)`` of the given shape nodes."""
+    return np.stack([np.asarray(n.getWorldTransform().matrix(), dtype=float) for n in nodes])
+
+
+def camera_eye(distance: float, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
+    """Offset of the eye from the target for a camera at the given angles (z up)."""
+    az, el = np.deg2rad(azimuth_deg), np.deg2rad(elevation_deg)
+    return distance * np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+
+
+class MeshcatScene:
+    """A MeshCat scene mirroring dartpy skeletons, plus teaching overlays.
+
+    Parameters
+    ----------
+    backend : {"memory", "widget", "server"}
+        ``"memory"`` only records the scene (for static pages and tests); ``"widget"``
+        shows it live through an anywidget over the kernel connection (works on
+        JupyterHub / Binder / VS Code); ``"server"`` uses a local meshcat server (one per
+        kernel, 127.0.0.1) shown in an iframe.
+    height : int
+        Height of the live view or embedded page in pixels.
+    max_rate : float
+        Live backends send at most this many messages per second; transforms sent in
+        between are coalesced (latest wins).
+
+    Examples
+    --------
+    >>> scene = MeshcatScene()                      # doctest: +SKIP
+    >>> scene.add_robot(skeleton, "robust")         # doctest: +SKIP
+    >>> for t in ...: world.step(); scene.update(skeleton)   # doctest: +SKIP
+    """
+
+    def __init__(self, backend: str = "memory", *, height: int = 420, max_rate: float = 30.0):
+        self.state = SceneState()
+        self.backend = backend
+        self.height = int(height)
+        self.robots: dict[str, MirroredSkeleton] = {}
+        self._created: set[str] = set()
+        self._trails: dict[str, deque] = {}
+        self._live: Any = None
+        if backend == "widget":
+            from .meshcat_widget import MeshcatWidget
+
+            self._live = MeshcatWidget(self.state.commands, max_rate=max_rate, height=height)
+        elif backend == "server":
+            from .meshcat_widget import ServerSink
+
+            self._live = ServerSink(max_rate=max_rate)
+        elif backend != "memory":
+            raise ValueError(f"backend must be 'memory', 'widget' or 'server', not {backend!r}")
+        self.frame_camera((0.0, 0.0, 0.3), distance=1.4)
+
+    # ------------------------------------------------------------------ commands
+    def send(self, cmd: Json) -> None:
+        """Apply one MeshCat command to the state and forward it to the live view."""
+        self.state.apply(cmd)
+        if self._live is not None:
+            self._live.push(cmd)
+
+    def set_object(self, path: str, obj: Json) -> None:
+        """``set_object``: put a three.js JSON object (see :mod:`meshcat_geometry`) at ``path``."""
+        self.send({"type": "set_object", "object": obj, "path": path})
+
+    def set_transform(self, path: str, matrix: np.ndarray) -> None:
+        """``set_transform``: set the 4x4 transform of ``path`` relative to its parent."""
+        self.send({"type": "set_transform", "path": path, "matrix": column_major(matrix)})
+
+    def set_property(self, path: str, key: str, value: Any) -> None:
+        """``set_property``: set one three.js property (``visible``, ``position``, ...)."""
+        self.send({"type": "set_property", "path": path, "property": key, "value": value})
+
+    def delete(self, path: str) -> None:
+        """``delete``: remove ``path`` and everything under it."""
+        self._created = {p for p in self._created if not (p == path or p.startswith(path + "/"))}
+        self.send({"type": "delete", "path": path})
+
+    def set_animation(self, animations: list[Json], play: bool = True, loop: bool = True) -> None:
+        """``set_animation``: load animation clips (see :mod:`ismpc_edu.viz.recording`)."""
+        options = {"play": bool(play), "repetitions": float("inf") if loop else 1}
+        self.send({"type": "set_animation", "animations": animations, "options": options,
+                   "path": ""})
+
+    def flush(self) -> None:
+        """Send whatever the live view's throttle still holds."""
+        if self._live is not None:
+            self._live.flush()
+
+    # ------------------------------------------------------------------ robots
+    def add_robot(
+        self,
+        skeleton: Any,
+        name: str = "robot",
+        offset: Sequence[float] = (0.0, 0.0, 0.0),
+        rgba: Sequence[float] | None = None,
+    ) -> MirroredSkeleton:
+        """Mirror every visual shape node of ``skeleton`` under ``/meshcat/<name>``.
+
+        Parameters
+        ----------
+        skeleton : dartpy.dynamics.Skeleton
+            Any skeleton (the NAO, a primitive biped, a terrain skeleton).
+        name : str
+            Robot name (a path element).
+        offset : array_like
+            Translation of the whole robot (and its overlays) in the scene, e.g.
+            ``(0, 0.4, 0)`` for the second robot of a side-by-side view.
+        rgba : array_like, optional
+            Colour override for every shape (e.g. a grey "ghost" nominal robot).
+        """
+        name = _clean(name)
+        if name in self.robots:
+            self.delete(self.robots[name].path)
+        robot = MirroredSkeleton(name, [], [], np.asarray(offset, dtype=float), [], skeleton)
+        for node in visual_shape_nodes(skeleton):
+            path = robot.node_path(node.getName())
+            obj = shape_node_object(node, key=path, rgba=rgba)
+            if obj is None:
+                robot.skipped.append(node.getName())
+                continue
+            self.set_object(path, obj)
+            robot.node_names.append(node.getName())
+            robot.shape_nodes.append(node)
+        self.robots[name] = robot
+        self.set_transform(robot.path, ov.translation(robot.offset))
+        self.update(skeleton, name)
+        return robot
+
+    def _robot(self, name: str | None) -> MirroredSkeleton:
+        if name is None:
+            if len(self.robots) != 1:
+                raise ValueError("several robots in the scene: say which one (name=...)")
+            return next(iter(self.robots.values()))
+        try:
+            return self.robots[_clean(name)]
+        except KeyError:
+            raise KeyError(f"no robot named {name!r}; add it with add_robot()") from None
+
+    def update(self, skeleton: Any = None, name: str | None = None) -> None:
+        """Set every mirrored shape node's transform to DART's current world transform.
+
+        ``skeleton`` may be the mirrored skeleton itself or a structurally identical one
+        (e.g. a clone driven by another controller); shape nodes are then found by name.
+        """
+        robot = self._robot(name)
+        nodes = robot.shape_nodes
+        if skeleton is not None and skeleton is not robot.skeleton:
+            nodes = [skeleton.getShapeNode(n) for n in robot.node_names]
+        self.set_node_transforms(robot.name, skeleton_transforms(nodes) if nodes else [])
+
+    def set_node_transforms(self, name: str, transforms: Iterable[np.ndarray]) -> None:
+        """Set recorded world transforms (one per mirrored node, in node order)."""
+        robot = self._robot(name)
+        for node_name, T in zip(robot.node_names, transforms, strict=False):
+            self.set_transform(robot.node_path(node_name), T)
+
+    # ------------------------------------------------------------------ overlays
+    def overlay_path(self, kind: str, robot: str = "robot") -> str:
+        """Path of overlay ``kind`` for ``robot`` (it shares the robot's offset)."""
+        return f"{ROOT}/{_clean(robot)}/overlays/{kind}"
+
+    def _ensure(self, prefix: str, make: Callable[[], dict[str, Json]]) -> None:
+        if prefix in self._created:
+            return
+        for sub, obj in make().items():
+            self.set_object(f"{prefix}/{sub}", obj)
+        self._created.add(prefix)
+
+    def _pose_all(self, prefix: str, poses: dict[str, np.ndarray]) -> None:
+        for sub, T in poses.items():
+            self.set_transform(f"{prefix}/{sub}", T)
+
+    def show_footsteps(self, rects: Sequence[ov.Rect], robot: str = "robot") -> None:
+        """Draw the footstep plan as ZMP-constraint rectangles (replaces a previous plan)."""
+        prefix = self.overlay_path("footsteps", robot)
+        self.delete(prefix)
+        for sub, obj in ov.footstep_objects(rects, key=prefix).items():
+            self.set_object(f"{prefix}/{sub}", obj)
+
+    def show_terrain(self, boxes: Sequence[ov.TerrainBox], robot: str = "robot") -> None:
+        """Draw terrain boxes (ramps, steps), replacing previous terrain."""
+        prefix = self.overlay_path("terrain", robot)
+        self.delete(prefix)
+        for sub, obj in ov.terrain_objects(boxes, key=prefix).items():
+            self.set_object(f"{prefix}/{sub}", obj)
+
+    def show_zmp_bounds(
+        self, bounds: ov.Rect, restricted: ov.Rect | None = None, robot: str = "robot"
+    ) -> None:
+        """Show the current ZMP bounds rectangle and, optionally, the restricted one."""
+        for kind, rect, color in (
+            ("zmp_bounds", bounds, ov.COLORS["zmp_bounds"]),
+            ("zmp_restricted", restricted, ov.COLORS["zmp_restricted"]),
+        ):
+            if rect is None:
+                continue
+            prefix = self.overlay_path(kind, robot)
+            self._ensure(prefix, lambda c=color, p=prefix: {"box": ov.unit_square_outline(c, p)})
+            self.set_transform(f"{prefix}/box", ov.rect_pose(rect))
+
+    def show_zmp(self, zmp: Sequence[float], robot: str = "robot", ground_z: float = 0.0) -> None:
+        """Show the measured ZMP as a red dot."""
+        prefix = self.overlay_path("zmp", robot)
+        self._ensure(prefix, lambda: {"dot": ov.sphere_object(0.012, ov.COLORS["zmp"], prefix)})
+        self.set_transform(f"{prefix}/dot", ov.zmp_pose(zmp, ground_z))
+
+    def show_com(self, com: Sequence[float], robot: str = "robot", ground_z: float = 0.0) -> None:
+        """Show the CoM as a sphere with its ground projection and a drop line."""
+        prefix = self.overlay_path("com", robot)
+        self._ensure(prefix, ov.com_objects)
+        self._pose_all(prefix, ov.com_poses(com, ground_z))
+
+    def show_push(
+        self, point: Sequence[float], force: Sequence[float], scale: float = 0.01,
+        robot: str = "robot",
+    ) -> None:
+        """Show a push as an arrow ending at ``point``, ``scale`` metres per newton."""
+        prefix = self.overlay_path("push", robot)
+        self._ensure(prefix, lambda: ov.arrow_objects(key=prefix))
+        self.set_transform(prefix, ov.arrow_pose(point, force, scale))
+
+    def show_trail(
+        self,
+        name: str,
+        point: Sequence[float],
+        n: int = 20,
+        stride: int = 3,
+        rgba: Sequence[float] = ov.COLORS["trail"],
+        robot: str = "robot",
+    ) -> None:
+        """Append ``point`` to trail ``name`` and draw its last ``n`` samples as dots.
+
+        Dots are spaced ``stride`` samples apart; only the newest ``n * stride`` samples
+        are kept.
+        """
+        prefix = self.overlay_path(f"trail_{_clean(name)}", robot)
+        hist = self._trails.setdefault(prefix, deque(maxlen=n * stride))
+        hist.append(np.asarray(point, dtype=float))
+        self._ensure(prefix, lambda: ov.trail_objects(n, rgba, key=prefix))
+        self._pose_all(prefix, ov.trail_poses(np.array(hist), n, stride))
+
+    # ------------------------------------------------------------------ camera
+    def frame_camera(
+        self,
+        target: Sequence[float],
+        distance: float = 1.4,
+        azimuth_deg: float = -60.0,
+        elevation_deg: float = 18.0,
+        zoom: float = 1.0,
+    ) -> None:
+        """Aim the default camera at ``target`` from ``distance`` metres.
+
+        MeshCat's orbit controls always orbit the world origin, and its default camera
+        sits 3 m away (a 0.57 m NAO is then a few dozen pixels). So the scene content
+        (``/meshcat``, ``/Grid``, ``/Axes``) is shifted by ``-target`` and the camera is
+        placed at the given distance and angles from the origin; orbiting then turns
+        around the target. Works the same in every backend and in static pages.
+        """
+        shift = ov.translation(-np.asarray(target, dtype=float))
+        for path in (ROOT, "/Grid", "/Axes"):
+            self.set_transform(path, shift)
+        eye = camera_eye(distance, azimuth_deg, elevation_deg)
+        # the camera lives in /Cameras/default/rotated, a frame rotated +90 deg about x
+        self.set_property(CAMERA_PATH, "position", [float(eye[0]), float(eye[2]), float(-eye[1])])
+        self.set_property(CAMERA_PATH, "zoom", float(zoom))
+        self.camera_target = np.asarray(target, dtype=float)
+
+    # ------------------------------------------------------------------ output
+    def static_html(
+        self, title: str = "ismpc_edu MeshCat view", open_controls: bool = False
+    ) -> str:
+        """A self-contained HTML page of the current scene (and animation, if any)."""
+        return static_html(self.state.commands(), title=title, open_controls=open_controls)
+
+    def save_html(self, path: str | Path, **kwargs: Any) -> Path:
+        """Write :meth:`static_html` to ``path``."""
+        path = Path(path)
+        path.write_text(self.static_html(**kwargs), encoding="utf-8")
+        return path
+
+    def embed_html(self, height: int | None = None, **kwargs: Any) -> str:
+        """An ``<iframe srcdoc=...>`` snippet embedding :meth:`static_html` in a notebook."""
+        return iframe_srcdoc(self.static_html(**kwargs), height or self.height)
+
+    @property
+    def widget(self) -> Any:
+        """The live anywidget (``backend="widget"`` only)."""
+        if self.backend != "widget":
+            raise AttributeError("the scene has no widget: use MeshcatScene(backend='widget')")
+        return self._live
+
+    def show(self) -> Any:
+        """A displayable object: the live widget, the server iframe or a static page."""
+        from IPython.display import HTML
+
+        if self.backend == "widget":
+            self.flush()
+            return self._live
+        if self.backend == "server":
+            return HTML(self._live.iframe_html(self.height))
+        return HTML(self.embed_html())
+
+    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
+        shown = self.show()
+        if hasattr(shown, "_repr_mimebundle_"):
+            return shown._repr_mimebundle_(**kwargs)
+        return {"text/html": shown.data, "text/plain": repr(self)}
+
+    def __repr__(self) -> str:
+        return f"<MeshcatScene backend={self.backend!r} robots={list(self.robots)}>"
+
+
+def _viewer_js() -> str:
+    return VIEWER_JS.read_text(encoding="utf-8")
+
+
+PAGE_TEMPLATE = """<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{title}</title>
+<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+</style></head>
+<body>
+<div id="meshcat-pane"></div>
+<script>{viewer_js}</script>
+<script>
+(function () {{
+  var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+  window.viewer = viewer;
+  var commands = [{commands}];
+  for (var i = 0; i < commands.length; i++) {{
+    var bin = atob(commands[i]), bytes = new Uint8Array(bin.length);
+    for (var j = 0; j < bin.length; j++) bytes[j] = bin.charCodeAt(j);
+    viewer.handle_command_bytearray(bytes);
+  }}
+  if ({open_controls}) {{
+    viewer.gui.open();
+    var folders = viewer.gui.__folders || {{}};
+    if (folders["Scene"]) folders["Scene"].close();
+  }}
+  window.meshcatReady = true;
+}})();
+</script>
+</body>
+</html>
+"""
+
+
+def static_html(
+    commands: Iterable[Json], title: str = "ismpc_edu MeshCat view", open_controls: bool = False
+) -> str:
+    """A self-contained page: MeshCat's viewer bundle plus the packed commands.
+
+    Unlike ``meshcat.Visualizer.static_html()`` this needs no server process; the page
+    works offline, from a file, in an iframe ``srcdoc`` and on nbviewer.
+    """
+    encoded = ",".join(
+        '"' + base64.b64encode(pack(c)).decode("ascii") + '"' for c in commands
+    )
+    return PAGE_TEMPLATE.format(
+        title=html.escape(title),
+        viewer_js=_viewer_js(),
+        commands=encoded,
+        open_controls="true" if open_controls else "false",
+    )
+
+
+def iframe_srcdoc(page: str, height: int = 420) -> str:
+    """Embed an HTML page in a notebook output as an iframe with ``srcdoc``."""
+    escaped = page.replace("&", "&amp;").replace('"', "&quot;")
+    return (
+        f'<div style="height: {int(height)}px; width: 100%; resize: vertical; overflow: hidden">'
+        f'<iframe srcdoc="{escaped}" style="width: 100%; height: 100%; border: none" '
+        f'allowfullscreen></iframe></div>'
+    )

@@ -1,0 +1,76 @@
+// ismpc_edu live MeshCat view (anywidget front end).
+//
+// Python prepends MeshCat's own viewer bundle (meshcat/viewer/dist/main.min.js, a UMD
+// bundle) with a local `module` object, so `MeshCat` below is the viewer library and no
+// global is touched. The kernel sends custom messages {type: "meshcat", view?} whose
+// binary buffers are msgpack-packed MeshCat commands, exactly as meshcat-python sends them
+// to its server; each buffer goes to `viewer.handle_command_bytearray`.
+
+function toBytes(buffer) {
+  if (buffer instanceof Uint8Array) return buffer;
+  if (buffer instanceof ArrayBuffer) return new Uint8Array(buffer);
+  if (ArrayBuffer.isView(buffer)) {
+    return new Uint8Array(buffer.buffer, buffer.byteOffset, buffer.byteLength);
+  }
+  throw new TypeError("meshcat widget: unexpected buffer type " + typeof buffer);
+}
+
+function render({ model, el }) {
+  const viewId = Math.random().toString(36).slice(2) + Date.now().toString(36);
+  const wrapper = document.createElement("div");
+  wrapper.className = "ismpc-meshcat";
+  wrapper.style.position = "relative";
+  wrapper.style.width = "100%";
+  wrapper.style.height = model.get("height") + "px";
+  wrapper.style.overflow = "hidden";
+  const pane = document.createElement("div");
+  pane.style.width = "100%";
+  pane.style.height = "100%";
+  wrapper.appendChild(pane);
+  el.appendChild(wrapper);
+
+  const viewer = new MeshCat.Viewer(pane);
+  // MeshCat sizes itself to window.innerHeight; size it to our own pane instead.
+  const setSize = viewer.set_3d_pane_size.bind(viewer);
+  viewer.set_3d_pane_size = (w, h) => {
+    setSize(w ?? (pane.clientWidth || 400), h ?? (pane.clientHeight || model.get("height")));
+  };
+  viewer.set_3d_pane_size();
+  const observer = new ResizeObserver(() => viewer.set_3d_pane_size());
+  observer.observe(pane);
+
+  let received = 0;
+  const onMessage = (msg, buffers) => {
+    if (!msg || msg.type !== "meshcat") return;
+    if (msg.view && msg.view !== viewId) return; // a replay addressed to another view
+    for (const buffer of buffers || []) {
+      try {
+        viewer.handle_command_bytearray(toBytes(buffer));
+        received += 1;
+      } catch (err) {
+        console.error("meshcat widget: command failed", err);
+      }
+    }
+    wrapper.dataset.commands = String(received);
+  };
+  model.on("msg:custom", onMessage);
+  const onHeight = () => {
+    wrapper.style.height = model.get("height") + "px";
+  };
+  model.on("change:height", onHeight);
+  el.meshcatViewer = viewer;
+  // ask the kernel for the current scene (addressed replay to this view only)
+  model.send({ type: "ready", view: viewId });
+
+  return () => {
+    observer.disconnect();
+    model.off("msg:custom", onMessage);
+    model.off("change:height", onHeight);
+    viewer.animate = () => {}; // stop the render loop
+    viewer.renderer.dispose();
+    if (viewer.renderer.forceContextLoss) viewer.renderer.forceContextLoss();
+    wrapper.remove();
+  };
+}
+
+export default { render };
