@@ -50,7 +50,8 @@ def matrix_from_command(cmd: Json) -> np.ndarray:
     return np.asarray(cmd["matrix"], dtype=float).reshape(4, 4).T
 
 
-def _clean(name: str) -> str:
+def clean_name(name: str) -> str:
+    """A scene path element from a DART name (no slashes, not empty)."""
     return name.replace("/", "_").strip() or "_"
 
 
@@ -144,7 +145,7 @@ class MirroredSkeleton:
         return f"{ROOT}/{self.name}"
 
     def node_path(self, node_name: str) -> str:
-        return f"{self.path}/{_clean(node_name)}"
+        return f"{self.path}/{clean_name(node_name)}"
 
 
 def visual_shape_nodes(skeleton: Any) -> list[Any]:
@@ -268,22 +269,42 @@ class MeshcatScene:
         rgba : array_like, optional
             Colour override for every shape (e.g. a grey "ghost" nominal robot).
         """
-        name = _clean(name)
+        name = clean_name(name)
+        objects: dict[str, Json] = {}
+        nodes, skipped = [], []
+        for node in visual_shape_nodes(skeleton):
+            obj = shape_node_object(node, key=f"{ROOT}/{name}/{clean_name(node.getName())}",
+                                    rgba=rgba)
+            if obj is None:
+                skipped.append(node.getName())
+                continue
+            objects[node.getName()] = obj
+            nodes.append(node)
+        robot = self.add_robot_objects(name, objects, offset)
+        robot.shape_nodes, robot.skipped, robot.skeleton = nodes, skipped, skeleton
+        self.update(skeleton, name)
+        return robot
+
+    def add_robot_objects(
+        self,
+        name: str,
+        objects: dict[str, Json],
+        offset: Sequence[float] = (0.0, 0.0, 0.0),
+        order: Sequence[str] | None = None,
+    ) -> MirroredSkeleton:
+        """Add a robot from its shape objects (``{node name: object}``), no skeleton needed.
+
+        Used for recorded runs; :meth:`add_robot` builds the objects from a skeleton.
+        """
+        name = clean_name(name)
         if name in self.robots:
             self.delete(self.robots[name].path)
-        robot = MirroredSkeleton(name, [], [], np.asarray(offset, dtype=float), [], skeleton)
-        for node in visual_shape_nodes(skeleton):
-            path = robot.node_path(node.getName())
-            obj = shape_node_object(node, key=path, rgba=rgba)
-            if obj is None:
-                robot.skipped.append(node.getName())
-                continue
-            self.set_object(path, obj)
-            robot.node_names.append(node.getName())
-            robot.shape_nodes.append(node)
+        names = list(order) if order is not None else list(objects)
+        robot = MirroredSkeleton(name, names, [], np.asarray(offset, dtype=float))
+        for node_name in names:
+            self.set_object(robot.node_path(node_name), objects[node_name])
         self.robots[name] = robot
         self.set_transform(robot.path, ov.translation(robot.offset))
-        self.update(skeleton, name)
         return robot
 
     def _robot(self, name: str | None) -> MirroredSkeleton:
@@ -292,7 +313,7 @@ class MeshcatScene:
                 raise ValueError("several robots in the scene: say which one (name=...)")
             return next(iter(self.robots.values()))
         try:
-            return self.robots[_clean(name)]
+            return self.robots[clean_name(name)]
         except KeyError:
             raise KeyError(f"no robot named {name!r}; add it with add_robot()") from None
 
@@ -317,7 +338,7 @@ class MeshcatScene:
     # ------------------------------------------------------------------ overlays
     def overlay_path(self, kind: str, robot: str = "robot") -> str:
         """Path of overlay ``kind`` for ``robot`` (it shares the robot's offset)."""
-        return f"{ROOT}/{_clean(robot)}/overlays/{kind}"
+        return f"{ROOT}/{clean_name(robot)}/overlays/{kind}"
 
     def _ensure(self, prefix: str, make: Callable[[], dict[str, Json]]) -> None:
         if prefix in self._created:
@@ -393,7 +414,7 @@ class MeshcatScene:
         Dots are spaced ``stride`` samples apart; only the newest ``n * stride`` samples
         are kept.
         """
-        prefix = self.overlay_path(f"trail_{_clean(name)}", robot)
+        prefix = self.overlay_path(f"trail_{clean_name(name)}", robot)
         hist = self._trails.setdefault(prefix, deque(maxlen=n * stride))
         hist.append(np.asarray(point, dtype=float))
         self._ensure(prefix, lambda: ov.trail_objects(n, rgba, key=prefix))
