@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import base64
 import html
+import importlib.util
 from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -37,7 +38,11 @@ from .meshcat_geometry import Json, column_major, shape_node_object
 
 ROOT = "/meshcat"
 CAMERA_PATH = "/Cameras/default/rotated/<object>"
-VIEWER_JS = Path(__import__("meshcat").__file__).parent / "viewer" / "dist" / "main.min.js"
+#: MeshCat's built viewer bundle, shipped inside meshcat-python (found without importing
+#: meshcat, whose package import pulls in zmq, tornado and IPython).
+VIEWER_JS = (
+    Path(importlib.util.find_spec("meshcat").origin).parent / "viewer" / "dist" / "main.min.js"
+)
 
 
 def pack(cmd: Json) -> bytes:
