@@ -39,9 +39,9 @@ from .feasibility import linear_restriction_from_proposition
 from .footsteps import FootstepPlan
 from .lip import DiscreteLIP
 from .params import GaitParams, RobustParams
-from .qp import HorizonBuilder, HorizonData, stability_lhs_range, stability_rhs
+from .qp import HorizonBuilder, HorizonData, stability_lhs_range
 from .restriction import NoRestriction, Restriction, make_restriction
-from .solvers import QPProblem, constraint_violation, make_backend
+from .solvers import QPProblem, make_backend
 
 AXES = ("x", "y")
 
@@ -157,6 +157,8 @@ class ISMPC:
                          for _ in AXES]
         self.events: list[InfeasibilityEvent] = []
         self.tick_constraint = tick_constraint
+        self.qp_log: list[QPProblem] | None = None  # set to [] to record feasible QPs
+        self._fast = hasattr(self.backends[0], "solve_bounds")
         if fallback_margin is None:
             fallback_margin = ((gait.sole_length - gait.zmp_box) / 2,
                                (gait.sole_width - gait.zmp_box) / 2)
@@ -199,18 +201,22 @@ class ISMPC:
         """
         state = np.asarray(state, dtype=float)
         mats = self.mats
-        eta, gain, delta = mats.eta, mats.gain, mats.delta
-        w_m = np.asarray(w_m, dtype=float) if self.use_midrange else np.zeros(2)
+        eta, gain = mats.eta, mats.gain
         z0 = state[2]
         x_u = state[0] + state[1] / eta  # Eq. (2)
         hz = self.builder.at(t)
-        b = stability_rhs(mats, x_u, z0, w_m, hz.tail)  # Eq. (15); Eq. (7) if w_m = 0
-        lower = hz.lower - z0  # displacements of the ZMP from x_z^k at samples 1..C
+        shift = (np.asarray(w_m, dtype=float) / eta**2 if self.use_midrange
+                 else np.zeros(2))
+        # Eq. (15) (Eq. (7) when w_m = 0): right-hand side
+        b = gain * (x_u - z0 + shift) - hz.tail
+        lower = hz.lower - z0  # ZMP displacements from x_z^k allowed at samples 1..C
         upper = hz.upper - z0
-        b_min, b_max = stability_lhs_range(mats, 0.0, lower, upper)
-        shift = w_m / eta**2
-        xu_lo = z0 + (b_min + hz.tail) / gain - shift  # Eq. (21) (Eq. (8) if R = 0)
-        xu_hi = z0 + (b_max + hz.tail) / gain - shift
+        zw = mats.zmp_weights
+        b_min = zw @ lower
+        b_max = zw @ upper
+        # Eq. (21) (Eq. (8) when R = 0 and w_m = 0), exact for the sampled QP
+        xu_lo = x_u + (b_min - b) / gain
+        xu_hi = x_u + (b_max - b) / gain
         u0 = np.zeros(2)
         sol = np.zeros((mats.C, 2))
         feasible = np.ones(2, dtype=bool)
@@ -219,9 +225,8 @@ class ISMPC:
         for j in range(2):
             lo, hi = lower[:, j], upper[:, j]
             bj = float(b[j])
-            ok_box = bool(np.all(lo <= hi))
-            if ok_box and b_min[j] <= bj <= b_max[j]:
-                x = self._solve_feasible(j, bj, lo, hi, hz, z0[j])
+            if hz.box_ok[j] and b_min[j] <= bj <= b_max[j]:
+                x = self._solve_feasible(j, bj, lo, hi, hz, float(z0[j]))
                 if x is not None:
                     sol[:, j] = x
                     u0[j] = x[0]
@@ -229,8 +234,7 @@ class ISMPC:
                 reason = "solver failed on a feasible QP"
             else:
                 reason = ""
-            x, s, reason, region = self._fallback(j, bj, lo, hi, hz.tail[j], z0[j], shift[j],
-                                                  reason)
+            x, s, reason, region = self._fallback(j, bj, lo, hi, float(x_u[j]), reason)
             feasible[j] = False
             relax[j] = s
             xu_lo[j], xu_hi[j] = region
@@ -261,17 +265,32 @@ class ISMPC:
             lo_t[0] = max(lo[0], lt)
             hi_t[0] = min(hi[0], ut)
             if lo_t[0] <= hi_t[0]:
-                bmin, bmax = stability_lhs_range(self.mats, 0.0, lo_t, hi_t)
+                w1 = self.mats.zmp_weights[0]
+                bmin = float(self.mats.zmp_weights @ lo) + w1 * (lo_t[0] - lo[0])
+                bmax = float(self.mats.zmp_weights @ hi) + w1 * (hi_t[0] - hi[0])
                 if bmin <= b <= bmax:
                     lo, hi = lo_t, hi_t
-        problem = QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator, lower=lo, upper=hi)
-        res = self.backends[j].solve(problem)
-        if res.ok and constraint_violation(problem, res.x) <= 1e-6:
-            return res.x
-        return None
+        backend = self.backends[j]
+        if self.qp_log is not None:
+            self.qp_log.append(QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator,
+                                         lower=lo.copy(), upper=hi.copy()))
+        if self._fast:
+            x, flag = backend.solve_bounds(b, lo, hi)
+            ok = flag == 1 or flag == 2
+        else:
+            res = backend.solve(QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator,
+                                          lower=lo, upper=hi))
+            x, ok = res.x, res.ok
+        if not ok:
+            return None
+        # independent check of what the solver returned (never apply garbage)
+        z = self.mats.integrator @ x
+        viol = max(abs(float(self.mats.weights @ x) - b), float((lo - z).max()),
+                   float((z - hi).max()))
+        return x if viol <= 1e-6 else None
 
-    def _fallback(self, j: int, b: float, lo: np.ndarray, hi: np.ndarray, tail: float,
-                  z0: float, shift: float, reason: str):
+    def _fallback(self, j: int, b: float, lo: np.ndarray, hi: np.ndarray, x_u: float,
+                  reason: str):
         """Declared fallback for an infeasible QP (see the module docstring).
 
         Returns ``(solution, relaxation, reason, (x_u^m, x_u^M))``.
@@ -284,7 +303,7 @@ class ISMPC:
             hi = np.where(crossed, mid, hi)
             reason = _join(reason, "restricted box empty (Eq. 17 violated)")
         bmin, bmax = stability_lhs_range(mats, 0.0, lo, hi)
-        region = (z0 + (bmin + tail) / mats.gain - shift, z0 + (bmax + tail) / mats.gain - shift)
+        region = (x_u + (bmin - b) / mats.gain, x_u + (bmax - b) / mats.gain)
         need = max(mats.delta * (bmin - b), mats.delta * (b - bmax), 0.0)
         if need > 0:
             reason = _join(reason, "x_u above region" if b > bmax else "x_u below region")

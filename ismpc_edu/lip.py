@@ -87,5 +87,7 @@ class DiscreteLIP:
     def step(self, state: np.ndarray, zmp_velocity, w=0.0) -> np.ndarray:
         """Propagate one step. ``state`` is (3,) or (3, n_axes); inputs broadcast per axis."""
         u = np.asarray(zmp_velocity, dtype=float)
-        w = np.broadcast_to(np.asarray(w, dtype=float), u.shape)
-        return self.Ad @ state + np.multiply.outer(self.Bd, u) + np.multiply.outer(self.Ed, w)
+        w = np.asarray(w, dtype=float)
+        if u.ndim == 0:
+            return self.Ad @ state + self.Bd * u + self.Ed * w
+        return self.Ad @ state + self.Bd[:, None] * u + self.Ed[:, None] * w

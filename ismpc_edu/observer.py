@@ -102,8 +102,11 @@ class DisturbanceObserver:
             return self.state[2].copy()
         zmp = np.asarray(zmp, dtype=float)
         # the ZMP moved (about linearly) from the last to the new measurement: use the mean
-        pred = self.F @ self.state + np.outer(self.G, 0.5 * (self._last_zmp + zmp))
-        innov = np.vstack([com, com_velocity]) - self.H @ pred
+        pred = self.F @ self.state
+        pred += self.G[:, None] * (0.5 * (self._last_zmp + zmp))
+        innov = np.empty((2, 2))
+        innov[0] = com - pred[0]
+        innov[1] = com_velocity - pred[1]
         self.state = pred + self.K @ innov
         self._last_zmp = zmp
         return self.state[2].copy()

@@ -51,6 +51,10 @@ class HorizonMatrices:
         ``eta / (1 - e^{-eta delta})`` of Eq. (7)/(15).
     integrator : (C, C) ndarray
         ``delta * tril(ones)``: maps velocities to ZMP displacements at samples 1..C.
+    zmp_weights : (C,) ndarray
+        Weights of the ZMP samples z_1..z_C in the left side of (7)/(15) written in
+        positions: ``(e^{-(i-1) eta delta} - e^{-i eta delta}) / delta``, last
+        ``e^{-(C-1) eta delta} / delta``.
     """
 
     eta: float
@@ -61,16 +65,22 @@ class HorizonMatrices:
     tail_weights: np.ndarray
     gain: float
     integrator: np.ndarray
+    zmp_weights: np.ndarray
 
     @classmethod
     def build(cls, gait: GaitParams) -> HorizonMatrices:
         eta, delta, C, P = gait.eta, gait.delta, gait.C, gait.P
         i = np.arange(P)
         e = np.exp(-i * eta * delta)
+        a = e[:C]
+        zw = np.empty(C)
+        zw[:-1] = a[:-1] - a[1:]
+        zw[-1] = a[-1]
         return cls(
             eta=eta, delta=delta, C=C, P=P, weights=e[:C].copy(), tail_weights=e[C:].copy(),
             gain=eta / (1.0 - math.exp(-eta * delta)),
             integrator=delta * np.tril(np.ones((C, C))),
+            zmp_weights=zw / delta,
         )
 
 
@@ -90,6 +100,8 @@ class HorizonData:
         ``sum_{i=C}^{P-1} e^{-i eta delta} xdot~_z^{k+i}`` (anticipative tail term).
     tick_lower, tick_upper : (2,) ndarray
         Unrestricted bounds at the next control tick ``t_k + control_dt``.
+    box_ok : (2,) bool ndarray
+        Whether ``lower <= upper`` at every sample (the restricted box is non-empty).
     """
 
     t: float
@@ -100,6 +112,7 @@ class HorizonData:
     tail: np.ndarray
     tick_lower: np.ndarray
     tick_upper: np.ndarray
+    box_ok: np.ndarray
 
 
 class HorizonBuilder:
@@ -123,6 +136,27 @@ class HorizonBuilder:
         self._grid_centres = plan.zmp_centre(dt * np.arange(n))  # (n, 2)
         self._stride = gait.ticks_per_sample
         self._n_grid = n
+        self._precompute()
+
+    def _precompute(self) -> None:
+        """All horizons on the tick grid at once (vectorised), for O(1) :meth:`at`."""
+        C, P, s = self.mats.C, self.mats.P, self._stride
+        n_ticks = self._n_grid - s * P - 1
+        if n_ticks <= 0:
+            self._pre = None
+            return
+        idx = np.arange(n_ticks)[:, None] + s * np.arange(P + 1)[None, :]
+        c = self._grid_centres[idx]  # (n_ticks, P+1, 2)
+        inner = c[:, 1:C + 1]
+        R = self.R[None, :, None]
+        vel = np.diff(c[:, C:], axis=1) / self.mats.delta
+        tail = np.einsum("i,kij->kj", self.mats.tail_weights, vel)
+        lower, upper = inner - self._half + R, inner + self._half - R
+        self._pre = {
+            "lower": lower, "upper": upper, "box_ok": np.all(lower <= upper, axis=1),
+            "c0": c[:, 0], "tail": tail, "tick": self._grid_centres[1:n_ticks + 1],
+        }
+        self._n_pre = n_ticks
 
     def centres(self, t: float) -> np.ndarray:
         """Box centres at ``t + i delta``, i = 0..P, shape (P+1, 2)."""
@@ -135,6 +169,15 @@ class HorizonBuilder:
 
     def at(self, t: float) -> HorizonData:
         """QP data at t_k = t."""
+        j = t / self._dt
+        k = int(round(j))
+        if self._pre is not None and abs(j - k) < 1e-9 and 0 <= k < self._n_pre:
+            p = self._pre
+            c0, ct = p["c0"][k], p["tick"][k]
+            h = self._half
+            return HorizonData(t=t, lower=p["lower"][k], upper=p["upper"][k],
+                               nominal_lower=c0 - h, nominal_upper=c0 + h, tail=p["tail"][k],
+                               tick_lower=ct - h, tick_upper=ct + h, box_ok=p["box_ok"][k])
         c = self.centres(t)
         C = self.mats.C
         inner = c[1:C + 1]
@@ -144,10 +187,12 @@ class HorizonBuilder:
         # box centre at the next control tick: linear in time within [c[0], c[1]] unless a
         # phase changes inside the first interval; evaluate it exactly
         c_tick = self._centre_at(t + self._dt)
+        lower, upper = inner - self._half + R, inner + self._half - R
         return HorizonData(
             t=t,
-            lower=inner - self._half + R,
-            upper=inner + self._half - R,
+            lower=lower,
+            upper=upper,
+            box_ok=np.all(lower <= upper, axis=0),
             nominal_lower=c[0] - self._half,
             nominal_upper=c[0] + self._half,
             tail=tail,
@@ -178,12 +223,8 @@ def stability_lhs_range(mats: HorizonMatrices, z0, lower, upper) -> tuple[np.nda
     has positive weights on ``z_1..z_C``, so its extremes are attained at the bounds.
     The QP is feasible iff ``lower <= upper`` and ``b_min <= b <= b_max``.
     """
-    a = mats.weights
-    w = np.empty_like(a)
-    w[:-1] = a[:-1] - a[1:]
-    w[-1] = a[-1]
-    w = w / mats.delta  # weights of z_1..z_C
+    w = mats.zmp_weights
     z0 = np.asarray(z0)
-    b_min = w @ lower - a[0] * z0 / mats.delta
-    b_max = w @ upper - a[0] * z0 / mats.delta
+    b_min = w @ lower - z0 / mats.delta
+    b_max = w @ upper - z0 / mats.delta
     return b_min, b_max

@@ -70,5 +70,5 @@ def constraint_violation(problem: QPProblem, x: np.ndarray) -> float:
     """Largest violation of the equality and the inequalities by x (for status checks)."""
     eq = abs(float(problem.a @ x) - problem.b)
     z = problem.G @ x
-    ineq = float(np.max(np.maximum(problem.lower - z, 0.0) + np.maximum(z - problem.upper, 0.0)))
+    ineq = max(float((problem.lower - z).max()), float((z - problem.upper).max()), 0.0)
     return max(eq, ineq)

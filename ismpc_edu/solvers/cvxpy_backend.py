@@ -37,7 +37,7 @@ class CvxpyBackend(QPBackend):
             [a @ self.u == self.rhs, displacement >= self.lo, displacement <= self.hi],
         )
 
-        self.soft_weight = cp.Parameter(nonneg=True, name="soft_weight")
+        self.soft_weight = 1e6  # fixed (a Parameter here would make the problem non-DPP)
         self.soft_problem = cp.Problem(
             cp.Minimize(cp.sum_squares(self.u)
                         + self.soft_weight * cp.square(a @ self.u - self.rhs)),
@@ -55,7 +55,8 @@ class CvxpyBackend(QPBackend):
         self.rhs.value = float(problem.b)
         self.lo.value = np.asarray(problem.lower, dtype=float)
         self.hi.value = np.asarray(problem.upper, dtype=float)
-        self.soft_weight.value = float(weight)
+        if weight != self.soft_weight:
+            raise ValueError(f"weight must be {self.soft_weight:g} for the cvxpy backend")
         return self._run(self.soft_problem)
 
     def _run(self, prob: cp.Problem) -> QPSolution:

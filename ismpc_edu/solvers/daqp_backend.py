@@ -21,7 +21,8 @@ _STATUS = {
 
 
 class DaqpBackend(QPBackend):
-    """Solve the IS-MPC QP with ``daqp.solve`` on pre-stacked constraint data."""
+    """Solve the IS-MPC QP with a persistent ``daqp.Model``: the matrices are set up once,
+    each solve only updates the bounds (no allocation)."""
 
     name = "daqp"
 
@@ -30,25 +31,32 @@ class DaqpBackend(QPBackend):
         self._H = np.eye(n)
         self._f = np.zeros(n)
         self._A = np.ascontiguousarray(np.vstack([a[None, :], G]))
-        self._bu = np.empty(n + 1)
-        self._bl = np.empty(n + 1)
+        self._bu = np.zeros(n + 1)
+        self._bl = np.zeros(n + 1)
+        self._bl[1:] = -1.0
+        self._bu[1:] = 1.0
         self._sense = np.zeros(n + 1, dtype=np.int32)
         self._sense[0] = 5  # equality: active and immutable
         self._tol = primal_tol
         self._G = np.ascontiguousarray(G)
+        self._model = daqp.Model()
+        self._model.setup(self._H, self._f, self._A, self._bu, self._bl, self._sense)
+        self._model.settings = {"primal_tol": primal_tol}
 
     def solve(self, problem: QPProblem) -> QPSolution:
-        self._bu[0] = problem.b
-        self._bl[0] = problem.b
-        self._bu[1:] = problem.upper
-        self._bl[1:] = problem.lower
-        x, _fval, flag, _info = daqp.solve(
-            self._H, self._f, self._A, self._bu, self._bl, self._sense,
-            primal_tol=self._tol,
-        )
+        x, flag = self.solve_bounds(problem.b, problem.lower, problem.upper)
         ok = flag in (1, 2)
-        return QPSolution(x=np.asarray(x) if ok else None, ok=ok,
-                          status=_STATUS.get(int(flag), str(flag)))
+        return QPSolution(x=x if ok else None, ok=ok, status=_STATUS.get(int(flag), str(flag)))
+
+    def solve_bounds(self, b: float, lower: np.ndarray, upper: np.ndarray):
+        """Fast path: returns ``(x, exitflag)``; ``x`` is meaningful only if flag is 1 or 2."""
+        bu, bl = self._bu, self._bl
+        bu[0] = bl[0] = b
+        bu[1:] = upper
+        bl[1:] = lower
+        self._model.update(bupper=bu, blower=bl)
+        x, _fval, flag, _info = self._model.solve()
+        return np.array(x), flag
 
     def solve_soft(self, problem: QPProblem, weight: float) -> QPSolution:
         """Minimise ``||u||^2 + weight (a^T u - b)^2`` under the inequalities only."""

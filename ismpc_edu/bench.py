@@ -1,0 +1,100 @@
+"""Benchmarks: QP backends side by side on one recorded QP sequence, and closed loops.
+
+``ismpc-edu bench`` records the QPs of a LIP closed loop (push scenario, robust and
+nominal, both axes), then solves the same sequence with each backend, interleaved in
+rounds so that machine noise hits all of them alike, and reports medians and the largest
+difference of the solutions from the cvxpy reference.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from .footsteps import FootstepPlan
+from .ismpc import ISMPC
+from .params import GaitParams, RobustParams, preset
+from .scenarios import make_scenario
+from .simulate import LoopOptions, simulate_lip
+from .solvers import BACKENDS, QPProblem, make_backend
+
+
+def record_qps(gait: GaitParams, duration: float = 10.0) -> list[QPProblem]:
+    """QPs met by the nominal push closed loop (feasible ones, both axes), in order."""
+    plan = FootstepPlan.generate(gait)
+    ctrl = ISMPC(gait, plan, None)
+    ctrl.qp_log = []
+    sc = make_scenario("push", gait)
+    simulate_lip(gait, ctrl, sc.disturbance, LoopOptions(duration=duration,
+                                                         midrange_source="observer"))
+    return ctrl.qp_log
+
+
+def bench_solvers(problems: list[QPProblem], rounds: int = 3) -> dict[str, Any]:
+    """Median solve time per backend and max |x - x_cvxpy| over the sequence."""
+    C = problems[0].a.size
+    a, G = problems[0].a, problems[0].G
+    backends = {name: make_backend(name, C, a, G) for name in BACKENDS}
+    times: dict[str, list[float]] = {n: [] for n in backends}
+    sols: dict[str, list[np.ndarray]] = {n: [] for n in backends}
+    for rnd in range(rounds):
+        for p in problems:
+            for name, be in backends.items():
+                t0 = time.perf_counter()
+                res = be.solve(p)
+                times[name].append(time.perf_counter() - t0)
+                if rnd == 0:
+                    sols[name].append(res.x if res.ok else np.full(C, np.nan))
+    ref = np.array(sols["cvxpy"])
+    out = {}
+    for name in backends:
+        diff = float(np.nanmax(np.abs(np.array(sols[name]) - ref)))
+        out[name] = {"median_us": float(np.median(times[name]) * 1e6), "max_abs_diff": diff,
+                     "n": len(problems)}
+    return out
+
+
+def bench_closed_loop(gait: GaitParams, duration: float = 10.0) -> dict[str, Any]:
+    """Wall time of the 10 s LIP push closed loop (robust, both axes) per backend."""
+    out = {}
+    for name in BACKENDS:
+        walls = []
+        for _ in range(3 if name == "daqp" else 1):
+            plan = FootstepPlan.generate(gait)
+            ctrl = ISMPC(gait, plan, RobustParams(delta_max=0.08), solver=name)
+            sc = make_scenario("push", gait)
+            res = simulate_lip(gait, ctrl, sc.disturbance,
+                               LoopOptions(duration=duration, midrange_source="observer",
+                                           solver=name))
+            walls.append(res.wall_s)
+        out[name] = {"wall_s": float(np.median(walls)), "steps": int(res.t.size)}
+    return out
+
+
+def run_bench(duration: float = 10.0, include_dart: bool = False) -> dict[str, Any]:
+    """Everything ``ismpc-edu bench`` prints."""
+    gait = preset("paper")
+    problems = record_qps(gait, duration)
+    solvers = bench_solvers(problems)
+    loop = bench_closed_loop(gait, duration)
+    speedup = solvers["cvxpy"]["median_us"] / solvers["daqp"]["median_us"]
+    result: dict[str, Any] = {
+        "reference": "cvxpy", "solvers": solvers, "closed_loop": loop,
+        "speedup_daqp_vs_cvxpy": speedup,
+    }
+    if include_dart:
+        try:
+            from .dart.bench import bench_dart  # type: ignore[import-not-found]
+
+            result["dart"] = bench_dart()
+        except ImportError as exc:  # the DART benchmark lands with the DART plant
+            result["dart"] = {"error": f"not available: {exc}"}
+    try:
+        from .widgets_bench import bench_widget_update  # type: ignore[import-not-found]
+
+        result["widget"] = bench_widget_update()
+    except ImportError:
+        pass
+    return result

@@ -1,0 +1,93 @@
+import numpy as np
+import pytest
+
+from ismpc_edu.disturbances import ConstantPush, Disturbance
+from ismpc_edu.footsteps import FootstepPlan
+from ismpc_edu.ismpc import ISMPC
+from ismpc_edu.params import RobustParams, preset
+from ismpc_edu.simulate import LoopOptions, run_scenario, simulate_lip
+
+
+def closed_loop(solver, robust, duration, disturbance, source="observer"):
+    g = preset("paper")
+    ctrl = ISMPC(g, FootstepPlan.generate(g), robust, solver=solver)
+    return simulate_lip(g, ctrl, disturbance, LoopOptions(duration=duration,
+                                                          midrange_source=source))
+
+
+@pytest.mark.parametrize("robust", [None, RobustParams(delta_max=0.08, r=0.02),
+                                    RobustParams(delta_max=0.08)])
+def test_daqp_and_cvxpy_agree_over_closed_loops(robust):
+    """Same closed loop with both backends: inputs agree to 1e-5 (state drift included)."""
+    dist = ConstantPush(0.71, start=1.5, axis=1)
+    a = closed_loop("daqp", robust, 3.0, dist)
+    b = closed_loop("cvxpy", robust, 3.0, dist)
+    ua = np.diff(a.zmp, axis=0) / 0.01
+    ub = np.diff(b.zmp, axis=0) / 0.01
+    assert a.t.size == b.t.size >= 100
+    assert np.max(np.abs(ua - ub)) <= 1e-5
+    assert len(a.events) == len(b.events)
+
+
+def test_nominal_undisturbed_walk_is_feasible_and_in_the_box():
+    r = run_scenario("none", "nominal", duration=8.0)
+    s = r.summary()
+    assert s["feasible"] and s["infeasible_steps"] == 0
+    assert s["max_zmp_violation"] < 1e-9  # thanks to the next-tick bound
+    assert s["internally_stable"] and not s["zmp_left_foot"]
+    assert s["steps_completed"] == 14
+
+
+def test_nominal_fails_under_the_push_and_reports_it():
+    r = run_scenario("push", "nominal", duration=10.0)
+    s = r.summary()
+    assert not s["feasible"]
+    assert 2.5 < s["first_infeasible_time"] < 3.5
+    assert not s["internally_stable"]
+    assert s["zmp_left_foot"]
+    ev = r.events[0]
+    assert ev.axis == "y" and "region" in ev.reason
+    assert not (ev.x_u_lower <= ev.x_u <= ev.x_u_upper)
+
+
+def test_robust_with_papers_r_is_infeasible_but_internally_stable():
+    r = run_scenario("push", "robust", duration=10.0)
+    s = r.summary()
+    assert r.extra["r"] == pytest.approx(0.071, abs=5e-4)
+    assert s["infeasible_steps"] == 1000  # r > d / (2 T_c): the restricted box is empty
+    assert "restricted box empty" in r.events[0].reason
+    assert s["internally_stable"] and not s["zmp_left_foot"]
+    # leaning against the disturbance: the CoM shifts opposite to the push (+y)
+    assert s["mean_lateral_com_offset"] < -0.015
+
+
+def test_robust_with_admissible_r_leans_and_stays_feasible_longer():
+    rp = RobustParams(delta_max=0.08, r=0.025)
+    r = run_scenario("push", "robust", robust=rp, duration=10.0)
+    s = r.summary()
+    assert s["internally_stable"] and not s["zmp_left_foot"]
+    assert s["mean_lateral_com_offset"] < -0.015
+
+
+def test_infeasible_qp_never_passes_garbage():
+    """A state far outside the region: the event is recorded and the input is finite and
+    within the fallback's relaxed bounds."""
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    ctrl = ISMPC(g, plan, None)
+    c = plan.zmp_centre(2.0)
+    state = np.array([c, [0.0, 3.0], c])  # huge lateral velocity
+    out = ctrl.step(2.0, state)
+    assert not out.feasible[1]
+    ev = [e for e in ctrl.events if e.axis == "y"]
+    assert len(ev) == 1 and ev[0].t == 2.0
+    assert np.all(np.isfinite(out.zmp_velocity))
+    z = c[1] + out.solution[:, 1].cumsum() * g.delta
+    hz = out.horizon
+    cap = (g.sole_width - g.zmp_box) / 2
+    assert np.all(z <= hz.upper[:, 1] + cap + 1e-6)
+    assert "capped" in ev[0].reason
+
+
+def test_disturbance_none_zero():
+    assert np.all(Disturbance().value(3.0) == 0)

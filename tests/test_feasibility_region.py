@@ -1,0 +1,77 @@
+"""The feasibility region is exact: the QP is feasible iff x_u lies inside (21).
+
+Checked against an independent solver (cvxpy + Clarabel on the paper's formulation)."""
+
+import cvxpy as cp
+import numpy as np
+import pytest
+
+from ismpc_edu.feasibility import feasibility_region, feasibility_region_paper
+from ismpc_edu.footsteps import FootstepPlan
+from ismpc_edu.params import preset
+from ismpc_edu.qp import HorizonBuilder
+from ismpc_edu.restriction import LinearRestriction, NoRestriction
+
+
+def qp_feasible(builder, hz, x_u, z0, w_m, axis):
+    m = builder.mats
+    u = cp.Variable(m.C)
+    disp = m.delta * cp.cumsum(u)
+    rhs = -hz.tail[axis] + m.gain * (x_u - z0 + w_m / m.eta**2)
+    prob = cp.Problem(cp.Minimize(cp.sum_squares(u)),
+                      [m.weights @ u == rhs, disp >= hz.lower[:, axis] - z0,
+                       disp <= hz.upper[:, axis] - z0])
+    prob.solve(solver=cp.CLARABEL)
+    return prob.status == cp.OPTIMAL
+
+
+@pytest.mark.parametrize("restriction", [NoRestriction(), LinearRestriction(0.02)])
+@pytest.mark.parametrize("t", [0.4, 1.73, 2.95])
+def test_region_limits_are_the_qp_feasibility_limits(restriction, t):
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    builder = HorizonBuilder(g, plan, restriction)
+    hz = builder.at(t)
+    z0 = plan.zmp_centre(t)
+    w_m = np.array([0.1, -0.3])
+    reg = feasibility_region(builder, hz, z0, w_m)
+    for axis in (0, 1):
+        lo, hi = reg.lower[axis], reg.upper[axis]
+        assert lo < hi
+        eps = 1e-4
+        assert qp_feasible(builder, hz, lo + eps, z0[axis], w_m[axis], axis)
+        assert qp_feasible(builder, hz, hi - eps, z0[axis], w_m[axis], axis)
+        assert not qp_feasible(builder, hz, lo - eps, z0[axis], w_m[axis], axis)
+        assert not qp_feasible(builder, hz, hi + eps, z0[axis], w_m[axis], axis)
+
+
+def test_robust_region_shrinks_by_restriction_and_shifts_by_midrange():
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    t = 1.73
+    z0 = plan.zmp_centre(t)
+    nominal = feasibility_region(HorizonBuilder(g, plan), HorizonBuilder(g, plan).at(t), z0)
+    b = HorizonBuilder(g, plan, LinearRestriction(0.02))
+    robust = feasibility_region(b, b.at(t), z0, w_m=np.array([0.0, 0.71]))
+    # the mid-range shifts the region by -w_m/eta^2 (Eq. 21)
+    shrink = (nominal.upper - nominal.lower) - (robust.upper - robust.lower)
+    assert np.all(shrink > 0)
+    centre_shift = 0.5 * (robust.upper + robust.lower) - 0.5 * (nominal.upper + nominal.lower)
+    assert centre_shift[1] == pytest.approx(-0.71 / g.eta**2, abs=1e-9)
+    assert centre_shift[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_paper_integral_form_agrees_when_zmp_starts_at_the_bound():
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    r = LinearRestriction(0.02)
+    t = 2.95
+    b = HorizonBuilder(g, plan, r)
+    hz = b.at(t)
+    lo0, hi0 = plan.zmp_bounds(t)
+    exact_hi = feasibility_region(b, hz, hi0).upper
+    exact_lo = feasibility_region(b, hz, lo0).lower
+    paper = feasibility_region_paper(g, plan, r, t, n=20001)
+    # same quantity up to the sampling of the restricted bounds between grid points
+    np.testing.assert_allclose(paper.upper, exact_hi, atol=2e-4)
+    np.testing.assert_allclose(paper.lower, exact_lo, atol=2e-4)
