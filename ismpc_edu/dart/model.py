@@ -19,6 +19,7 @@ from pathlib import Path
 import dartpy as dart
 import numpy as np
 
+from ismpc_edu.dart.geometry import rot_y, rotation_error
 from ismpc_edu.dart.nao_description import LEG_JOINTS, nao_urdf
 
 __all__ = [
@@ -50,7 +51,8 @@ def find_nao_urdf() -> Path | None:
     return NAO_URDF if NAO_URDF.is_file() else None
 
 
-def load_nao(path: str | os.PathLike[str] | None = None, name: str = "nao") -> dart.dynamics.Skeleton:
+def load_nao(path: str | os.PathLike[str] | None = None,
+             name: str = "nao") -> dart.dynamics.Skeleton:
     """Load the NAO H25 V4 model as a DART skeleton with a floating base.
 
     Parameters
@@ -114,27 +116,11 @@ class StandingPosture:
     torso_pitch: float = 0.0
 
 
-def _rotvec_error(r_des: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Rotation vector e (world frame) such that exp([e]) @ r = r_des."""
-    re = r_des @ r.T
-    c = np.clip((np.trace(re) - 1.0) / 2.0, -1.0, 1.0)
-    ang = np.arccos(c)
-    v = np.array([re[2, 1] - re[1, 2], re[0, 2] - re[2, 0], re[1, 0] - re[0, 1]])
-    if ang < 1e-9:
-        return 0.5 * v
-    return ang / (2.0 * np.sin(ang)) * v
-
-
-def _rot_y(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
 def set_standing_posture(skel: dart.dynamics.Skeleton,
                          posture: StandingPosture | None = None,
                          ground_height: float = 0.0,
                          max_iter: int = 200,
-                         tol: float = 1e-9) -> float:
+                         tol: float = 1e-14) -> float:
     """Put the robot in a bent-knee double-support posture, soles flat on the ground.
 
     Solves a position-level inverse kinematics problem (Gauss-Newton on the stacked
@@ -174,7 +160,7 @@ def set_standing_posture(skel: dart.dynamics.Skeleton,
         (lsole, np.array([0.0, half, ground_height]), np.eye(3)),
         (rsole, np.array([0.0, -half, ground_height]), np.eye(3)),
     ]
-    r_torso = _rot_y(pst.torso_pitch)
+    r_torso = rot_y(pst.torso_pitch)
     com_des = np.array([pst.com_x, 0.0, ground_height + pst.com_height])
     err_norm = np.inf
     for _ in range(max_iter):
@@ -182,10 +168,10 @@ def set_standing_posture(skel: dart.dynamics.Skeleton,
         for bn, p_des, r_des in targets:
             tf = bn.getWorldTransform()
             rows.append(skel.getWorldJacobian(bn))
-            errs.append(np.concatenate([_rotvec_error(r_des, tf.rotation()),
+            errs.append(np.concatenate([rotation_error(r_des, tf.rotation()),
                                         p_des - tf.translation()]))
         rows.append(skel.getAngularJacobian(torso))
-        errs.append(_rotvec_error(r_torso, torso.getWorldTransform().rotation()))
+        errs.append(rotation_error(r_torso, torso.getWorldTransform().rotation()))
         rows.append(skel.getCOMLinearJacobian())
         errs.append(com_des - skel.getCOM())
         jac = np.vstack(rows)

@@ -1,0 +1,298 @@
+"""The DART world: physics options, flat ground and ramp terrain.
+
+Time step and collision detector
+--------------------------------
+Chosen from the benchmark :func:`benchmark_physics` (run ``python -m ismpc_edu.dart.world``):
+the NAO standing in SERVO mode (zero velocity commands) on the flat ground for 3 s, with the
+wall-clock rate and the contact stability measured for each option.  The figures measured on
+this project's 2-core machine are recorded in ``robots/README.md`` ("Physics").  In short:
+``dt = 1 ms`` with DART's own collision detector (``"dart"``): it gives the four corner
+contacts of a box-box pair, the stiffest and quietest stance and the highest rate; FCL is the
+fall-back (``"fcl"``).  Larger steps make the servo/contact constraints of the stance leg
+visibly soft; smaller steps cost time without changing the result.
+
+Terrain
+-------
+:class:`RampTerrain` is a sequence of contiguous ramps along ``x`` (each a thin box rotated
+about ``y``) between a flat start and a flat end; its profile ``z(x)`` and slope are available
+to planners (:meth:`RampTerrain.height`, :meth:`RampTerrain.slope`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import dartpy as dart
+import numpy as np
+
+__all__ = [
+    "PhysicsOptions",
+    "RampTerrain",
+    "make_world",
+    "make_collision_detector",
+    "flat_ground",
+    "ramp_skeleton",
+    "benchmark_physics",
+]
+
+_DETECTORS = {
+    "fcl": "FCLCollisionDetector",
+    "dart": "DARTCollisionDetector",
+    "bullet": "BulletCollisionDetector",
+    "ode": "OdeCollisionDetector",
+}
+
+
+@dataclass(frozen=True)
+class PhysicsOptions:
+    """Physics settings of the DART world.
+
+    Attributes
+    ----------
+    time_step : float
+        Physics time step, s (the 100 Hz controller holds its commands over
+        ``0.01 / time_step`` steps).
+    collision_detector : str
+        ``"dart"``, ``"fcl"``, ``"bullet"`` or ``"ode"``.
+    friction : float
+        Coulomb friction coefficient of the ground (DART combines the two bodies'
+        coefficients with ``min``; the robot's soles keep DART's default 1.0).
+    gravity : float
+        Gravity acceleration, m/s^2.
+    """
+
+    time_step: float = 0.001
+    collision_detector: str = "dart"
+    friction: float = 1.0
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.time_step <= 0.01:
+            raise ValueError("time_step must be in (0, 0.01] s")
+        if self.collision_detector not in _DETECTORS:
+            raise ValueError(f"collision_detector must be one of {sorted(_DETECTORS)}")
+
+
+def make_collision_detector(name: str) -> dart.collision.CollisionDetector:
+    """Instantiate a DART collision detector by short name (``dart``, ``fcl``, ...)."""
+    cls = getattr(dart.collision, _DETECTORS[name])
+    return cls()
+
+
+@dataclass(frozen=True)
+class RampTerrain:
+    """A sequence of contiguous ramps along ``x``.
+
+    Attributes
+    ----------
+    slopes_deg : tuple of float
+        Slope of each ramp, degrees (positive = uphill when walking towards ``+x``).
+    lengths : tuple of float
+        Horizontal length of each ramp, m (same length as ``slopes_deg``).
+    x_start : float
+        Where the first ramp starts; the ground is flat (``z = 0``) before it and flat at
+        the final height after the last ramp.
+    width : float
+        Width (along ``y``) of the terrain, m.
+    thickness : float
+        Thickness of the boxes, m.
+    """
+
+    slopes_deg: tuple[float, ...] = (1.6, -1.6, 1.6, -1.6)
+    lengths: tuple[float, ...] = (0.4, 0.4, 0.4, 0.4)
+    x_start: float = 0.25
+    width: float = 1.2
+    thickness: float = 0.05
+    _knots: tuple[tuple[float, float], ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if len(self.slopes_deg) != len(self.lengths):
+            raise ValueError("slopes_deg and lengths must have the same length")
+        if any(abs(s) >= 30.0 for s in self.slopes_deg) or any(L <= 0 for L in self.lengths):
+            raise ValueError("slopes must be in (-30, 30) deg and lengths positive")
+        knots = [(self.x_start, 0.0)]
+        for s, L in zip(self.slopes_deg, self.lengths, strict=True):
+            x0, z0 = knots[-1]
+            knots.append((x0 + L, z0 + L * math.tan(math.radians(s))))
+        object.__setattr__(self, "_knots", tuple(knots))
+
+    @property
+    def knots(self) -> np.ndarray:
+        """Profile break points ``(x, z)``, shape ``(n_ramps + 1, 2)``."""
+        return np.array(self._knots)
+
+    def height(self, x: float | np.ndarray) -> float | np.ndarray:
+        """Terrain height ``z(x)`` (flat before the first and after the last ramp)."""
+        k = self.knots
+        return np.interp(x, k[:, 0], k[:, 1])
+
+    def slope(self, x: float | np.ndarray) -> float | np.ndarray:
+        """Terrain slope angle at ``x``, rad (0 on the flat parts)."""
+        k = self.knots
+        ang = np.radians(np.asarray(self.slopes_deg, dtype=float))
+        idx = np.searchsorted(k[:, 0], x, side="right") - 1
+        inside = (idx >= 0) & (idx < len(ang))
+        out = np.where(inside, ang[np.clip(idx, 0, len(ang) - 1)], 0.0)
+        return float(out) if np.ndim(out) == 0 else out
+
+
+def _add_box(body: dart.dynamics.BodyNode, size: np.ndarray, tf: dart.math.Isometry3,
+             rgba: tuple[float, float, float, float], friction: float) -> None:
+    sn = body.createShapeNode(dart.dynamics.BoxShape(size))
+    sn.setRelativeTransform(tf)
+    sn.createVisualAspect().setRGBA(np.array(rgba))
+    sn.createCollisionAspect()
+    sn.createDynamicsAspect().setFrictionCoeff(friction)
+
+
+def flat_ground(length: float = 12.0, width: float = 4.0, thickness: float = 0.1,
+                friction: float = 1.0, name: str = "ground") -> dart.dynamics.Skeleton:
+    """A fixed flat box whose top face is the plane ``z = 0``, centred at the origin."""
+    skel = dart.dynamics.Skeleton(name)
+    _, body = skel.createWeldJointAndBodyNodePair()
+    tf = dart.math.Isometry3()
+    tf.set_translation(np.array([0.0, 0.0, -thickness / 2]))
+    _add_box(body, np.array([length, width, thickness]), tf, (0.75, 0.75, 0.72, 1.0), friction)
+    return skel
+
+
+def ramp_skeleton(terrain: RampTerrain, before: float = 3.0, after: float = 3.0,
+                  friction: float = 1.0, name: str = "ramps") -> dart.dynamics.Skeleton:
+    """A fixed skeleton whose top surface follows ``terrain.height``.
+
+    The flat start (``before`` m long, ending at ``x_start``), each ramp, and the flat end
+    (``after`` m long) are boxes of ``terrain.thickness`` whose top faces join exactly at the
+    profile's break points (the boxes overlap or leave a sliver below the surface only).
+    """
+    skel = dart.dynamics.Skeleton(name)
+    _, body = skel.createWeldJointAndBodyNodePair()
+    k = terrain.knots
+    pts = [(k[0, 0] - before, 0.0)] + [tuple(p) for p in k] + [(k[-1, 0] + after, k[-1, 1])]
+    shades = [(0.72, 0.72, 0.68, 1.0), (0.62, 0.66, 0.72, 1.0)]
+    for i in range(len(pts) - 1):
+        (x0, z0), (x1, z1) = pts[i], pts[i + 1]
+        ang = math.atan2(z1 - z0, x1 - x0)
+        seg = math.hypot(x1 - x0, z1 - z0)
+        normal = np.array([-math.sin(ang), 0.0, math.cos(ang)])
+        centre = np.array([(x0 + x1) / 2, 0.0, (z0 + z1) / 2]) - normal * terrain.thickness / 2
+        tf = dart.math.Isometry3()
+        c, s = math.cos(-ang), math.sin(-ang)
+        tf.set_rotation(np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]))
+        tf.set_translation(centre)
+        size = np.array([seg, terrain.width, terrain.thickness])
+        _add_box(body, size, tf, shades[i % 2], friction)
+    return skel
+
+
+def make_world(terrain: RampTerrain | None = None,
+               physics: PhysicsOptions | None = None) -> dart.simulation.World:
+    """A DART world with gravity, the chosen collision detector and the ground or ramps.
+
+    Parameters
+    ----------
+    terrain : RampTerrain, optional
+        Ramps to walk on; ``None`` for flat ground.
+    physics : PhysicsOptions, optional
+        Time step, collision detector, friction, gravity.
+
+    Returns
+    -------
+    dartpy.simulation.World
+        The world, without the robot (add it with ``world.addSkeleton``).
+    """
+    ph = physics or PhysicsOptions()
+    world = dart.simulation.World()
+    world.setGravity(np.array([0.0, 0.0, -ph.gravity]))
+    world.setTimeStep(ph.time_step)
+    world.getConstraintSolver().setCollisionDetector(
+        make_collision_detector(ph.collision_detector))
+    if terrain is None:
+        world.addSkeleton(flat_ground(friction=ph.friction))
+    else:
+        world.addSkeleton(ramp_skeleton(terrain, friction=ph.friction))
+    return world
+
+
+@dataclass(frozen=True)
+class PhysicsBenchmark:
+    """One benchmark row: options, speed and contact stability of a 3 s SERVO stance."""
+
+    time_step: float
+    collision_detector: str
+    steps_per_s: float
+    realtime_factor: float
+    com_drift_mm: float
+    com_speed_rms_mm_s: float
+    zmp_jitter_mm: float
+    contacts_mean: float
+    fell: bool
+
+
+def benchmark_physics(time_steps: tuple[float, ...] = (0.0005, 0.001, 0.002, 0.005),
+                      detectors: tuple[str, ...] = ("dart", "fcl", "bullet", "ode"),
+                      duration: float = 3.0, com_height: float = 0.26
+                      ) -> list[PhysicsBenchmark]:
+    """Measure speed and contact stability of a standing NAO for each option.
+
+    The robot starts in the bent-knee posture (soles flat on ``z = 0``), its leg joints
+    in SERVO mode with zero velocity commands.  Reported: physics steps per wall-clock
+    second, real-time factor, CoM drift (end minus start, 3D), RMS CoM speed, ZMP jitter
+    (standard deviation of the measured ZMP over the last 2 s) and the mean number of
+    contact points.
+    """
+    from ismpc_edu.dart.measure import ContactSensor, FallDetector
+    from ismpc_edu.dart.model import (
+        StandingPosture,
+        load_nao,
+        set_leg_actuators,
+        set_standing_posture,
+    )
+
+    rows = []
+    for det in detectors:
+        for dt in time_steps:
+            try:
+                world = make_world(physics=PhysicsOptions(time_step=dt, collision_detector=det))
+            except (AttributeError, RuntimeError):
+                continue
+            skel = load_nao()
+            set_standing_posture(skel, StandingPosture(com_height=com_height))
+            set_leg_actuators(skel)
+            world.addSkeleton(skel)
+            sensor = ContactSensor(skel)
+            fall = FallDetector(skel)
+            c0 = skel.getCOM().copy()
+            n = int(round(duration / dt))
+            zmps, speeds, ncont = [], [], []
+            t0 = time.perf_counter()
+            for i in range(n):
+                world.step()
+                if i % max(1, int(round(0.01 / dt))) == 0:
+                    m = sensor.measure(world)
+                    ncont.append(m.n_contacts)
+                    speeds.append(np.linalg.norm(skel.getCOMLinearVelocity()))
+                    if world.getTime() > duration - 2.0 and m.zmp is not None:
+                        zmps.append(m.zmp[:2])
+            wall = time.perf_counter() - t0
+            zmp_arr = np.array(zmps) if zmps else np.full((1, 2), np.nan)
+            rows.append(PhysicsBenchmark(
+                time_step=dt, collision_detector=det, steps_per_s=n / wall,
+                realtime_factor=duration / wall,
+                com_drift_mm=1e3 * float(np.linalg.norm(skel.getCOM() - c0)),
+                com_speed_rms_mm_s=1e3 * float(np.sqrt(np.mean(np.square(speeds)))),
+                zmp_jitter_mm=1e3 * float(np.max(np.std(zmp_arr, axis=0))),
+                contacts_mean=float(np.mean(ncont)),
+                fell=fall.check(world.getTime()) is not None,
+            ))
+    return rows
+
+
+if __name__ == "__main__":  # pragma: no cover - manual benchmark
+    print(f"{'detector':8s} {'dt':>7s} {'steps/s':>9s} {'x RT':>6s} {'drift mm':>9s} "
+          f"{'|v| rms mm/s':>12s} {'ZMP std mm':>10s} {'contacts':>8s} fell")
+    for r in benchmark_physics():
+        print(f"{r.collision_detector:8s} {r.time_step:7.4f} {r.steps_per_s:9.0f} "
+              f"{r.realtime_factor:6.2f} {r.com_drift_mm:9.3f} {r.com_speed_rms_mm_s:12.3f} "
+              f"{r.zmp_jitter_mm:10.3f} {r.contacts_mean:8.1f} {r.fell}")
