@@ -225,3 +225,31 @@ def test_static_html_is_self_contained(scene_and_bot):
     snippet = scene.embed_html(height=300)
     assert snippet.startswith('<div style="height: 300px') and 'srcdoc="' in snippet
     assert "&quot;" in snippet
+
+
+def test_nao_model_maps_completely():
+    model = pytest.importorskip("ismpc_edu.dart.model")
+    sk = model.load_nao()
+    model.set_standing_posture(sk)
+    scene = MeshcatScene()
+    robot = scene.add_robot(sk, "nao")
+    assert robot.skipped == []
+    assert len(robot.node_names) >= 20
+    types = {scene.state.objects[robot.node_path(n)]["object"]["geometries"][0]["type"]
+             for n in robot.node_names}
+    assert types <= {"BoxGeometry", "CylinderGeometry", "SphereGeometry", "BufferGeometry"}
+    for n in robot.node_names:
+        np.testing.assert_allclose(scene.state.transform(robot.node_path(n)),
+                                   sk.getShapeNode(n).getWorldTransform().matrix(), atol=1e-9)
+
+
+def test_viz_package_import_is_light():
+    import subprocess
+    import sys
+
+    code = ("import sys, ismpc_edu.viz as v; "
+            "print(any(m.split('.')[0] in ('meshcat', 'anywidget', 'zmq') "
+            "for m in sys.modules)); print(v.MeshcatScene.__name__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["False", "MeshcatScene"]
