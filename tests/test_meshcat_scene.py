@@ -253,3 +253,20 @@ def test_viz_package_import_is_light():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["False", "MeshcatScene"]
+
+
+def test_show_frame_feeds_robot_and_overlays(scene_and_bot):
+    scene, sk = scene_and_bot
+    set_pose(sk, 2.0)
+    com = np.asarray(sk.getCOM())
+    scene.show_frame(sk, com=com, zmp=[0.01, 0.02], zmp_bounds=ov.Rect(0, 0, 0.1, 0.05),
+                     push_force=[0, 20, 0])
+    np.testing.assert_allclose(scene.state.transform(f"{ROOT}/bot/knee_sphere"),
+                               sk.getShapeNode("knee_sphere").getWorldTransform().matrix())
+    np.testing.assert_allclose(
+        scene.state.transform(scene.overlay_path("com", "bot") + "/sphere")[:3, 3], com)
+    push = scene.state.transform(scene.overlay_path("push", "bot"))
+    np.testing.assert_allclose(push[:3, 3], com)  # arrow tip at the CoM by default
+    assert np.linalg.norm(push[:3, 0]) == pytest.approx(0.2)
+    assert scene.state.animation is None and "viewer.gui.open" in scene.static_html()
+    assert "if (false)" in scene.static_html()

@@ -425,6 +425,43 @@ class MeshcatScene:
         self._ensure(prefix, lambda: ov.trail_objects(n, rgba, key=prefix))
         self._pose_all(prefix, ov.trail_poses(np.array(hist), n, stride))
 
+    def show_frame(
+        self,
+        skeleton: Any = None,
+        robot: str | None = None,
+        *,
+        com: Sequence[float] | None = None,
+        zmp: Sequence[float] | None = None,
+        zmp_bounds: ov.Rect | None = None,
+        zmp_restricted: ov.Rect | None = None,
+        push_point: Sequence[float] | None = None,
+        push_force: Sequence[float] | None = None,
+        trails: bool = True,
+    ) -> None:
+        """One live frame: robot transforms plus whichever overlays are given.
+
+        Takes the same keywords as :meth:`ismpc_edu.viz.recording.RunRecorder.record`,
+        so one simulation loop can feed a live view and a recording alike.
+        """
+        name = self._robot(robot).name
+        self.update(skeleton, name)
+        if com is not None:
+            self.show_com(com, robot=name)
+            if trails:
+                self.show_trail("com", np.asarray(com, dtype=float)[:2], robot=name,
+                                rgba=ov.COLORS["com"])
+        if zmp is not None:
+            self.show_zmp(zmp, robot=name)
+            if trails:
+                self.show_trail("zmp", np.asarray(zmp, dtype=float)[:2], robot=name,
+                                rgba=ov.COLORS["zmp"])
+        if zmp_bounds is not None:
+            self.show_zmp_bounds(zmp_bounds, zmp_restricted, robot=name)
+        if push_force is not None:
+            point = push_point if push_point is not None else com
+            self.show_push(point if point is not None else (0.0, 0.0, 0.0), push_force,
+                           robot=name)
+
     # ------------------------------------------------------------------ camera
     def frame_camera(
         self,
@@ -453,9 +490,15 @@ class MeshcatScene:
 
     # ------------------------------------------------------------------ output
     def static_html(
-        self, title: str = "ismpc_edu MeshCat view", open_controls: bool = False
+        self, title: str = "ismpc_edu MeshCat view", open_controls: bool | None = None
     ) -> str:
-        """A self-contained HTML page of the current scene (and animation, if any)."""
+        """A self-contained HTML page of the current scene (and animation, if any).
+
+        ``open_controls`` opens MeshCat's control panel (default: when animated, so the
+        play / pause / time controls show).
+        """
+        if open_controls is None:
+            open_controls = self.state.animation is not None
         return static_html(self.state.commands(), title=title, open_controls=open_controls)
 
     def save_html(self, path: str | Path, **kwargs: Any) -> Path:
