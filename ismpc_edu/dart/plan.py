@@ -11,7 +11,7 @@ foot), followed by a double support until the next lift-off.  With the regular t
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -140,6 +140,19 @@ class WalkPlan:
             steps.append(Footstep(side, (x, half if side == "L" else -half, 0.0)))
             side = "R" if side == "L" else "L"
         return cls(left0, right0, tuple(steps), **kw)
+
+    def on_terrain(self, height, slope) -> WalkPlan:
+        """The same plan with every footstep's ``z`` and ``pitch`` taken from the terrain.
+
+        ``height(x)`` and ``slope(x)`` (rad, positive uphill along ``+x``) are evaluated at
+        the footstep's ``x`` (e.g. :class:`~ismpc_edu.dart.world.RampTerrain` methods).
+        """
+        def put(f: Footstep) -> Footstep:
+            x, y, _ = f.position
+            return replace(f, position=(x, y, float(height(x))), pitch=-float(slope(x)))
+
+        return replace(self, left_start=put(self.left_start), right_start=put(self.right_start),
+                       steps=tuple(put(s) for s in self.steps))
 
     @property
     def times(self) -> np.ndarray:
