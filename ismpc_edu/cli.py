@@ -34,7 +34,7 @@ def cmd_bounds(args: argparse.Namespace) -> int:
     robust = RobustParams(delta_max=args.delta_max,
                           proposition=2 if args.constant_midrange else 1)
     gait, robust = apply_overrides(gait, robust, args.set or [])
-    b = restriction_slope_bounds(gait, robust.delta_max, robust.proposition)
+    b = restriction_slope_bounds(gait, robust.delta_max, robust.proposition, form=args.form)
     data = b.as_dict()
     _print(data, args.json, f"Bounds on r (Prop. {b.proposition}, Eq. "
                             f"{22 if b.proposition == 1 else 23}), preset {args.preset}:")
@@ -95,6 +95,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--delta-max", type=float, default=0.08, help="Delta^max (m/s^2)")
     b.add_argument("--constant-midrange", action="store_true",
                    help="constant mid-range disturbance: Prop. 2 / Eq. (23)")
+    b.add_argument("--form", default="paper", choices=["paper", "exact"],
+                   help="paper: Eqs. (22)-(23) as printed; exact: corrected beta "
+                        "(see docs/paper_check.md)")
     b.add_argument("--set", action="append", metavar="NAME=VALUE")
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=cmd_bounds)

@@ -162,14 +162,42 @@ class RestrictionBounds:
         }
 
 
+BOUND_FORMS = ("paper", "exact")
+
+
+def beta_per_unit_slope(gait: GaitParams, form: str = "paper") -> float:
+    """beta / r for the linear restriction.
+
+    ``"paper"``: ``delta (1 - e^{-eta T_c})`` as printed in the proof of Prop. 1.
+
+    ``"exact"``: what the recursion gives for the QP as posed, where the ZMP at t_k is a
+    *state* of the extended model (4)/(16), not a free point of the box:
+    ``delta (1 - e^{-eta (T_c - delta)}) * (1 - e^{-eta delta}) / (eta delta)``. The first
+    factor is the proof's own integral over ``[t_{k+1}, t_{k+C}]`` (the printed closed
+    form integrates over ``[t_k, t_{k+C}]``); the second is the share of x_u that the
+    samples after t_{k+1} can still move once ``x_z^{k+1}`` is fixed (0.874 with the
+    paper's values). Measured in closed loop (``docs/paper_check.md``): with r from the
+    paper's form, QPs become infeasible under class disturbances at the MPC rate delta;
+    with the exact form they do not (after an initially feasible state).
+    """
+    eta, d, Tc = gait.eta, gait.delta, gait.control_horizon
+    if form == "paper":
+        return d * (1 - math.exp(-eta * Tc))
+    if form == "exact":
+        return d * (1 - math.exp(-eta * (Tc - d))) * (1 - math.exp(-eta * d)) / (eta * d)
+    raise ParameterError(f"form must be one of {BOUND_FORMS}, got {form!r}")
+
+
 def restriction_slope_bounds(
-    gait: GaitParams, delta_max: float, proposition: int = 1, v_max: float | None = None
+    gait: GaitParams, delta_max: float, proposition: int = 1, v_max: float | None = None,
+    form: str = "paper",
 ) -> RestrictionBounds:
     """Prop. 1 (Eq. 22) or Prop. 2 (Eq. 23) bounds on r for the linear restriction (19).
 
     ``r_min = (gamma^max + mu^max) / (delta (1 - e^{-eta T_c}))``, ``r_max = d / (2 T_c)``.
     ``v_max`` is the largest ZMP velocity of the anticipative tail; by default the
-    largest box-centre speed of the generated plan.
+    largest box-centre speed of the generated plan. ``form="exact"`` replaces the
+    denominator by :func:`beta_per_unit_slope` ``(gait, "exact")``.
     """
     if v_max is None:
         from .footsteps import FootstepPlan
@@ -178,7 +206,7 @@ def restriction_slope_bounds(
     eta = gait.eta
     mu = mu_max(gait, v_max)
     g = gamma_max(gait, delta_max, proposition)
-    beta_per_r = gait.delta * (1 - math.exp(-eta * gait.control_horizon))
+    beta_per_r = beta_per_unit_slope(gait, form)
     r_min = (g + mu) / beta_per_r
     r_max = gait.zmp_box / (2 * gait.control_horizon)
     per_delta = g / delta_max if delta_max > 0 else gamma_max(gait, 1.0, proposition)
@@ -226,7 +254,8 @@ def restriction_margin(
 
 
 def linear_restriction_from_proposition(
-    gait: GaitParams, delta_max: float, proposition: int = 1
+    gait: GaitParams, delta_max: float, proposition: int = 1, form: str = "paper"
 ) -> LinearRestriction:
     """The linear restriction with r = r_min of Eq. (22)/(23) (the paper's choice)."""
-    return LinearRestriction(restriction_slope_bounds(gait, delta_max, proposition).r_min)
+    return LinearRestriction(
+        restriction_slope_bounds(gait, delta_max, proposition, form=form).r_min)

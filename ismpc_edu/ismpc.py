@@ -171,7 +171,8 @@ class ISMPC:
         g = self.gait
         r = robust.r
         if r is None and robust.restriction in ("linear", "saturated"):
-            r = linear_restriction_from_proposition(g, robust.delta_max, robust.proposition).r
+            r = linear_restriction_from_proposition(g, robust.delta_max, robust.proposition,
+                                                    robust.bound_form).r
         return make_restriction(robust.restriction, r=r, saturation=robust.saturation,
                                 time_constant=robust.time_constant, zmp_box=g.zmp_box)
 

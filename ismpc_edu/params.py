@@ -174,6 +174,9 @@ class RobustParams:
         sets ``r`` when ``r`` is None.
     robust_stability : bool
         Use the robust stability constraint (15) with w_m; otherwise (7).
+    bound_form : str
+        ``"paper"`` (Eqs. 22-23 as printed) or ``"exact"`` (see
+        :func:`ismpc_edu.feasibility.beta_per_unit_slope`): how r is computed when None.
     """
 
     delta_max: float = 0.0
@@ -183,8 +186,12 @@ class RobustParams:
     time_constant: float = 0.2
     proposition: int = 1
     robust_stability: bool = True
+    bound_form: str = "paper"
 
     def __post_init__(self) -> None:
+        if self.bound_form not in ("paper", "exact"):
+            raise ParameterError(
+                f"bound_form must be 'paper' or 'exact', got {self.bound_form!r}")
         check_range("delta_max", self.delta_max, 0.0, 20.0, unit="m/s^2")
         if self.restriction not in RESTRICTION_KINDS:
             raise ParameterError(

@@ -153,7 +153,7 @@ class HorizonBuilder:
         tail = np.einsum("i,kij->kj", self.mats.tail_weights, vel)
         lower, upper = inner - self._half + R, inner + self._half - R
         self._pre = {
-            "lower": lower, "upper": upper, "box_ok": np.all(lower <= upper, axis=1),
+            "lower": lower, "upper": upper, "box_ok": np.all(lower <= upper + 1e-12, axis=1),
             "c0": c[:, 0], "tail": tail, "tick": self._grid_centres[1:n_ticks + 1],
         }
         self._n_pre = n_ticks
@@ -192,7 +192,7 @@ class HorizonBuilder:
             t=t,
             lower=lower,
             upper=upper,
-            box_ok=np.all(lower <= upper, axis=0),
+            box_ok=np.all(lower <= upper + 1e-12, axis=0),
             nominal_lower=c[0] - self._half,
             nominal_upper=c[0] + self._half,
             tail=tail,

@@ -179,3 +179,39 @@ def run_scenario(
         "disturbance": sc.disturbance.label,
     })
     return res
+
+
+def minimum_initial_double_support(
+    gait: GaitParams,
+    robust: RobustParams | None = None,
+    candidates: np.ndarray | None = None,
+    steps_after: int = 3,
+) -> float:
+    """Shortest initial double support for which an undisturbed walk has no infeasible QP.
+
+    Why it matters: at t = 0 the CoM rests between the feet (x_u = x_z = midpoint) while
+    the plan moves the ZMP box to the first support foot during the initial double
+    support; the feasibility region (8)/(21) is an e^{-eta tau}-weighted average of the
+    future boxes, so if the box leaves too fast the region moves away from x_u and the
+    first QPs are infeasible. A restriction shrinks the region and needs a longer start.
+
+    Each candidate (default 0.1 .. 2.0 s by 0.05 s) is tried with an undisturbed LIP
+    closed loop covering the initial double support and ``steps_after`` steps; the
+    smallest candidate from which all longer ones also work is returned (inf if none).
+    """
+    if candidates is None:
+        candidates = np.round(np.arange(0.1, 2.0001, 0.05), 3)
+    ok = []
+    for ids in candidates:
+        g = gait.replace(initial_double_support=float(ids))
+        plan = FootstepPlan.generate(g)
+        ctrl = ISMPC(g, plan, robust)
+        dur = float(ids) + steps_after * (g.single_support + g.double_support)
+        res = simulate_lip(g, ctrl, Disturbance(), LoopOptions(duration=dur,
+                                                               midrange_source="zero"))
+        ok.append(bool(res.feasible.all()))
+    ok_arr = np.array(ok)
+    for i in range(len(candidates)):
+        if ok_arr[i:].all():
+            return float(candidates[i])
+    return float("inf")

@@ -1,0 +1,191 @@
+"""Every number of Sect. IV recomputed, and the paper's claims put to the test.
+
+``python -m ismpc_edu.paper_check`` prints the Markdown of ``docs/paper_check.md``.
+Each :class:`Check` holds the paper's value, ours, and whether they agree.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+from .disturbances import check_membership
+from .feasibility import beta_per_unit_slope, gamma_max, restriction_slope_bounds
+from .params import GaitParams, RobustParams, preset
+from .restriction import LinearRestriction
+
+NAO_MASS = 5.1954  # kg, sum of the published link masses (robots/README.md)
+
+
+@dataclass(frozen=True)
+class Check:
+    """One number of the paper against the library's."""
+
+    what: str
+    paper: str
+    ours: str
+    agrees: bool
+    note: str = ""
+
+
+def _f(x: float, n: int = 4) -> str:
+    return f"{x:.{n}g}"
+
+
+def section_iv_checks(gait: GaitParams | None = None) -> list[Check]:
+    """The numbers of Sect. IV and of the formulas they come from."""
+    g = gait or preset("paper")
+    eta = g.eta
+    out: list[Check] = []
+    out.append(Check("eta = sqrt(g / z_c) (Eq. 1), z_c = 0.33 m", "(not printed)",
+                     _f(eta, 5) + " 1/s", True))
+    b1 = restriction_slope_bounds(g, 0.08, 1)
+    out.append(Check("push: r from Eq. (22), Delta^max = 0.08", "0.071", _f(b1.r_min, 4),
+                     round(b1.r_min, 3) == 0.071, "mu^max = " + _f(b1.mu_max, 3)))
+    out.append(Check("push: r <= d / (2 T_c) (Eq. 20)", "r = 0.071 used",
+                     f"r_max = {_f(b1.r_max)}", False,
+                     "0.071 > 0.025: the restricted box (18) is empty from t = 0.35 s on, "
+                     "so Eq. (17) fails and every QP of the paper's robust run is infeasible"))
+    b2 = restriction_slope_bounds(g, 0.28, 2)
+    out.append(Check("ramps: r from Eq. (23), Delta^max = 0.28", "0.035", _f(b2.r_min, 4),
+                     abs(b2.r_min - 0.035) < 5e-4,
+                     "no reading of (22)/(23) with the paper's values gives 0.035; "
+                     f"(22) would give {_f(restriction_slope_bounds(g, 0.28, 1).r_min)}"))
+    out.append(Check("ramps: r <= d / (2 T_c) (Eq. 20)", "r = 0.035 used",
+                     f"r_max = {_f(b2.r_max)}", 0.035 <= b2.r_max,
+                     "0.035 > 0.025 as well"))
+    out.append(Check("ramps: g sin(1.6 deg)", "0.28 m/s^2",
+                     _f(g.gravity * math.sin(math.radians(1.6)), 4) + " m/s^2",
+                     abs(g.gravity * math.sin(math.radians(1.6)) - 0.28) < 0.005,
+                     "rounded up in the paper"))
+    out.append(Check("push: 3.2 N <-> 0.71 m/s^2", "4.5 kg implied",
+                     f"{3.2 / 0.71:.3g} kg; NAO H25 V4 weighs {NAO_MASS} kg -> "
+                     f"{NAO_MASS * 0.71:.3g} N", False,
+                     "we keep the acceleration (0.71 m/s^2) and apply m * a in DART"))
+    out.append(Check("tolerable Delta^max (remark after Prop. 2), Eq. (22)", "(not printed)",
+                     _f(b1.delta_max_tolerable) + " m/s^2", True,
+                     "below the 0.08 of the push scenario"))
+    out.append(Check("tolerable Delta^max, Eq. (23)", "(not printed)",
+                     _f(b2.delta_max_tolerable) + " m/s^2", True,
+                     "below the 0.28 of the ramps scenario"))
+    lin = LinearRestriction(0.071)
+    out.append(Check("beta for R = r t (proof of Prop. 1)", "r delta (1 - e^{-eta T_c})",
+                     "r delta (1 - e^(-eta (T_c - delta))): "
+                     f"{_f(lin.beta_exact(eta, g.delta, g.control_horizon))} vs printed "
+                     f"{_f(lin.beta_paper(eta, g.delta, g.control_horizon))}",
+                     False, "the proof integrates over [t_{k+1}, t_{k+C}]; 0.14 % here, "
+                            "8 % at T_c = 0.3 s"))
+    gp = gamma_max(g, 0.28, 2)
+    out.append(Check("gamma bound, proof of Prop. 2",
+                     "Delta e^{eta delta}(e^{eta delta}-1)/eta^2",
+                     f"Delta (e^(eta delta) - 1)/eta^2 = {_f(gp)}", False,
+                     f"the proof's extra e^(eta delta) = {_f(math.exp(eta * g.delta))} is a "
+                     "typo: Eq. (23) and the integral agree with us"))
+    w = lin.weighted_integral(eta, g.control_horizon)
+    out.append(Check("Eq. (21): restriction term", "int e^{-eta(tau-t_k)} R dtau",
+                     f"eta * int ... = {_f(w)} m (r = 0.071)", False,
+                     f"without eta the term is {_f(w / eta)} m s, not a length: the eta "
+                     "of Eq. (8) must multiply it"))
+    ex = beta_per_unit_slope(g, "exact") / beta_per_unit_slope(g, "paper")
+    out.append(Check("sufficient condition (22)-(23) for the QP with x_z^k as a state",
+                     "as printed", f"needs r larger by {1 / ex:.4g}", False,
+                     "x_z^{k+1} is fixed by the extended model (4), so only the later "
+                     "samples absorb the disturbance (see `beta_per_unit_slope`)"))
+    return out
+
+
+@dataclass(frozen=True)
+class ClaimRun:
+    """One closed-loop run of the claim study."""
+
+    scenario: str
+    controller: str
+    control_dt: float
+    control_horizon: float
+    r: float | None
+    form: str
+    infeasible_steps: int
+    internally_stable: bool
+    zmp_left_foot: bool
+    steps_completed: int
+    satisfiable: bool
+    class_member: bool
+    max_midrange_jump: float
+
+
+def claim_study(duration: float = 10.0) -> list[ClaimRun]:
+    """Nominal vs robust with the paper's parameters, and the parameters under which the
+    guarantee of Props. 1-2 is observed (MPC re-solved every delta, T_c = 0.2 s, a 2 s
+    initial double support, r from the exact form)."""
+    from .simulate import run_scenario
+
+    runs: list[ClaimRun] = []
+    paper = preset("paper")
+    short = paper.replace(control_horizon=0.2, initial_double_support=2.0)
+    cases = [
+        (paper, "paper"),
+        (short.replace(control_dt=0.05), "paper"),
+        (short.replace(control_dt=0.05), "exact"),
+        (short, "exact"),
+    ]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for scenario, dm, prop in (("push", 0.08, 1), ("ramps", 0.28, 2)):
+            for g, form in cases:
+                for controller in ("nominal", "robust"):
+                    if controller == "nominal" and form == "exact":
+                        continue
+                    rp = RobustParams(delta_max=dm, proposition=prop, bound_form=form)
+                    res = run_scenario(scenario, controller, gait=g, robust=rp,
+                                       duration=duration)
+                    s = res.summary()
+                    sat = restriction_slope_bounds(g, dm, prop, form=form).satisfiable
+                    axis = 1 if scenario == "push" else 0
+                    mem = check_membership(res.t, res.w[:, axis], dm, g.delta,
+                                           w_m=res.w_m[:, axis])
+                    runs.append(ClaimRun(
+                        scenario, controller, g.control_dt, g.control_horizon,
+                        res.extra.get("r"), form, s["infeasible_steps"],
+                        s["internally_stable"], s["zmp_left_foot"], s["steps_completed"],
+                        sat, mem.member, mem.max_midrange_jump))
+    return runs
+
+
+def markdown(duration: float = 10.0) -> str:
+    """The whole report as Markdown."""
+    lines = ["# Paper check: Sect. IV recomputed by `ismpc_edu`", "",
+             "Generated by `python -m ismpc_edu.paper_check` (do not edit by hand).", "",
+             "| quantity | paper | ismpc_edu | agrees | note |", "|---|---|---|---|---|"]
+    for c in section_iv_checks():
+        lines.append(f"| {c.what} | {c.paper} | {c.ours} | {'yes' if c.agrees else 'NO'} | "
+                     f"{c.note} |")
+    lines += ["", "## Claims in closed loop (LIP plant, 10 s)", "",
+              "`infeasible` counts controller ticks with an infeasible QP; the declared "
+              "fallback keeps the loop going (README).", "",
+              "| scenario | controller | control dt | T_c | r | r from | (22)/(23) satisfiable | "
+              "w in class (11)-(12) | infeasible | internally stable | ZMP left foot | steps |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in claim_study(duration):
+        rr = "-" if r.r is None else f"{r.r:.4f}"
+        lines.append(f"| {r.scenario} | {r.controller} | {r.control_dt} | {r.control_horizon} | "
+                     f"{rr} | {r.form if r.controller == 'robust' else '-'} | "
+                     f"{r.satisfiable if r.controller == 'robust' else '-'} | "
+                     f"{r.class_member} (max w_m jump {r.max_midrange_jump:.2f}) | "
+                     f"{r.infeasible_steps} | {r.internally_stable} | {r.zmp_left_foot} | "
+                     f"{r.steps_completed} |")
+    lines += ["", "Reading: with the paper's parameters the robust QP is infeasible at every "
+              "tick (r violates Eq. 20) yet, under the fallback, the LIP stays internally "
+              "stable and the ZMP stays on the real sole, while nominal IS-MPC diverges. "
+              "The guarantee itself is observed only where (22)-(23) are satisfiable "
+              "(T_c = 0.2 s), with the MPC re-solved every delta as in the proof and with "
+              "the exact form of the bound; at 100 Hz on a 0.05 s grid sliding by 0.01 s the "
+              "recursion of the proof does not apply and infeasible QPs reappear. The push "
+              "(a 0.71 m/s^2 step) is not a member of the class with Delta^max = 0.08: "
+              "(12) allows the mid-range to change by 0.08 per delta, the step needs 0.71, "
+              "so no proposition covers Sim. 1.", ""]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print(markdown())

@@ -1,0 +1,26 @@
+from ismpc_edu.paper_check import claim_study, section_iv_checks
+
+
+def test_section_iv_table_flags_the_known_disagreements():
+    checks = {c.what: c for c in section_iv_checks()}
+    assert checks["push: r from Eq. (22), Delta^max = 0.08"].agrees
+    assert not checks["ramps: r from Eq. (23), Delta^max = 0.28"].agrees
+    assert not checks["push: r <= d / (2 T_c) (Eq. 20)"].agrees
+    assert "0.0593" in checks["ramps: r from Eq. (23), Delta^max = 0.28"].ours
+
+
+def test_claims_nominal_fails_robust_survives_and_guarantee_where_satisfiable():
+    runs = claim_study(duration=10.0)
+    get = {(r.scenario, r.controller, r.control_dt, r.control_horizon, r.form): r for r in runs}
+    for sc in ("push", "ramps"):
+        nominal = get[(sc, "nominal", 0.01, 1.0, "paper")]
+        robust = get[(sc, "robust", 0.01, 1.0, "paper")]
+        assert not nominal.internally_stable and nominal.zmp_left_foot
+        assert robust.internally_stable and not robust.zmp_left_foot
+        assert robust.infeasible_steps == 1000  # r > d / (2 T_c)
+    exact = get[("ramps", "robust", 0.05, 0.2, "exact")]
+    paper = get[("ramps", "robust", 0.05, 0.2, "paper")]
+    assert exact.satisfiable and exact.class_member
+    assert exact.infeasible_steps == 0
+    assert paper.infeasible_steps > 0  # the printed bound is not sufficient
+    assert not get[("push", "robust", 0.05, 0.2, "paper")].class_member
