@@ -203,7 +203,6 @@ def restriction_slope_bounds(
         from .footsteps import FootstepPlan
 
         v_max = float(FootstepPlan.generate(gait).max_centre_speed().max())
-    eta = gait.eta
     mu = mu_max(gait, v_max)
     g = gamma_max(gait, delta_max, proposition)
     beta_per_r = beta_per_unit_slope(gait, form)
