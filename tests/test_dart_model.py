@@ -104,8 +104,9 @@ def test_stands_still_on_flat_ground_for_3s():
     sensor, fall = ContactSensor(skel), FallDetector(skel)
     c0 = np.array(skel.getCOM())
     zmps, forces = [], []
-    for _tick in range(300):  # 3 s at 1 ms, measured at 100 Hz
-        for _ in range(10):
+    sub = int(round(0.01 / world.getTimeStep()))
+    for _tick in range(300):  # 3 s, measured at 100 Hz
+        for _ in range(sub):
             skel.setCommands(np.zeros(skel.getNumDofs()))
             world.step(False)
             sensor.accumulate(world)

@@ -2,14 +2,16 @@
 
 Time step and collision detector
 --------------------------------
-Chosen from the benchmark :func:`benchmark_physics` (run ``python -m ismpc_edu.dart.world``):
-the NAO standing in SERVO mode (zero velocity commands) on the flat ground for 3 s, with the
-wall-clock rate and the contact stability measured for each option.  The figures measured on
-this project's 2-core machine are recorded in ``robots/README.md`` ("Physics").  In short:
-``dt = 1 ms`` with DART's own collision detector (``"dart"``): it gives the four corner
-contacts of a box-box pair, the stiffest and quietest stance and the highest rate; FCL is the
-fall-back (``"fcl"``).  Larger steps make the servo/contact constraints of the stance leg
-visibly soft; smaller steps cost time without changing the result.
+Chosen from :mod:`ismpc_edu.dart.physics_bench` (``python -m ismpc_edu.dart.physics_bench``):
+the NAO walks the 6-step demo under the 100 Hz kinematic controller for each option, and
+the wall-clock rate and the contact quality (CoM error, measured-vs-LIP ZMP in double and
+single support) are measured.  Figures on this project's 2-core machine are in
+``robots/README.md`` ("Physics").  The default is ``dt = 2 ms`` with DART's own collision
+detector (``"dart"``): all four detectors walk, and at 0.5-2 ms they agree to a fraction of
+a millimetre; at 2 ms the ``"dart"`` detector keeps the double-support ZMP error of 1 ms
+(2.5 vs 2.35 mm RMS, FCL: 4.1 mm) at 1.6 times the speed (8.6 vs 5.5 times real time,
+controller included), while 5 ms starts to degrade (6 mm).  Static standing is useless as a
+benchmark: every option keeps a standing robot still.
 
 Terrain
 -------
@@ -21,7 +23,6 @@ to planners (:meth:`RampTerrain.height`, :meth:`RampTerrain.slope`).
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import dartpy as dart
@@ -34,7 +35,6 @@ __all__ = [
     "make_collision_detector",
     "flat_ground",
     "ramp_skeleton",
-    "benchmark_physics",
 ]
 
 _DETECTORS = {
@@ -63,7 +63,7 @@ class PhysicsOptions:
         Gravity acceleration, m/s^2.
     """
 
-    time_step: float = 0.001
+    time_step: float = 0.002
     collision_detector: str = "dart"
     friction: float = 1.0
     gravity: float = 9.81
@@ -213,86 +213,3 @@ def make_world(terrain: RampTerrain | None = None,
     else:
         world.addSkeleton(ramp_skeleton(terrain, friction=ph.friction))
     return world
-
-
-@dataclass(frozen=True)
-class PhysicsBenchmark:
-    """One benchmark row: options, speed and contact stability of a 3 s SERVO stance."""
-
-    time_step: float
-    collision_detector: str
-    steps_per_s: float
-    realtime_factor: float
-    com_drift_mm: float
-    com_speed_rms_mm_s: float
-    zmp_jitter_mm: float
-    contacts_mean: float
-    fell: bool
-
-
-def benchmark_physics(time_steps: tuple[float, ...] = (0.0005, 0.001, 0.002, 0.005),
-                      detectors: tuple[str, ...] = ("dart", "fcl", "bullet", "ode"),
-                      duration: float = 3.0, com_height: float = 0.26
-                      ) -> list[PhysicsBenchmark]:
-    """Measure speed and contact stability of a standing NAO for each option.
-
-    The robot starts in the bent-knee posture (soles flat on ``z = 0``), its leg joints
-    in SERVO mode with zero velocity commands.  Reported: physics steps per wall-clock
-    second, real-time factor, CoM drift (end minus start, 3D), RMS CoM speed, ZMP jitter
-    (standard deviation of the measured ZMP over the last 2 s) and the mean number of
-    contact points.
-    """
-    from ismpc_edu.dart.measure import ContactSensor, FallDetector
-    from ismpc_edu.dart.model import (
-        StandingPosture,
-        load_nao,
-        set_leg_actuators,
-        set_standing_posture,
-    )
-
-    rows = []
-    for det in detectors:
-        for dt in time_steps:
-            try:
-                world = make_world(physics=PhysicsOptions(time_step=dt, collision_detector=det))
-            except (AttributeError, RuntimeError):
-                continue
-            skel = load_nao()
-            set_standing_posture(skel, StandingPosture(com_height=com_height))
-            set_leg_actuators(skel)
-            world.addSkeleton(skel)
-            sensor = ContactSensor(skel)
-            fall = FallDetector(skel)
-            c0 = skel.getCOM().copy()
-            n = int(round(duration / dt))
-            zmps, speeds, ncont = [], [], []
-            t0 = time.perf_counter()
-            for i in range(n):
-                world.step()
-                if i % max(1, int(round(0.01 / dt))) == 0:
-                    m = sensor.measure(world)
-                    ncont.append(m.n_contacts)
-                    speeds.append(np.linalg.norm(skel.getCOMLinearVelocity()))
-                    if world.getTime() > duration - 2.0 and m.zmp is not None:
-                        zmps.append(m.zmp[:2])
-            wall = time.perf_counter() - t0
-            zmp_arr = np.array(zmps) if zmps else np.full((1, 2), np.nan)
-            rows.append(PhysicsBenchmark(
-                time_step=dt, collision_detector=det, steps_per_s=n / wall,
-                realtime_factor=duration / wall,
-                com_drift_mm=1e3 * float(np.linalg.norm(skel.getCOM() - c0)),
-                com_speed_rms_mm_s=1e3 * float(np.sqrt(np.mean(np.square(speeds)))),
-                zmp_jitter_mm=1e3 * float(np.max(np.std(zmp_arr, axis=0))),
-                contacts_mean=float(np.mean(ncont)),
-                fell=fall.check(world.getTime()) is not None,
-            ))
-    return rows
-
-
-if __name__ == "__main__":  # pragma: no cover - manual benchmark
-    print(f"{'detector':8s} {'dt':>7s} {'steps/s':>9s} {'x RT':>6s} {'drift mm':>9s} "
-          f"{'|v| rms mm/s':>12s} {'ZMP std mm':>10s} {'contacts':>8s} fell")
-    for r in benchmark_physics():
-        print(f"{r.collision_detector:8s} {r.time_step:7.4f} {r.steps_per_s:9.0f} "
-              f"{r.realtime_factor:6.2f} {r.com_drift_mm:9.3f} {r.com_speed_rms_mm_s:12.3f} "
-              f"{r.zmp_jitter_mm:10.3f} {r.contacts_mean:8.1f} {r.fell}")
