@@ -39,9 +39,14 @@ def bench_solvers(problems: list[QPProblem], rounds: int = 3) -> dict[str, Any]:
     backends = {name: make_backend(name, C, a, G) for name in BACKENDS}
     times: dict[str, list[float]] = {n: [] for n in backends}
     sols: dict[str, list[np.ndarray]] = {n: [] for n in backends}
+    # rounds alternate the backends (A B A B ...): each backend solves the whole sequence
+    # in turn, so noise is shared while caches are not polluted solve by solve
     for rnd in range(rounds):
-        for p in problems:
-            for name, be in backends.items():
+        order = list(backends.items())
+        if rnd % 2:
+            order.reverse()
+        for name, be in order:
+            for p in problems:
                 t0 = time.perf_counter()
                 res = be.solve(p)
                 times[name].append(time.perf_counter() - t0)
@@ -56,21 +61,32 @@ def bench_solvers(problems: list[QPProblem], rounds: int = 3) -> dict[str, Any]:
     return out
 
 
-def bench_closed_loop(gait: GaitParams, duration: float = 10.0) -> dict[str, Any]:
-    """Wall time of the 10 s LIP push closed loop (robust, both axes) per backend."""
-    out = {}
-    for name in BACKENDS:
-        walls = []
-        for _ in range(3 if name == "daqp" else 1):
+def bench_closed_loop(gait: GaitParams, duration: float = 10.0,
+                      repeats: int = 5) -> dict[str, Any]:
+    """Wall time (median of ``repeats``) of 10 s LIP closed loops at 100 Hz, both axes.
+
+    Entries: ``daqp`` (robust push, the paper's r: every QP goes through the fallback),
+    ``daqp_nominal_walk`` (undisturbed nominal walk: every QP feasible), ``cvxpy``
+    (robust push, once: it is slow).
+    """
+    cases = [("daqp", "daqp", "push", RobustParams(delta_max=0.08), repeats),
+             ("daqp_nominal_walk", "daqp", "none", None, repeats),
+             ("cvxpy", "cvxpy", "push", RobustParams(delta_max=0.08), 1)]
+    walls: dict[str, list[float]] = {c[0]: [] for c in cases}
+    steps: dict[str, int] = {}
+    for rep in range(repeats):
+        for key, solver, scen, robust, n in cases:
+            if rep >= n:
+                continue
             plan = FootstepPlan.generate(gait)
-            ctrl = ISMPC(gait, plan, RobustParams(delta_max=0.08), solver=name)
-            sc = make_scenario("push", gait)
+            ctrl = ISMPC(gait, plan, robust, solver=solver)
+            sc = make_scenario(scen, gait)
             res = simulate_lip(gait, ctrl, sc.disturbance,
                                LoopOptions(duration=duration, midrange_source="observer",
-                                           solver=name))
-            walls.append(res.wall_s)
-        out[name] = {"wall_s": float(np.median(walls)), "steps": int(res.t.size)}
-    return out
+                                           solver=solver))
+            walls[key].append(res.wall_s)
+            steps[key] = int(res.t.size)
+    return {k: {"wall_s": float(np.median(v)), "steps": steps[k]} for k, v in walls.items()}
 
 
 def run_bench(duration: float = 10.0, include_dart: bool = False) -> dict[str, Any]:

@@ -15,6 +15,7 @@ estimate ``w_hat``, which sets ``w_m^k = w_hat(t_k)``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.linalg as sla
@@ -61,21 +62,7 @@ class DisturbanceObserver:
     def __init__(self, eta: float, dt: float, params: ObserverParams | None = None) -> None:
         self.params = params or ObserverParams()
         self.eta, self.dt = eta, dt
-        A = np.array([[0.0, 1.0, 0.0], [eta**2, 0.0, 1.0], [0.0, 0.0, 0.0]])
-        B = np.array([[0.0], [-(eta**2)], [0.0]])
-        M = np.zeros((4, 4))
-        M[:3, :3] = A
-        M[:3, 3:] = B
-        E = sla.expm(M * dt)
-        self.F = E[:3, :3]
-        self.G = E[:3, 3]
-        self.H = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-        p = self.params
-        Q = np.diag([1e-10, 1e-8, p.disturbance_rate**2 * dt])
-        Rm = np.diag([p.position_noise**2, p.velocity_noise**2])
-        P = sla.solve_discrete_are(self.F.T, self.H.T, Q, Rm)
-        S = self.H @ P @ self.H.T + Rm
-        self.K = P @ self.H.T @ np.linalg.inv(S)  # (3, 2) gain of the a-priori form
+        self.F, self.G, self.H, self.K = _observer_matrices(eta, dt, self.params)
         self.state = np.zeros((3, 2))
         self._last_zmp = np.zeros(2)
         self._initialised = False
@@ -115,3 +102,23 @@ class DisturbanceObserver:
     def estimate(self) -> np.ndarray:
         """Current w_hat (2,)."""
         return self.state[2].copy()
+
+
+@lru_cache(maxsize=32)
+def _observer_matrices(eta: float, dt: float, params: ObserverParams):
+    """Exact discretisation and steady-state Kalman gain (cached: widgets rebuild often)."""
+    A = np.array([[0.0, 1.0, 0.0], [eta**2, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    B = np.array([[0.0], [-(eta**2)], [0.0]])
+    M = np.zeros((4, 4))
+    M[:3, :3] = A
+    M[:3, 3:] = B
+    E = sla.expm(M * dt)
+    F = E[:3, :3]
+    G = E[:3, 3]
+    H = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    Q = np.diag([1e-10, 1e-8, params.disturbance_rate**2 * dt])
+    Rm = np.diag([params.position_noise**2, params.velocity_noise**2])
+    P = sla.solve_discrete_are(F.T, H.T, Q, Rm)
+    S = H @ P @ H.T + Rm
+    K = P @ H.T @ np.linalg.inv(S)  # (3, 2) gain of the a-priori form
+    return F, G, H, K
