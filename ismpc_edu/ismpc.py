@@ -45,6 +45,12 @@ from .solvers import QPProblem, make_backend
 
 AXES = ("x", "y")
 
+#: Tolerance on x_u when deciding feasibility (m): 1 micrometre. A worst-case class member
+#: drives x_u onto the region's limit (the exact bound of Props. 1-2 is tight), where the
+#: solver's own tolerance (1e-9 on each constraint) accumulates to ~1e-7 m; within the
+#: tolerance the right-hand side of (15) is clipped to the attainable range.
+FEAS_TOL_XU = 1e-6
+
 
 @dataclass(frozen=True)
 class InfeasibilityEvent:
@@ -226,7 +232,9 @@ class ISMPC:
         for j in range(2):
             lo, hi = lower[:, j], upper[:, j]
             bj = float(b[j])
-            if hz.box_ok[j] and b_min[j] <= bj <= b_max[j]:
+            tol = FEAS_TOL_XU * gain
+            if hz.box_ok[j] and b_min[j] - tol <= bj <= b_max[j] + tol:
+                bj = min(max(bj, float(b_min[j])), float(b_max[j]))
                 x = self._solve_feasible(j, bj, lo, hi, hz, float(z0[j]))
                 if x is not None:
                     sol[:, j] = x

@@ -152,6 +152,45 @@ def claim_study(duration: float = 10.0) -> list[ClaimRun]:
     return runs
 
 
+def worst_case_study(seeds: int = 12, duration: float = 8.0) -> list[dict]:
+    """Runs with infeasible QPs out of ``2 * seeds`` (random and worst-case members of the
+    class), r from the printed bound vs the exact one, MPC re-solved every delta,
+    T_c = 0.2 s, 2 s initial double support, mid-range known (oracle)."""
+    from .disturbances import RandomClassDisturbance
+    from .footsteps import FootstepPlan
+    from .ismpc import ISMPC
+    from .simulate import LoopOptions, simulate_lip
+
+    g = preset("paper").replace(control_horizon=0.2, control_dt=0.05,
+                                initial_double_support=2.0)
+    rows = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for prop, dm in ((2, 0.05), (2, 0.28), (1, 0.05)):
+            for form in ("paper", "exact"):
+                b = restriction_slope_bounds(g, dm, prop, form=form)
+                bad = 0
+                ticks = 0
+                for seed in range(seeds):
+                    for worst in (False, True):
+                        d = RandomClassDisturbance(
+                            delta_max=dm, delta=g.delta, duration=duration, seed=seed,
+                            step_fraction=1.0 if prop == 1 else 0.0, worst_case=worst,
+                            midrange_bound=0.3)
+                        c = ISMPC(g, FootstepPlan.generate(g),
+                                  RobustParams(delta_max=dm, r=b.r_min, proposition=prop))
+                        r = simulate_lip(g, c, d, LoopOptions(duration=duration,
+                                                              midrange_source="oracle"))
+                        n = int((~r.feasible.all(axis=1)).sum())
+                        bad += n > 0
+                        ticks += n
+                rows.append({"proposition": prop, "delta_max": dm, "form": form,
+                             "r": b.r_min, "satisfiable": b.satisfiable,
+                             "runs_with_infeasible_qp": bad, "runs": 2 * seeds,
+                             "infeasible_ticks": ticks})
+    return rows
+
+
 def markdown(duration: float = 10.0) -> str:
     """The whole report as Markdown."""
     lines = ["# Paper check: Sect. IV recomputed by `ismpc_edu`", "",
@@ -183,7 +222,23 @@ def markdown(duration: float = 10.0) -> str:
               "recursion of the proof does not apply and infeasible QPs reappear. The push "
               "(a 0.71 m/s^2 step) is not a member of the class with Delta^max = 0.08: "
               "(12) allows the mid-range to change by 0.08 per delta, the step needs 0.71, "
-              "so no proposition covers Sim. 1.", ""]
+              "so no proposition covers Sim. 1.", "",
+              "## Is the sufficient condition sufficient? Random and worst-case members",
+              "",
+              "MPC re-solved every delta = 0.05 s, T_c = 0.2 s (so that (22)-(23) can be "
+              "met), T_p = 2 s, initial double support 2 s, mid-range known to the "
+              "controller, 12 seeds x (random, worst-case bang-bang), 8 s each.", "",
+              "| Prop. | Delta^max | r from | r | runs with an infeasible QP | "
+              "infeasible ticks |", "|---|---|---|---|---|---|"]
+    for row in worst_case_study():
+        lines.append(f"| {row['proposition']} | {row['delta_max']} | {row['form']} | "
+                     f"{row['r']:.4f} | {row['runs_with_infeasible_qp']} / {row['runs']} | "
+                     f"{row['infeasible_ticks']} |")
+    lines += ["", "The printed bounds (22)-(23) are not sufficient for the QP as posed "
+              "(x_z^k a state of model (4)); with the exact form "
+              "(`ismpc_edu.feasibility.beta_per_unit_slope`) no run had an infeasible QP "
+              "(tested also by `tests/test_propositions_closed_loop.py`, property-based).",
+              ""]
     return "\n".join(lines)
 
 
