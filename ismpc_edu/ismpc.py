@@ -165,6 +165,8 @@ class ISMPC:
         self.tick_constraint = tick_constraint
         self.qp_log: list[QPProblem] | None = None  # set to [] to record feasible QPs
         self._fast = hasattr(self.backends[0], "solve_bounds")
+        self._tick_ratio = self.mats.delta / gait.control_dt
+        self._w1 = float(self.mats.zmp_weights[0])
         if fallback_margin is None:
             fallback_margin = ((gait.sole_length - gait.zmp_box) / 2,
                                (gait.sole_width - gait.zmp_box) / 2)
@@ -235,7 +237,8 @@ class ISMPC:
             tol = FEAS_TOL_XU * gain
             if hz.box_ok[j] and b_min[j] - tol <= bj <= b_max[j] + tol:
                 bj = min(max(bj, float(b_min[j])), float(b_max[j]))
-                x = self._solve_feasible(j, bj, lo, hi, hz, float(z0[j]))
+                x = self._solve_feasible(j, bj, lo, hi, hz, float(z0[j]),
+                                         (float(b_min[j]), float(b_max[j])))
                 if x is not None:
                     sol[:, j] = x
                     u0[j] = x[0]
@@ -258,27 +261,26 @@ class ISMPC:
                           events=new_events)
 
     def _solve_feasible(self, j: int, b: float, lo: np.ndarray, hi: np.ndarray,
-                        hz: HorizonData, z0: float) -> np.ndarray | None:
+                        hz: HorizonData, z0: float, b_range: tuple[float, float]
+                        ) -> np.ndarray | None:
         """Solve the (feasible) QP of axis j; add the next-tick ZMP bound when compatible.
 
         The paper samples the ZMP constraint every delta. The applied ZMP moves for one
         control period only, so we also bound it at ``t_k + control_dt``: this is a bound
         on ``z_1 = x_z^k + delta xdot_z^k`` scaled by ``delta / control_dt``. It is used
         only when the QP stays feasible with it (it never makes a feasible QP infeasible).
+        ``lo`` and ``hi`` are modified in place.
         """
         if self.tick_constraint:
-            ratio = self.mats.delta / self.gait.control_dt
-            lt = (hz.tick_lower[j] - z0) * ratio
-            ut = (hz.tick_upper[j] - z0) * ratio
-            lo_t, hi_t = lo.copy(), hi.copy()
-            lo_t[0] = max(lo[0], lt)
-            hi_t[0] = min(hi[0], ut)
-            if lo_t[0] <= hi_t[0]:
-                w1 = self.mats.zmp_weights[0]
-                bmin = float(self.mats.zmp_weights @ lo) + w1 * (lo_t[0] - lo[0])
-                bmax = float(self.mats.zmp_weights @ hi) + w1 * (hi_t[0] - hi[0])
-                if bmin <= b <= bmax:
-                    lo, hi = lo_t, hi_t
+            lt = (hz.tick_lower[j] - z0) * self._tick_ratio
+            ut = (hz.tick_upper[j] - z0) * self._tick_ratio
+            lo0, hi0 = lo[0], hi[0]
+            new_lo, new_hi = max(lo0, lt), min(hi0, ut)
+            if new_lo <= new_hi:
+                w1 = self._w1
+                if (b_range[0] + w1 * (new_lo - lo0) <= b
+                        <= b_range[1] + w1 * (new_hi - hi0)):
+                    lo[0], hi[0] = new_lo, new_hi
         backend = self.backends[j]
         if self.qp_log is not None:
             self.qp_log.append(QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator,
