@@ -258,3 +258,14 @@ def linear_restriction_from_proposition(
     """The linear restriction with r = r_min of Eq. (22)/(23) (the paper's choice)."""
     return LinearRestriction(
         restriction_slope_bounds(gait, delta_max, proposition, form=form).r_min)
+
+
+def feasibility_region_at(
+    gait: GaitParams, plan, t: float, zmp, w_m=(0.0, 0.0),
+    restriction: Restriction | None = None,
+) -> FeasibilityRegion:
+    """Feasibility region (8) / robust region (21) at time t for the current ZMP ``zmp``
+    (2,), mid-range ``w_m`` (2,) and a restriction (None: nominal), from the plan."""
+    builder = HorizonBuilder(gait, plan, restriction)
+    return feasibility_region(builder, builder.at(t), np.asarray(zmp, dtype=float),
+                              np.asarray(w_m, dtype=float))

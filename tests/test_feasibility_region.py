@@ -75,3 +75,19 @@ def test_paper_integral_form_agrees_when_zmp_starts_at_the_bound():
     # same quantity up to the sampling of the restricted bounds between grid points
     np.testing.assert_allclose(paper.upper, exact_hi, atol=2e-4)
     np.testing.assert_allclose(paper.lower, exact_lo, atol=2e-4)
+
+
+def test_region_at_convenience_matches_controller_limits():
+    from ismpc_edu.feasibility import feasibility_region_at
+    from ismpc_edu.ismpc import ISMPC
+
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    ctrl = ISMPC(g, plan, None)
+    z = plan.zmp_centre(2.2)
+    state = np.array([z, [0.0, 0.0], z])
+    out = ctrl.step(2.2, state)
+    reg = feasibility_region_at(g, plan, 2.2, z)
+    np.testing.assert_allclose(reg.lower, out.x_u_lower, atol=1e-12)
+    np.testing.assert_allclose(reg.upper, out.x_u_upper, atol=1e-12)
+    assert reg.contains(out.x_u).all()
