@@ -90,4 +90,4 @@ def test_region_at_convenience_matches_controller_limits():
     reg = feasibility_region_at(g, plan, 2.2, z)
     np.testing.assert_allclose(reg.lower, out.x_u_lower, atol=1e-12)
     np.testing.assert_allclose(reg.upper, out.x_u_upper, atol=1e-12)
-    assert reg.contains(out.x_u).all()
+    np.testing.assert_array_equal(reg.contains(out.x_u), out.feasible)
