@@ -103,12 +103,19 @@ class DartWalker:
         Kinematic controller mode: ``"ramp"`` (joint velocities ramped over the tick towards
         end-of-tick references, the default) or ``"hold"`` (zero-order hold), see
         :mod:`ismpc_edu.dart.kinematic`.
+    push_point : str
+        Where an ``external_force`` acts on the torso: ``"com"`` (the torso point at the
+        whole-body CoM, default) or ``"torso_com"`` (see :meth:`_push_offset`).
     """
 
     def __init__(self, plan: WalkPlan, walking_height: float = DEFAULT_WALKING_HEIGHT,
                  terrain: RampTerrain | None = None, physics: PhysicsOptions | None = None,
                  gains: KinematicGains | None = None, control_dt: float = 0.01,
-                 com_x_offset: float = 0.0, mode: str = "ramp") -> None:
+                 com_x_offset: float = 0.0, mode: str = "ramp",
+                 push_point: str = "com") -> None:
+        if push_point not in ("com", "torso_com"):
+            raise ValueError("push_point must be 'com' or 'torso_com'")
+        self.push_point = push_point
         self.plan = plan
         self.height = walking_height
         self.terrain = terrain
@@ -152,6 +159,20 @@ class DartWalker:
         """Simulation time, s."""
         return float(self.world.getTime())
 
+    def _push_offset(self) -> np.ndarray:
+        """Point of the torso (torso frame) where a push is applied.
+
+        ``push_point="com"``: the point of the torso at the whole-body CoM, so a force ``F``
+        is exactly the paper's disturbance ``w = F / m`` of Eq. (9), with no extra moment
+        about the CoM.  ``"torso_com"``: the torso's own CoM, about 0.09 m higher, whose
+        moment shifts the ZMP by ``(z_c + 0.09) w / g`` instead of ``z_c w / g`` (35 % more).
+        """
+        if self.push_point == "torso_com":
+            return self._torso_com
+        tf = self._torso.getWorldTransform()
+        com = np.array(self.skel.getCOM())
+        return np.array(tf.rotation()).T @ (com - np.array(tf.translation()))
+
     def ground_height(self, x: float) -> float:
         """Terrain height under ``x``."""
         return float(self.terrain.height(x)) if self.terrain is not None else 0.0
@@ -188,7 +209,8 @@ class DartWalker:
             Desired horizontal CoM position and velocity at the *end* of the tick
             (``t + control_dt``; at its start in ``"hold"`` mode).
         external_force : array-like (3,), optional
-            Force applied at the torso CoM during the whole period (e.g. a push), N.
+            Force applied to the torso during the whole period (e.g. a push), N, at the
+            point chosen by ``push_point``.
         com_z, com_vz : float, optional
             Desired CoM height and vertical velocity; default ``walking_height`` above the
             terrain under the desired CoM.
@@ -212,10 +234,12 @@ class DartWalker:
                                  left, right, torso_rotation=rpy_matrix(0.0, 0.0, yaw))
         kin = self.controller.compute(target)
         force = None if external_force is None else np.asarray(external_force, dtype=float)
+        if force is not None:
+            offset = self._push_offset()
         for i in range(self.substeps):
             self.controller.apply_substep(i, self.substeps)
             if force is not None:
-                self._torso.setExtForce(force, self._torso_com, False, True)
+                self._torso.setExtForce(force, offset, False, True)
             self.world.step(False)
             self.sensor.accumulate(self.world)
         if force is not None:

@@ -2,7 +2,7 @@
 
 Time step and collision detector
 --------------------------------
-Chosen from :mod:`ismpc_edu.dart.physics_bench` (``python -m ismpc_edu.dart.physics_bench``):
+Chosen from :func:`ismpc_edu.dart.bench.benchmark_physics` (``python -m ismpc_edu.dart.bench``):
 the NAO walks the 6-step demo under the 100 Hz kinematic controller for each option, and
 the wall-clock rate and the contact quality (CoM error, measured-vs-LIP ZMP in double and
 single support) are measured.  Figures on this project's 2-core machine are in

@@ -1,8 +1,13 @@
-"""Benchmark of the physics options: time step and collision detector.
+"""DART benchmarks: the closed loop's speed (``ismpc-edu bench --dart``) and the physics
+options (time step and collision detector).
 
-Run ``python -m ismpc_edu.dart.physics_bench``.  For each option the NAO walks the 6-step
-demo (:func:`ismpc_edu.dart.walker.lip_com_reference`, 0.1 m strides, 5 s) under the
-kinematic controller at 100 Hz, and the benchmark reports the wall-clock rate (physics steps
+:func:`bench_dart` times the 10 s push scenario (robust IS-MPC, controller, observer and
+kinematic control included) and reports how many times faster than real time it runs.
+
+:func:`benchmark_physics` (``python -m ismpc_edu.dart.bench``) compares the physics
+options.  For each option the NAO walks the 6-step demo
+(:func:`ismpc_edu.dart.walker.lip_com_reference`, 0.1 m strides, 5 s) under the kinematic
+controller at 100 Hz, and the benchmark reports the wall-clock rate (physics steps
 per second and real-time factor, controller and measurements included) and the contact
 quality: CoM tracking error, and the RMS distance between the measured ZMP and the LIP ZMP
 reference in double support (where a stiff contact should give ~the reference).  A static
@@ -13,6 +18,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -20,7 +26,7 @@ from ismpc_edu.dart.plan import WalkPlan
 from ismpc_edu.dart.walker import DartWalker, lip_com_reference
 from ismpc_edu.dart.world import PhysicsOptions
 
-__all__ = ["PhysicsBenchmark", "benchmark_physics"]
+__all__ = ["PhysicsBenchmark", "benchmark_physics", "bench_dart"]
 
 
 @dataclass(frozen=True)
@@ -74,6 +80,35 @@ def benchmark_physics(time_steps: tuple[float, ...] = (0.0005, 0.001, 0.002, 0.0
                 zmp_ss_rms_mm=1e3 * float(np.sqrt(np.mean(np.square(ss)))) if ss else np.nan,
             ))
     return rows
+
+
+def bench_dart(duration: float = 10.0, repeats: int = 1) -> dict[str, Any]:
+    """Wall time of the DART push scenario (robust and nominal IS-MPC), best of ``repeats``.
+
+    Returns a dict per controller with ``wall_s``, ``sim_time_s``, ``realtime_factor``,
+    ``steps_completed``, ``fell``, plus the physics settings.
+    """
+    from ismpc_edu.dart.simulate_dart import run_dart_scenario
+
+    out: dict[str, Any] = {}
+    for ctrl in ("robust", "nominal"):
+        best = None
+        for _ in range(max(1, repeats)):
+            t0 = time.perf_counter()
+            res = run_dart_scenario("push", ctrl, duration=duration)
+            total = time.perf_counter() - t0
+            if best is None or total < best[0]:
+                best = (total, res)
+        total, res = best
+        s = res.summary()
+        out[f"push_{ctrl}"] = {
+            "wall_s": total, "loop_wall_s": float(res.wall_s), "sim_time_s": s["sim_time_s"],
+            "realtime_factor": s["sim_time_s"] / total,
+            "steps_completed": s["steps_completed"], "fell": s["fell"],
+        }
+    ph = PhysicsOptions()
+    out["physics"] = {"time_step": ph.time_step, "collision_detector": ph.collision_detector}
+    return out
 
 
 def _main() -> None:  # pragma: no cover - manual benchmark
