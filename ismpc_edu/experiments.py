@@ -10,8 +10,8 @@ Everything here is plain library code (the notebooks only explain and call it):
 * :func:`infeasibility_sweep` -- Props. 1-2 put to the test: many runs over a grid of
   (Delta^max, r) with random and worst-case class members, counting infeasible QPs,
   classified as below / at / above the bound ``r_min`` of Eq. (22) or (23).
-* :func:`paper_check` -- every number of Sect. IV recomputed from the library, each with
-  the paper's value and whether they agree.
+* :func:`checks_html`, :func:`rows_html` -- tables for the notebooks (the paper check
+  itself is :mod:`ismpc_edu.paper_check`).
 """
 
 from __future__ import annotations
@@ -75,6 +75,9 @@ class MidrangeDisturbance(Disturbance):
         mid-range), ``"step"`` jumps at ``start`` (like the paper's push, which is then
         *outside* the class at its onset unless ``|w_m| <= Delta^max``). With
         ``Delta^max = 0`` the onset is always a step.
+    midrange_bound : float
+        The varying part of the mid-range is reflected into ``[-bound, bound]`` (keeps a
+        long worst-case walk on screen; every jump stays within Delta^max).
     """
 
     w_m: float = 0.0
@@ -88,6 +91,7 @@ class MidrangeDisturbance(Disturbance):
     duration: float = 12.0
     hold: float = 0.01
     onset: str = "ramp"
+    midrange_bound: float = math.inf
     _member: RandomClassDisturbance = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -104,6 +108,7 @@ class MidrangeDisturbance(Disturbance):
             delta_max=self.delta_max, delta=self.delta, duration=self.duration,
             seed=self.seed, step_fraction=1.0 if self.varying else 0.0, hold=self.hold,
             start=self.member_start, worst_case=self.worst_case, axes=(self.axis,),
+            midrange_bound=self.midrange_bound,
         )
 
     @property
@@ -233,6 +238,7 @@ class SweepResult:
     proposition: int
     seeds: tuple[int, ...]
     midrange: float = 0.0
+    form: str = "paper"
     wall_s: float = 0.0
 
     @property
@@ -328,7 +334,8 @@ class SweepResult:
             sc = a.scatter(dm.ravel(), self.r.ravel(), c=frac.ravel(), cmap="RdYlGn_r",
                            vmin=0, vmax=1, s=120, edgecolors="k")
             a.plot(self.delta_max, self.r_min, "b-", lw=2,
-                   label=f"$r_{{min}}$, Eq. ({22 if self.proposition == 1 else 23})")
+                   label=f"$r_{{min}}$, Eq. ({22 if self.proposition == 1 else 23}), "
+                         f"{self.form} form")
             a.axhline(self.r_max, color="k", ls="--", lw=2, label="$r_{max}=d/(2T_c)$ (20)")
             a.set_xlabel(r"$\Delta^{max}$ [m/s$^2$]")
             a.set_ylabel("r [m/s]")
@@ -352,6 +359,7 @@ def infeasibility_sweep(
     midrange: float = 0.0,
     start: float = 0.0,
     cap_at_r_max: bool = False,
+    form: str = "paper",
     progress: Any = None,
 ) -> SweepResult:
     """Props. 1-2 put to the test on the LIP: count infeasible QPs over a grid.
@@ -368,6 +376,9 @@ def infeasibility_sweep(
 
     Parameters
     ----------
+    form : {"paper", "exact"}
+        Which form of the bound gives ``r_min``: as printed in (22)/(23), or the exact
+        one for the QP as posed (:func:`ismpc_edu.feasibility.beta_per_unit_slope`).
     progress : callable, optional
         Called as ``progress(done, total)`` after each run (e.g. to move a progress bar).
     """
@@ -378,8 +389,8 @@ def infeasibility_sweep(
     dm = np.asarray(delta_max, dtype=float)
     plan = FootstepPlan.generate(gait)
     v_max = float(plan.max_centre_speed().max())
-    r_min = np.array([restriction_slope_bounds(gait, float(d), proposition, v_max).r_min
-                      for d in dm])
+    r_min = np.array([restriction_slope_bounds(gait, float(d), proposition, v_max,
+                                               form=form).r_min for d in dm])
     r_max = gait.zmp_box / (2 * gait.control_horizon)
     if r_values is not None:
         r = np.tile(np.asarray(r_values, dtype=float), (dm.size, 1))
@@ -420,178 +431,45 @@ def infeasibility_sweep(
                        infeasible=infeasible, ticks=ticks, stable=stable,
                        initially_feasible=first_ok, breaks=breaks,
                        proposition=proposition, seeds=tuple(int(s) for s in seeds),
-                       midrange=float(midrange), wall_s=time.perf_counter() - t0)
+                       midrange=float(midrange), form=form, wall_s=time.perf_counter() - t0)
 
 
 # --------------------------------------------------------------------------- paper check
 
 
-@dataclass(frozen=True)
-class CheckRow:
-    """One number of the paper next to its recomputation.
-
-    Attributes
-    ----------
-    item : str
-        What is checked (with the equation number).
-    paper : str
-        The paper's value or expression, as printed.
-    recomputed : str
-        What the library gives.
-    agrees : bool
-        Whether they agree (within the paper's printed precision).
-    note : str
-        Why they differ, or what the agreement means.
-    """
-
-    item: str
-    paper: str
-    recomputed: str
-    agrees: bool
-    note: str = ""
-
-
-def _fmt(x: float, digits: int = 4) -> str:
-    return f"{x:.{digits}g}"
-
-
-def paper_check(gait: GaitParams | None = None, nao_mass: float | None = None,
-                closed_loop: bool = True) -> list[CheckRow]:
-    """Recompute every number of Sect. IV (and the related formulas) from the library.
-
-    Parameters
-    ----------
-    gait : GaitParams
-        Defaults to the ``paper`` preset.
-    nao_mass : float, optional
-        Mass of the NAO model (kg); by default the project's NAO model
-        (:func:`ismpc_edu.dart.nao_description.total_mass`) if importable.
-    closed_loop : bool
-        Also run the two LIP scenarios with the paper's r (a fraction of a second each).
-
-    Returns
-    -------
-    list of CheckRow
-    """
-    from .restriction import LinearRestriction
-
-    g = gait or preset("paper")
-    eta, delta, Tc, d = g.eta, g.delta, g.control_horizon, g.zmp_box
-    rows: list[CheckRow] = []
-    rows.append(CheckRow(
-        "eta = sqrt(g / z_c), Eq. (1)", "z_c = 0.33 m (eta not printed)",
-        f"eta = {eta:.4f} 1/s, e^(eta delta) = {math.exp(eta * delta):.4f}", True,
-        "Input to every bound below."))
-    b1 = restriction_slope_bounds(g, 0.08, 1)
-    rows.append(CheckRow(
-        "r for the push, Eq. (22), Delta^max = 0.08", "r = 0.071",
-        f"r_min = {b1.r_min:.5f}", abs(b1.r_min - 0.071) < 5e-4,
-        f"mu^max = {b1.mu_max:.2g} m is negligible; gamma^max = {b1.gamma_max:.4g} m."))
-    b2 = restriction_slope_bounds(g, 0.28, 2)
-    dm_035 = 0.035 / b2.r_min * 0.28
-    rows.append(CheckRow(
-        "r for the ramps, Eq. (23), Delta^max = 0.28", "r = 0.035",
-        f"r_min = {b2.r_min:.5f}", abs(b2.r_min - 0.035) < 5e-4,
-        f"(23) gives {b2.r_min:.4f}, not 0.035; 0.035 would correspond to Delta^max = "
-        f"{dm_035:.3f} m/s^2 in (23)."))
-    r_max = d / (2 * Tc)
-    rows.append(CheckRow(
-        "upper bound r_max = d / (2 T_c), Eq. (20)", "r <= d/(2 T_c) with d = 0.05, T_c = 1",
-        f"r_max = {r_max:.4f} m/s", False,
-        f"Both of the paper's slopes (0.071 and 0.035) exceed r_max = {r_max:g}: (20), and "
-        "so (17), is violated; (22) and (23) cannot hold for the paper's Delta^max."))
-    for r_paper in (0.071, 0.035):
-        lr = LinearRestriction(r_paper)
-        tc = lr.crossing_time(d, Tc)
-        rows.append(CheckRow(
-            f"restricted box with r = {r_paper}, Eq. (17)-(18)", "|R(t)| <= d/2 on [0, T_c]",
-            f"R(T_c) = {lr.peak(Tc):.3f} m > d/2 = {d / 2:g} m; empty from t = {tc:.2f} s",
-            False, "The restricted ZMP constraint (18) is empty for the rest of the control "
-                   "horizon, so every QP with this r is infeasible as posed."))
-    tol1 = b1.delta_max_tolerable
-    tol2 = restriction_slope_bounds(g, 0.28, 2).delta_max_tolerable
-    rows.append(CheckRow(
-        "tolerable Delta^max (remark after Prop. 2)", "Delta^max = 0.08 (push), 0.28 (ramps)",
-        f"Prop. 1: {tol1:.4f}; Prop. 2: {tol2:.4f} m/s^2", False,
-        "Equating both sides of (22)/(23): the largest range amplitude for which the "
-        "propositions can guarantee anything with the paper's d and T_c."))
-    e = math.exp(eta * delta)
-    rows.append(CheckRow(
-        "gamma bound in the proof of Prop. 2 vs Eq. (23)",
-        "proof: Delta e^(eta delta) (e^(eta delta) - 1) / eta^2; (23): Delta (e^(eta delta)-1)"
-        " / eta^2",
-        f"(1/eta) int_0^delta e^(eta s) Delta ds = Delta (e^(eta delta) - 1)/eta^2 "
-        f"= {0.28 * (e - 1) / eta**2:.5f} (Delta = 0.28)", False,
-        f"The proof carries an extra factor e^(eta delta) = {e:.4f}; the integral and "
-        "Eq. (23) agree without it (the library uses (23))."))
-    shrink_eta = LinearRestriction(0.071).weighted_integral(eta, Tc)
-    shrink_plain = shrink_eta / eta
-    rows.append(CheckRow(
-        "restriction integral in the robust region, Eq. (21)",
-        "int e^(-eta tau) R dtau (no factor eta)",
-        f"r = 0.071: eta int e^(-eta tau) R dtau = {shrink_eta:.4f} m vs without eta "
-        f"{shrink_plain:.4f} m", False,
-        "Eq. (8) carries eta in front of the integrals it restricts, and R and the region "
-        "are in metres: the factor eta is missing in (21). The exact QP region "
-        "(ismpc_edu.feasibility) shrinks by the eta-weighted value."))
-    lr = LinearRestriction(0.071)
-    bp, bx = lr.beta_paper(eta, delta, Tc), lr.beta_exact(eta, delta, Tc)
-    bn = lr.beta(eta, delta, Tc)
-    rows.append(CheckRow(
-        "beta for the linear restriction (proof of Prop. 1)", "beta = r delta (1 - e^(-eta T_c))",
-        f"r = 0.071: printed {bp:.6f}, exact r delta (1 - e^(-eta (T_c - delta))) {bx:.6f}, "
-        f"quadrature {bn:.6f}", abs(bp - bx) / bx < 1e-3,
-        f"Relative difference {abs(bp - bx) / bx:.2%}: the printed form slightly "
-        "overestimates beta (so (22) is slightly optimistic)."))
-    m_paper = 3.2 / 0.71
-    if nao_mass is None:
-        try:
-            from .dart.nao_description import total_mass
-
-            nao_mass = float(total_mass())
-        except Exception:  # noqa: BLE001 - DART model optional here
-            nao_mass = None
-    if nao_mass is not None:
-        rows.append(CheckRow(
-            "push 3.2 N <-> w = 0.71 m/s^2, Eq. (9)", "3.2 N, w = 0.71 m/s^2",
-            f"implied mass 3.2 / 0.71 = {m_paper:.3f} kg; NAO model {nao_mass:.4f} kg -> "
-            f"w = {3.2 / nao_mass:.3f} m/s^2", abs(m_paper - nao_mass) < 0.05,
-            "w = F / m: the paper's numbers imply a 4.5 kg robot, lighter than the NAO."))
-    w_ramp = g.gravity * math.sin(math.radians(1.6))
-    rows.append(CheckRow(
-        "ramp disturbance g sin(1.6 deg)", "+-0.28 m/s^2", f"{w_ramp:.4f} m/s^2",
-        abs(w_ramp - 0.28) < 0.01, "Agrees to the printed precision (0.274 rounds to 0.27)."))
-    if closed_loop:
-        from .simulate import run_scenario
-
-        for sc in ("push", "ramps"):
-            res = run_scenario(sc, "robust", gait=g, duration=10.0)
-            s = res.summary()
-            frac = s["infeasible_steps"] / max(res.t.size, 1)
-            rows.append(CheckRow(
-                f"LIP closed loop '{sc}' with the paper's r (robust IS-MPC)",
-                "recursively feasible (Props. 1-2)",
-                f"r = {s['r']:.4f}: {s['infeasible_steps']} of {res.t.size} QPs infeasible "
-                f"({frac:.0%}); internally stable: {s['internally_stable']}",
-                s["infeasible_steps"] == 0,
-                "The restricted box is empty (r > r_max), so the QPs are infeasible as posed; "
-                "what keeps the gait is the controller's declared fallback "
-                "(ismpc_edu.ismpc)."))
-    return rows
-
-
-def check_rows_html(rows: Sequence[CheckRow]) -> str:
-    """An HTML table of :func:`paper_check` rows (agreeing rows green, others red)."""
+def checks_html(checks: Sequence[Any]) -> str:
+    """An HTML table of :func:`ismpc_edu.paper_check.section_iv_checks` rows (agreeing
+    rows green, the others red), readable on a projector."""
     import html
 
-    head = ("<tr><th>item</th><th>paper</th><th>recomputed</th><th>agrees</th>"
+    head = ("<tr><th>quantity</th><th>paper</th><th>ismpc_edu</th><th>agrees</th>"
             "<th>note</th></tr>")
     body = []
-    for r in rows:
-        colour = "#d9f2d9" if r.agrees else "#f9d6d5"
+    for c in checks:
+        colour = "#d9f2d9" if c.agrees else "#f9d6d5"
         body.append(
-            f"<tr style='background:{colour}'><td>{html.escape(r.item)}</td>"
-            f"<td>{html.escape(r.paper)}</td><td>{html.escape(r.recomputed)}</td>"
-            f"<td><b>{'yes' if r.agrees else 'NO'}</b></td><td>{html.escape(r.note)}</td></tr>")
+            f"<tr style='background:{colour}'><td>{html.escape(c.what)}</td>"
+            f"<td>{html.escape(c.paper)}</td><td>{html.escape(c.ours)}</td>"
+            f"<td><b>{'yes' if c.agrees else 'NO'}</b></td><td>{html.escape(c.note)}</td></tr>")
     return ("<table style='font-size:15px;border-collapse:collapse' border='1' "
             "cellpadding='5'>" + head + "".join(body) + "</table>")
+
+
+def rows_html(rows: Sequence[dict[str, Any]], float_fmt: str = "{:.4g}") -> str:
+    """A plain HTML table of dict rows (e.g. :meth:`SweepResult.table`)."""
+    import html
+
+    if not rows:
+        return "<p>(no rows)</p>"
+    keys = list(rows[0])
+    head = "".join(f"<th>{html.escape(str(k))}</th>" for k in keys)
+
+    def cell(v: Any) -> str:
+        if isinstance(v, float):
+            return float_fmt.format(v)
+        return html.escape(str(v))
+
+    body = "".join("<tr>" + "".join(f"<td>{cell(r.get(k))}</td>" for k in keys) + "</tr>"
+                   for r in rows)
+    return ("<table style='font-size:15px;border-collapse:collapse' border='1' "
+            f"cellpadding='4'><tr>{head}</tr>{body}</table>")
