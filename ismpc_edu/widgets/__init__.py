@@ -1,0 +1,21 @@
+"""Notebook dashboards: ipywidgets controls + matplotlib figures updated in place.
+
+One module per notebook dashboard; each dashboard is a class with ``.widget`` (the
+ipywidgets container to display), its controls as attributes, ``.update()`` (recompute
+and redraw in place) and attributes holding what was computed last.
+
+=====================================  ==============================================
+module                                 notebook
+=====================================  ==============================================
+:mod:`.lip_dashboard`                  01 LIP and divergent component, Eqs. (1)-(3)
+:mod:`.nominal_dashboard`              02 nominal IS-MPC, Eqs. (4)-(8)
+:mod:`.disturbance_dashboard`          03 disturbance class (11)-(12), Eq. (15)
+:mod:`.restriction_dashboard`          04 restriction, region (21), Props. 1-2
+:mod:`.sweep_dashboard`                05 Props. 1-2 put to the test
+:mod:`.dart_dashboard`                 07-08 NAO in DART (runs start from a button)
+=====================================  ==============================================
+"""
+
+from .base import Dashboard, FigurePane, new_figure, using_ipympl
+
+__all__ = ["Dashboard", "FigurePane", "new_figure", "using_ipympl"]

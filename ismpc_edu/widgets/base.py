@@ -1,0 +1,291 @@
+"""Common machinery of the notebook dashboards (ipywidgets + matplotlib, in place).
+
+A dashboard is a :class:`Dashboard`: sliders (attributes), a figure whose artists are
+created once, and :meth:`Dashboard.update` which recomputes (``compute``), moves the
+existing artists (``draw``: ``set_data`` on the same ``Line2D`` objects) and asks the
+canvas to redraw. Nothing is re-created, so an update costs one recompute plus one Agg
+render.
+
+Figures
+-------
+With the ipympl backend (``%matplotlib widget``) the figure's canvas *is* an ipywidget
+and is placed in the dashboard; ``draw_idle`` renders in the kernel with Agg and sends
+the image. With any other backend (tests, ``inline``, plain scripts) the figure is a
+bare :class:`matplotlib.figure.Figure` on an Agg canvas, shown through an
+:class:`ipywidgets.Image` whose PNG is refreshed on each update, so dashboards work in
+every front end (and in Voila) either way.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import ipywidgets as widgets
+import matplotlib
+import numpy as np
+
+from ..viz.plots import PROJECTOR_STYLE
+
+#: Figure resolution: ipympl multiplies it by the screen's pixel ratio; 80 keeps an
+#: update cheap while the projector style keeps text large.
+DPI = 80
+
+
+def using_ipympl() -> bool:
+    """Whether matplotlib's current backend is ipympl (``%matplotlib widget``)."""
+    backend = matplotlib.get_backend().lower()
+    return "ipympl" in backend or backend == "widget" or "backend_nbagg" in backend
+
+
+def new_figure(figsize: tuple[float, float], nrows: int = 1, ncols: int = 1,
+               **subplot_kw: Any):
+    """A projector-styled figure and its axes, not displayed by pyplot.
+
+    Returns ``(fig, axes)`` with ``axes`` a 2-d array (``squeeze=False``).
+    """
+    with matplotlib.rc_context(PROJECTOR_STYLE):
+        if using_ipympl():
+            import matplotlib.pyplot as plt
+
+            with plt.ioff():
+                fig = plt.figure(figsize=figsize, dpi=DPI)
+            canvas = fig.canvas
+            for attr, value in (("header_visible", False), ("footer_visible", False),
+                                ("resizable", False), ("toolbar_position", "right")):
+                with contextlib.suppress(Exception):
+                    setattr(canvas, attr, value)
+        else:
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            from matplotlib.figure import Figure
+
+            fig = Figure(figsize=figsize, dpi=DPI)
+            FigureCanvasAgg(fig)
+        axes = fig.subplots(nrows, ncols, squeeze=False, **subplot_kw)
+    return fig, axes
+
+
+class FigurePane:
+    """The displayable side of a figure, with blitting of the artists that move.
+
+    ``animated`` artists are drawn on top of a cached background (axes, ticks, legends,
+    static lines): an update restores the background, draws the moving artists and
+    blits, which is what keeps a LIP-level update within a blink. A full redraw is done
+    on the first call, after :meth:`invalidate` (e.g. axis limits changed), and whenever
+    the front end asks for one (ipympl calls ``canvas.draw``, whose ``draw_event`` caches
+    the background again).
+
+    With ipympl the canvas *is* the widget (``blit`` sends the changed pixels); otherwise
+    the Agg buffer is encoded as a PNG into an :class:`ipywidgets.Image`.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        Made by :func:`new_figure`.
+    animated : list of matplotlib artists
+        Artists changed by updates.
+    """
+
+    def __init__(self, fig, animated: list[Any] | None = None) -> None:
+        self.fig = fig
+        self.interactive = isinstance(fig.canvas, widgets.DOMWidget)
+        if self.interactive:
+            self.widget: widgets.Widget = fig.canvas
+        else:
+            self.widget = widgets.Image(format="png")
+        self.animated = list(animated or [])
+        for a in self.animated:
+            a.set_animated(True)
+        self._background = None
+        self._stale = True
+        self.renders = 0
+        self.full_renders = 0
+        fig.canvas.mpl_connect("draw_event", self._on_draw)
+
+    def _on_draw(self, _event: Any = None) -> None:
+        canvas = self.fig.canvas
+        self._background = canvas.copy_from_bbox(self.fig.bbox)
+        self._draw_animated()
+
+    def _draw_animated(self) -> None:
+        for a in self.animated:
+            if a.get_visible():
+                self.fig.draw_artist(a)
+
+    def invalidate(self) -> None:
+        """The background changed (limits, static artists): next redraw is full."""
+        self._stale = True
+
+    def redraw(self) -> None:
+        """Render the update: blit the animated artists, or a full draw when stale."""
+        canvas = self.fig.canvas
+        if self._stale or self._background is None:
+            canvas.draw()  # fires draw_event -> background cached + animated drawn
+            self._stale = False
+            self.full_renders += 1
+        else:
+            canvas.restore_region(self._background)
+            self._draw_animated()
+            canvas.blit(self.fig.bbox)
+        if not self.interactive:
+            import matplotlib.image as mimage
+
+            buf = io.BytesIO()
+            mimage.imsave(buf, np.asarray(canvas.buffer_rgba()), format="png")
+            self.widget.value = buf.getvalue()
+        self.renders += 1
+
+    def render_agg(self) -> None:
+        """A full Agg render now (what a fresh view of the figure costs)."""
+        self.fig.canvas.draw()
+
+    def pixels(self) -> np.ndarray:
+        """Copy of the rendered RGBA buffer (for tests)."""
+        return np.asarray(self.fig.canvas.buffer_rgba()).copy()
+
+
+def set_limits(pane: FigurePane, ax, xlim: tuple[float, float] | None = None,
+               ylim: tuple[float, float] | None = None, tol: float = 1e-9) -> None:
+    """Set axis limits; if they change, mark the pane for a full redraw."""
+    for lim, get, put in ((xlim, ax.get_xlim, ax.set_xlim), (ylim, ax.get_ylim, ax.set_ylim)):
+        if lim is None:
+            continue
+        old = get()
+        if abs(old[0] - lim[0]) > tol or abs(old[1] - lim[1]) > tol:
+            put(*lim)
+            pane.invalidate()
+
+
+def nice_limits(lo: float, hi: float, quantum: float) -> tuple[float, float]:
+    """Round limits outwards to multiples of ``quantum`` (few full redraws)."""
+    return (float(np.floor(lo / quantum) * quantum), float(np.ceil(hi / quantum) * quantum))
+
+
+@dataclass
+class UpdateTiming:
+    """Wall time of the last update (ms): recompute, artists, canvas redraw request."""
+
+    compute_ms: float = 0.0
+    draw_ms: float = 0.0
+    redraw_ms: float = 0.0
+
+    @property
+    def total_ms(self) -> float:
+        return self.compute_ms + self.draw_ms + self.redraw_ms
+
+
+def slider(description: str, value: float, lo: float, hi: float, step: float,
+           fmt: str = ".3f", continuous: bool = True, width: str = "420px") -> widgets.FloatSlider:
+    """A wide float slider with a readable label (for projectors)."""
+    return widgets.FloatSlider(
+        value=value, min=lo, max=hi, step=step, description=description,
+        readout_format=fmt, continuous_update=continuous,
+        style={"description_width": "150px"}, layout=widgets.Layout(width=width),
+    )
+
+
+class Dashboard:
+    """Base class: sliders -> :meth:`compute` -> :meth:`draw` -> canvas redraw.
+
+    Subclasses create their controls and figure in ``__init__``, call
+    :meth:`_watch` on the controls, build ``self.widget`` and call :meth:`update` once.
+
+    Attributes
+    ----------
+    widget : ipywidgets.Widget
+        The whole dashboard (display it, or serve its notebook with Voila).
+    timing : UpdateTiming
+        Wall time of the last update.
+    n_updates : int
+        Number of updates so far (a slider change makes exactly one).
+    """
+
+    widget: widgets.Widget
+    pane: FigurePane
+
+    def __init__(self) -> None:
+        self.timing = UpdateTiming()
+        self.n_updates = 0
+        self._held = 0
+        self._pending = False
+        self.status = widgets.HTML(layout=widgets.Layout(min_width="420px"))
+
+    # -------------------------------------------------------------- to implement
+    def compute(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def draw(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    # -------------------------------------------------------------- machinery
+    def _watch(self, *controls: widgets.ValueWidget) -> None:
+        for c in controls:
+            c.observe(self._on_change, names="value")
+
+    def _on_change(self, _change: Any = None) -> None:
+        if self._held:
+            self._pending = True
+            return
+        self.update()
+
+    @contextlib.contextmanager
+    def hold(self) -> Iterator[None]:
+        """Change several controls, update once at the end::
+
+            with dash.hold():
+                dash.delta_max.value = 0.1
+                dash.r.value = 0.02
+        """
+        self._held += 1
+        try:
+            yield
+        finally:
+            self._held -= 1
+            if self._held == 0 and self._pending:
+                self._pending = False
+                self.update()
+
+    def update(self) -> None:
+        """Recompute, move the existing artists, request a redraw."""
+        t0 = time.perf_counter()
+        self.compute()
+        t1 = time.perf_counter()
+        self.draw()
+        t2 = time.perf_counter()
+        self.pane.redraw()
+        t3 = time.perf_counter()
+        self.timing = UpdateTiming((t1 - t0) * 1e3, (t2 - t1) * 1e3, (t3 - t2) * 1e3)
+        self.n_updates += 1
+
+    def _ipython_display_(self) -> None:  # pragma: no cover - needs a front end
+        from IPython.display import display
+
+        display(self.widget)
+
+
+def finite_limits(*arrays: np.ndarray, pad: float = 0.1, clip: tuple[float, float] | None = None
+                  ) -> tuple[float, float]:
+    """Axis limits covering the finite values of ``arrays`` (padded), optionally clipped."""
+    vals = np.concatenate([np.ravel(a)[np.isfinite(np.ravel(a))] for a in arrays])
+    if vals.size == 0:
+        return (-1.0, 1.0)
+    lo, hi = float(vals.min()), float(vals.max())
+    span = max(hi - lo, 1e-6)
+    lo, hi = lo - pad * span, hi + pad * span
+    if clip is not None:
+        lo, hi = max(lo, clip[0]), min(hi, clip[1])
+    return lo, hi
+
+
+def html_status(items: list[tuple[str, str, bool | None]]) -> str:
+    """Status lines for a dashboard: ``(label, value, ok)``, ok colours green/red/none."""
+    out = []
+    for label, value, ok in items:
+        colour = {True: "#1a7f37", False: "#cf222e", None: "#24292f"}[ok]
+        out.append(f"<div style='font-size:16px;line-height:1.5'><b>{label}</b>: "
+                   f"<span style='color:{colour}'>{value}</span></div>")
+    return "".join(out)

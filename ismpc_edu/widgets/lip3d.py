@@ -1,0 +1,112 @@
+"""A 3D view of a LIP closed loop in MeshCat: footsteps, CoM, ZMP, ZMP bounds, push.
+
+The LIP has no body, so the view shows what the model has: the footstep plan (ZMP
+constraint boxes), the CoM as a sphere at height ``z_c`` with its drop line, the ZMP, the
+current ZMP bounds (5) and the restricted box at the end of the first prediction interval
+(18), the path of the CoM, and the disturbance as an arrow (scaled by the robot mass).
+It uses :class:`ismpc_edu.viz.meshcat_scene.MeshcatScene`: ``backend="widget"`` for the
+live view over the kernel connection, ``"memory"`` for tests and static pages.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..result import SimulationResult
+from ..viz import meshcat_overlays as ov
+from ..viz.meshcat_geometry import buffer_geometry, material, scene_object
+from ..viz.meshcat_scene import MeshcatScene
+
+#: Mass used to draw the disturbance w as a force arrow (the paper's 3.2 N / 0.71 m/s^2).
+ARROW_MASS = 4.5
+
+
+class LipScene:
+    """MeshCat view of a LIP run at a chosen instant.
+
+    Parameters
+    ----------
+    backend : {"widget", "memory", "server"}
+        See :class:`~ismpc_edu.viz.meshcat_scene.MeshcatScene`.
+    height : int
+        View height in pixels.
+
+    Attributes
+    ----------
+    scene : MeshcatScene
+    shown_time : float or None
+        The instant last shown by :meth:`show`.
+    """
+
+    ROBOT = "lip"
+
+    def __init__(self, backend: str = "widget", height: int = 360) -> None:
+        self.scene = MeshcatScene(backend=backend, height=height)
+        self._plan_id: int | None = None
+        self._path_version = 0
+        self.shown_time: float | None = None
+        self.shown_com: np.ndarray | None = None
+
+    @property
+    def widget(self) -> Any:
+        """The live widget (``backend="widget"``)."""
+        return self.scene.widget
+
+    def set_plan(self, plan, gait) -> None:
+        """Draw the footstep plan (once per plan)."""
+        if self._plan_id == id(plan):
+            return
+        d = gait.zmp_box
+        feet = [plan.initial_left, plan.initial_right, *plan.supports]
+        rects = [ov.Rect(f.x, f.y, d, d) for f in feet]
+        self.scene.show_footsteps(rects, robot=self.ROBOT)
+        centre = plan.zmp_centre(min(3.0, plan.duration))
+        self.scene.frame_camera((float(centre[0]), float(centre[1]), 0.15), distance=0.9,
+                                azimuth_deg=-70.0, elevation_deg=25.0)
+        self._plan_id = id(plan)
+
+    def set_path(self, result: SimulationResult) -> None:
+        """Draw the whole CoM path of ``result`` at height z_c (replaces the previous)."""
+        z = result.gait.com_height
+        pts = np.column_stack([result.com, np.full(len(result.com), z)])
+        pts = pts[np.all(np.isfinite(pts), axis=1)][::2]
+        if len(pts) < 2:
+            return
+        self._path_version += 1
+        key = f"lip/path/{self._path_version}"
+        obj = scene_object(buffer_geometry(pts.astype(np.float32), key=key),
+                           material(ov.COLORS["com"], "LineBasicMaterial", key=key),
+                           kind="Line", key=key)
+        self.scene.set_object(self.scene.overlay_path("com_path", self.ROBOT), obj)
+
+    def show(self, result: SimulationResult, t: float, restricted: tuple | None = None) -> None:
+        """Put the CoM, ZMP, bounds and push arrow of ``result`` at time ``t``.
+
+        ``restricted`` is ``(lower, upper)`` (2,) arrays of the restricted box to draw.
+        """
+        if result.t.size == 0:
+            return
+        k = int(np.clip(np.searchsorted(result.t, t), 0, result.t.size - 1))
+        z = result.gait.com_height
+        com = np.array([*result.com[k], z])
+        if not np.all(np.isfinite(com)):
+            return
+        self.scene.show_com(com, robot=self.ROBOT)
+        self.scene.show_zmp(result.zmp[k], robot=self.ROBOT)
+        lo, hi = result.zmp_lower[k], result.zmp_upper[k]
+        bounds = ov.Rect(float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2),
+                         float(hi[0] - lo[0]), float(hi[1] - lo[1]))
+        rect = None
+        if restricted is not None:
+            rlo, rhi = np.asarray(restricted[0]), np.asarray(restricted[1])
+            size = np.maximum(rhi - rlo, 0.0)
+            rect = ov.Rect(float((rlo[0] + rhi[0]) / 2), float((rlo[1] + rhi[1]) / 2),
+                           float(size[0]), float(size[1]))
+        self.scene.show_zmp_bounds(bounds, rect, robot=self.ROBOT)
+        force = np.array([*result.w[k], 0.0]) * ARROW_MASS
+        self.scene.show_push(com, force, scale=0.05, robot=self.ROBOT)
+        self.scene.flush()
+        self.shown_time = float(result.t[k])
+        self.shown_com = com
