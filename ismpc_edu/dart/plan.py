@@ -141,15 +141,17 @@ class WalkPlan:
             side = "R" if side == "L" else "L"
         return cls(left0, right0, tuple(steps), **kw)
 
-    def on_terrain(self, height, slope) -> WalkPlan:
-        """The same plan with every footstep's ``z`` and ``pitch`` taken from the terrain.
+    def on_terrain(self, terrain) -> WalkPlan:
+        """The same plan with every footstep's ``z`` and ``pitch`` set by the terrain.
 
-        ``height(x)`` and ``slope(x)`` (rad, positive uphill along ``+x``) are evaluated at
-        the footstep's ``x`` (e.g. :class:`~ismpc_edu.dart.world.RampTerrain` methods).
+        ``terrain.sole_placement(x)`` gives the height of the sole frame and the slope
+        angle of the sole at a footstep's ``x`` (e.g.
+        :meth:`ismpc_edu.dart.world.RampTerrain.sole_placement`).
         """
         def put(f: Footstep) -> Footstep:
             x, y, _ = f.position
-            return replace(f, position=(x, y, float(height(x))), pitch=-float(slope(x)))
+            z, angle = terrain.sole_placement(x)
+            return replace(f, position=(x, y, float(z)), pitch=-float(angle))
 
         return replace(self, left_start=put(self.left_start), right_start=put(self.right_start),
                        steps=tuple(put(s) for s in self.steps))

@@ -143,7 +143,7 @@ def walk_plan_from_footsteps(plan: FootstepPlan, terrain: DartRamps | None = Non
                   t_start=g.initial_double_support, t_ss=g.single_support,
                   t_ds=g.double_support, swing_height=swing_height, swing_times=tuple(times))
     if terrain is not None:
-        wp = wp.on_terrain(terrain.height, terrain.slope)
+        wp = wp.on_terrain(terrain)
     return wp
 
 

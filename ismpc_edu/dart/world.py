@@ -138,6 +138,42 @@ class RampTerrain:
         return float(out) if np.ndim(out) == 0 else out
 
 
+    def sole_placement(self, x: float, heel: float = -0.05, toe: float = 0.09
+                       ) -> tuple[float, float]:
+        """Height and slope angle of a flat sole resting on the profile.
+
+        The sole frame is at ``x``; the sole spans ``[x + heel, x + toe]``.  The sole rests on
+        the upper convex hull of the profile over that span: on a valley (concave kink) the
+        hull is the chord from heel to toe (the sole rests on both ends); on a ridge (convex
+        kink) it rests flush on the longer of the two ramps, the other part in the air.
+        Resting on a single ramp, this is that ramp's height and slope.
+
+        Returns
+        -------
+        z, angle : float
+            Height of the sole frame origin and slope angle of the sole (rad, positive
+            uphill along ``+x``; the footstep pitch is ``-angle``).
+        """
+        xa, xb = x + heel, x + toe
+        k = self.knots
+        inner = k[(k[:, 0] > xa) & (k[:, 0] < xb)]
+        pts = [(xa, float(self.height(xa)))] + [tuple(p) for p in inner]
+        pts.append((xb, float(self.height(xb))))
+        hull: list[tuple[float, float]] = []
+        for p in pts:  # upper hull (monotone chain, x increasing)
+            while len(hull) >= 2:
+                (x1, z1), (x2, z2) = hull[-2], hull[-1]
+                if (x2 - x1) * (p[1] - z1) - (z2 - z1) * (p[0] - x1) >= 0:
+                    hull.pop()
+                else:
+                    break
+            hull.append(p)
+        segs = list(zip(hull[:-1], hull[1:], strict=True))
+        (x1, z1), (x2, z2) = max(segs, key=lambda s: s[1][0] - s[0][0])
+        slope = (z2 - z1) / (x2 - x1)
+        return z1 + slope * (x - x1), math.atan(slope)
+
+
 def _add_box(body: dart.dynamics.BodyNode, size: np.ndarray, tf: dart.math.Isometry3,
              rgba: tuple[float, float, float, float], friction: float) -> None:
     sn = body.createShapeNode(dart.dynamics.BoxShape(size))
