@@ -72,6 +72,12 @@ def test_robust_push_walks_on_leaning_against_the_push(push_runs):
     assert res.extra["push_force_n"] == pytest.approx(5.1954 * 0.71, abs=0.01)
     q = res.extra["q"]
     assert q.shape == (res.t.size, 18) and np.all(np.isfinite(q))
+    names = res.extra["joint_names"]
+    hyp_l, hyp_r = q[:, names.index("LHipYawPitch")], q[:, names.index("RHipYawPitch")]
+    # the two hip yaw-pitch joints (one motor on the real NAO) stay together near zero
+    assert np.max(np.abs(hyp_l - hyp_r)) < 3e-3 and np.max(np.abs(hyp_l)) < 3e-3
+    # the measured CoM tracks the model CoM of IS-MPC
+    assert np.max(np.abs(res.com[1:] - res.extra["com_ref"][1:])) < 1e-3
 
 
 def test_nominal_push_becomes_infeasible_and_falls(push_runs):

@@ -73,3 +73,17 @@ def test_standing_on_a_ramp_surface_is_at_the_profile_height():
     p = w.skel.getBodyNode("l_sole").getWorldTransform().translation()
     assert p[2] == pytest.approx(z, abs=2e-4)
     assert out.measurement.total_force[2] == pytest.approx(w.total_mass * 9.81, rel=0.02)
+
+
+def test_sole_placement_on_kinks():
+    ramps = RampTerrain(slopes_deg=(2.0, -2.0), lengths=(0.5, 0.5), x_start=0.0)
+    z, a = ramps.sole_placement(0.2)  # on one ramp: its height and slope
+    assert z == pytest.approx(float(ramps.height(0.2))) and a == pytest.approx(np.radians(2.0))
+    # on the ridge at x = 0.5 the sole (x in [0.45, 0.59]) lies flush on the longer part
+    z, a = ramps.sole_placement(0.5)
+    assert a == pytest.approx(np.radians(-2.0)) and z == pytest.approx(float(ramps.height(0.5)))
+    valley = RampTerrain(slopes_deg=(-2.0, 2.0), lengths=(0.5, 0.5), x_start=0.0)
+    z, a = valley.sole_placement(0.5)  # rests on heel and toe: the chord
+    zh, zt = float(valley.height(0.45)), float(valley.height(0.59))
+    assert np.tan(a) == pytest.approx((zt - zh) / 0.14)
+    assert z == pytest.approx(zh + np.tan(a) * 0.05)

@@ -1,10 +1,40 @@
-"""Full-body NAO simulation in DART: model, world and terrain, measurements, kinematic control.
+"""Full-body NAO simulation in DART: model, world and terrain, measurements, kinematic
+control, walking, and the IS-MPC closed loop.
 
-The public entry points are re-exported here; see the submodules for the details.
+========================  ==================================================================
+module                    what
+========================  ==================================================================
+``nao_description``       the NAO H25 V4 figures and the URDF writer (primitive shapes)
+``model``                 :func:`load_nao`, standing posture (bent knees, soles flat)
+``world``                 physics options, flat ground, :class:`RampTerrain`
+``measure``               measured ZMP from contact forces, fall detection
+``kinematic``             closed-loop IK at 100 Hz driving SERVO joints
+``swing``                 swing-foot trajectories
+``plan``                  feet and swing timing for the walker
+``walker``                :class:`DartWalker` (CoM reference + plan -> measurements)
+``simulate_dart``         :func:`simulate_dart` / :func:`run_dart_scenario` (IS-MPC on DART)
+``bench``                 closed-loop speed and physics-option benchmarks
+========================  ==================================================================
 """
 
 from __future__ import annotations
 
-from ismpc_edu.dart.model import NAO_URDF, load_nao
+from ismpc_edu.dart.model import NAO_URDF, StandingPosture, load_nao, set_standing_posture
+from ismpc_edu.dart.plan import Footstep, WalkPlan
+from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT, DartWalker, lip_com_reference
+from ismpc_edu.dart.world import PhysicsOptions, RampTerrain, make_world
 
-__all__ = ["NAO_URDF", "load_nao"]
+__all__ = [
+    "NAO_URDF",
+    "DEFAULT_WALKING_HEIGHT",
+    "DartWalker",
+    "Footstep",
+    "PhysicsOptions",
+    "RampTerrain",
+    "StandingPosture",
+    "WalkPlan",
+    "lip_com_reference",
+    "load_nao",
+    "make_world",
+    "set_standing_posture",
+]

@@ -273,7 +273,8 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
             bar.update(1)
         if tick.fell and fall is None:
             fall = tick.fall
-            other_events.append({"type": "fall", "t": fall.time, "reason": fall.reason,
+            other_events.append({"type": "fall", "t": round(float(fall.time), 6),
+                                 "reason": fall.reason,
                                  "tilt_deg": float(np.degrees(fall.tilt)),
                                  "com_height": fall.com_height})
             if opt.stop_on_fall:
@@ -288,7 +289,7 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
     steps_done = int(np.sum(wplan.times[:, 1] <= end + 1e-9)) if len(wplan.steps) else 0
     extra = {
         "fell": fall is not None,
-        "fall_time": None if fall is None else float(fall.time),
+        "fall_time": None if fall is None else round(float(fall.time), 6),
         "steps_completed": steps_done,
         "distance_m": float(com_meas[0] - rec["com"][0, 0]),
         "push_start": scenario.push_start,
