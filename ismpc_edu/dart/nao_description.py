@@ -330,7 +330,8 @@ def _visuals() -> dict[str, list[Visual]]:
             Visual("box", (0.020, 0.085, 0.030), (0.046, 0, 0.062), colour="dark"),
             Visual("sphere", (0.011,), (0.054, 0.025, 0.064), colour="blue"),
             Visual("sphere", (0.011,), (0.054, -0.025, 0.064), colour="blue"),
-            Visual("cylinder", (0.030, 0.122), (-0.002, 0, 0.055), _ALONG_Y, "orange"),
+            Visual("cylinder", (0.028, 0.012), (-0.004, 0.056, 0.056), _ALONG_Y, "orange"),
+            Visual("cylinder", (0.028, 0.012), (-0.004, -0.056, 0.056), _ALONG_Y, "orange"),
         ],
     }
     out = dict(body)

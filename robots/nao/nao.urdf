@@ -77,8 +77,13 @@
       <material name="blue"/>
     </visual>
     <visual>
-      <origin xyz="-0.002 0 0.055" rpy="1.57079633 0 0"/>
-      <geometry><cylinder radius="0.03" length="0.122"/></geometry>
+      <origin xyz="-0.004 0.056 0.056" rpy="1.57079633 0 0"/>
+      <geometry><cylinder radius="0.028" length="0.012"/></geometry>
+      <material name="orange"/>
+    </visual>
+    <visual>
+      <origin xyz="-0.004 -0.056 0.056" rpy="1.57079633 0 0"/>
+      <geometry><cylinder radius="0.028" length="0.012"/></geometry>
       <material name="orange"/>
     </visual>
   </link>
