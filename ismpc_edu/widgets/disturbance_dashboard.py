@@ -1,0 +1,233 @@
+"""Notebook 03 dashboard: the disturbance class (11)-(12) and the robust stability
+constraint (15): indirect compensation, "leaning against the disturbance".
+
+Panels: (a) a member of the class (the paper's Fig. 1): w, its mid-range w_m^k and the
+band ``w_m^k +- Delta^max``, with the membership check; (b) a constant lateral push of
+``w_m`` from ``push_start``: CoM and ZMP with nominal IS-MPC (7) and with the robust
+stability constraint (15) (no restriction); (c) x_u against the feasibility region of
+each; (d) the steady lateral lean of the CoM, ``-w_m / eta^2``, against the measured one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ipywidgets as widgets
+import numpy as np
+
+from ..disturbances import ConstantPush, MembershipReport, RandomClassDisturbance, check_membership
+from ..footsteps import FootstepPlan
+from ..ismpc import ISMPC
+from ..params import GaitParams, RobustParams, preset
+from ..result import SimulationResult
+from ..simulate import LoopOptions, simulate_lip
+from ..viz.plots import COLOURS
+from .base import Dashboard, FigurePane, html_status, new_figure, nice_limits, set_limits, slider
+
+AXIS = 1
+
+
+def lean_offset(result: SimulationResult, start: float, settle: float = 1.0) -> float:
+    """Mean lateral offset of the CoM from the ZMP-box centre after ``start + settle`` (m);
+    NaN if the run diverged before."""
+    sel = result.t >= start + settle
+    if result.diverged_at is not None or not sel.any():
+        return float("nan")
+    centre = 0.5 * (result.zmp_lower[sel, AXIS] + result.zmp_upper[sel, AXIS])
+    return float(np.mean(result.com[sel, AXIS] - centre))
+
+
+@dataclass
+class DisturbanceSnapshot:
+    """Last computed class member and push runs.
+
+    Attributes
+    ----------
+    t_class, w_class, wm_class : ndarray
+        The class member of panel (a) (sampled every 5 ms).
+    membership : MembershipReport
+        Eqs. (11)-(12) checked on it.
+    nominal, robust : SimulationResult
+        Push runs with (7) and with (15).
+    lean_theory : float
+        ``-w_m / eta^2`` (m).
+    lean_nominal, lean_robust : float
+        Measured mean offsets (NaN if diverged).
+    """
+
+    t_class: np.ndarray
+    w_class: np.ndarray
+    wm_class: np.ndarray
+    membership: MembershipReport
+    nominal: SimulationResult
+    robust: SimulationResult
+    lean_theory: float
+    lean_nominal: float
+    lean_robust: float
+
+
+class DisturbanceDashboard(Dashboard):
+    """Class (11)-(12), and what the robust stability constraint (15) does with w_m.
+
+    Attributes
+    ----------
+    delta_max, w_m : FloatSlider
+    seed : IntSlider
+    varying, worst_case : Checkbox
+    source : ToggleButtons
+        Where the controller's w_m comes from: ``"oracle"`` (known) or ``"observer"``.
+    last : DisturbanceSnapshot
+    """
+
+    def __init__(self, gait: GaitParams | None = None, duration: float = 6.0,
+                 push_start: float = 2.5, continuous: bool = False) -> None:
+        super().__init__()
+        self.gait = gait or preset("paper")
+        self.duration, self.push_start = float(duration), float(push_start)
+        self.plan = FootstepPlan.generate(self.gait)
+        self.delta_max = slider("Δmax [m/s²]", 0.08, 0.0, 0.5, 0.01, ".2f", continuous)
+        self.seed = widgets.IntSlider(value=0, min=0, max=20, description="seed",
+                                      continuous_update=continuous,
+                                      style={"description_width": "150px"})
+        self.varying = widgets.Checkbox(value=True, description="varying w_m (12)",
+                                        indent=False)
+        self.worst_case = widgets.Checkbox(value=False, description="worst case",
+                                           indent=False)
+        self.w_m = slider("push w_m [m/s²]", 0.71, -1.5, 1.5, 0.01, ".2f", continuous)
+        self.source = widgets.ToggleButtons(options=[("w_m known", "oracle"),
+                                                     ("w_m from observer", "observer")],
+                                            value="oracle")
+        self._watch(self.delta_max, self.seed, self.varying, self.worst_case, self.w_m,
+                    self.source)
+        self._build()
+        self.widget = widgets.VBox([
+            widgets.HBox([self.delta_max, self.seed, self.varying, self.worst_case]),
+            widgets.HBox([self.w_m, self.source]),
+            widgets.HBox([self.pane.widget, self.status]),
+        ])
+        self.update()
+
+    def _build(self) -> None:
+        g = self.gait
+        fig, axes = new_figure((13, 8.2), 2, 2)
+        self.fig, self.axes = fig, axes
+        a, b, c, d = axes.ravel()
+        a.set_title("(a) a member of the class (11)-(12) (Fig. 1)")
+        self.a_lo, = a.plot([], [], color=COLOURS["w_hat"], lw=1.2, ls=":")
+        self.a_hi, = a.plot([], [], color=COLOURS["w_hat"], lw=1.2, ls=":",
+                            label=r"$w_m^k \pm \Delta^{max}$")
+        self.a_w, = a.plot([], [], color="#d62728", lw=1.5, label="w")
+        self.a_wm, = a.plot([], [], color=COLOURS["w_hat"], lw=2.5, label="$w_m^k$")
+        a.set_xlim(0, 2.0)
+        a.set_xlabel("t [s]")
+        a.set_ylabel("w [m/s$^2$]")
+        a.legend(loc="upper left", fontsize=10)
+        t = np.arange(0.0, self.duration, g.control_dt)
+        lo, hi = self.plan.zmp_bounds(t)
+        half = g.step_width / 2 + g.zmp_box
+        b.set_title(f"(b) push $w_m$ from t = {self.push_start:g} s (y)")
+        b.plot(t, lo[:, AXIS], color=COLOURS["bounds"], lw=1.2, label="ZMP bounds")
+        b.plot(t, hi[:, AXIS], color=COLOURS["bounds"], lw=1.2)
+        self.b_cn, = b.plot([], [], color=COLOURS["com"], lw=2, ls="--", label="CoM nominal (7)")
+        self.b_cr, = b.plot([], [], color=COLOURS["com"], lw=2.5, label="CoM robust (15)")
+        self.b_zn, = b.plot([], [], color=COLOURS["zmp"], lw=1.2, ls="--", label="ZMP nominal")
+        self.b_zr, = b.plot([], [], color=COLOURS["zmp"], lw=1.5, label="ZMP robust")
+        b.axvline(self.push_start, color="red", lw=1.5)
+        b.set_xlim(0, self.duration)
+        b.set_ylim(-half - 0.08, half + 0.08)
+        b.set_xlabel("t [s]")
+        b.set_ylabel("y [m]")
+        b.legend(loc="upper left", fontsize=9, ncol=2)
+        c.set_title("(c) $x_u$ and its feasibility region (y)")
+        self.c_xn, = c.plot([], [], color=COLOURS["xu"], lw=1.5, ls="--", label="$x_u$ nominal")
+        self.c_xr, = c.plot([], [], color=COLOURS["xu"], lw=2, label="$x_u$ robust")
+        self.c_nlo, = c.plot([], [], color="#7f7f7f", lw=1, ls="--", label="region (8) nominal")
+        self.c_nhi, = c.plot([], [], color="#7f7f7f", lw=1, ls="--")
+        self.c_rlo, = c.plot([], [], color=COLOURS["region"], lw=1.3,
+                             label="region with $w_m$ (15)")
+        self.c_rhi, = c.plot([], [], color=COLOURS["region"], lw=1.3)
+        c.axvline(self.push_start, color="red", lw=1.5)
+        c.set_xlim(0, self.duration)
+        c.set_ylim(-half - 0.08, half + 0.08)
+        c.set_xlabel("t [s]")
+        c.set_ylabel("y [m]")
+        c.legend(loc="upper left", fontsize=9, ncol=2)
+        d.set_title("(d) leaning against the disturbance")
+        wgrid = np.linspace(-1.5, 1.5, 2)
+        d.plot(wgrid, -wgrid / g.eta**2 * 1e3, color="k", lw=2, label=r"$-w_m/\eta^2$")
+        self.d_r, = d.plot([], [], "o", color=COLOURS["com"], ms=12, label="robust (15)")
+        self.d_n, = d.plot([], [], "s", color="#d62728", ms=10, label="nominal (7)")
+        d.set_xlim(-1.5, 1.5)
+        d.set_ylim(-60, 60)
+        d.set_xlabel("$w_m$ [m/s$^2$]")
+        d.set_ylabel("mean CoM offset from box centre [mm]")
+        d.legend(loc="upper right", fontsize=10)
+        fig.tight_layout()
+        self.pane = FigurePane(fig, [
+            self.a_lo, self.a_hi, self.a_w, self.a_wm, self.b_cn, self.b_cr, self.b_zn,
+            self.b_zr, self.c_xn, self.c_xr, self.c_nlo, self.c_nhi, self.c_rlo, self.c_rhi,
+            self.d_r, self.d_n])
+
+    def compute(self) -> None:
+        g = self.gait
+        dm = float(self.delta_max.value)
+        member = RandomClassDisturbance(
+            delta_max=dm, delta=g.delta, duration=2.5, seed=int(self.seed.value),
+            step_fraction=1.0 if self.varying.value else 0.0, hold=0.02,
+            worst_case=bool(self.worst_case.value))
+        tc = np.arange(0.0, 2.0, 0.005)
+        wc = np.array([member.value(x)[0] for x in tc])
+        wmc = np.array([member.midrange(x)[0] for x in tc])
+        report = check_membership(tc, wc, dm, g.delta, w_m=wmc)
+        push = ConstantPush(acceleration=float(self.w_m.value), start=self.push_start,
+                            axis=AXIS)
+        opts = LoopOptions(duration=self.duration, midrange_source=self.source.value)
+        nominal = simulate_lip(g, ISMPC(g, self.plan, None), push, opts, label="nominal (7)")
+        robust = simulate_lip(
+            g, ISMPC(g, self.plan, RobustParams(delta_max=0.0, restriction="none")), push,
+            opts, label="robust stability (15)")
+        self.last = DisturbanceSnapshot(
+            t_class=tc, w_class=wc, wm_class=wmc, membership=report, nominal=nominal,
+            robust=robust, lean_theory=-float(self.w_m.value) / g.eta**2,
+            lean_nominal=lean_offset(nominal, self.push_start),
+            lean_robust=lean_offset(robust, self.push_start))
+
+    def draw(self) -> None:
+        s = self.last
+        dm = float(self.delta_max.value)
+        self.a_w.set_data(s.t_class, s.w_class)
+        self.a_wm.set_data(s.t_class, s.wm_class)
+        self.a_lo.set_data(s.t_class, s.wm_class - dm)
+        self.a_hi.set_data(s.t_class, s.wm_class + dm)
+        lo = min(float(np.min(s.wm_class)) - dm, -0.1)
+        hi = max(float(np.max(s.wm_class)) + dm, 0.1)
+        set_limits(self.pane, self.axes[0, 0], ylim=nice_limits(lo - 0.05, hi + 0.05, 0.1))
+        n, r = s.nominal, s.robust
+        self.b_cn.set_data(n.t, n.com[:, AXIS])
+        self.b_zn.set_data(n.t, n.zmp[:, AXIS])
+        self.b_cr.set_data(r.t, r.com[:, AXIS])
+        self.b_zr.set_data(r.t, r.zmp[:, AXIS])
+        self.c_xn.set_data(n.t, n.x_u[:, AXIS])
+        self.c_xr.set_data(r.t, r.x_u[:, AXIS])
+        self.c_nlo.set_data(n.t, n.region_lower[:, AXIS])
+        self.c_nhi.set_data(n.t, n.region_upper[:, AXIS])
+        self.c_rlo.set_data(r.t, r.region_lower[:, AXIS])
+        self.c_rhi.set_data(r.t, r.region_upper[:, AXIS])
+        w = float(self.w_m.value)
+        self.d_r.set_data([w], [s.lean_robust * 1e3])
+        self.d_n.set_data([w], [s.lean_nominal * 1e3])
+        sn, sr = n.summary(), r.summary()
+        m = s.membership
+        self.status.value = html_status([
+            ("class member (11)-(12)", "yes" if m.member else
+             f"no (first violation at {m.first_violation_time:.2f} s)", m.member),
+            ("max |w − w_m^k| (11)", f"{m.max_deviation:.3f} ≤ {dm:.3f}", None),
+            ("max |w_m^(k+1) − w_m^k| (12)", f"{m.max_midrange_jump:.3f} ≤ {dm:.3f}", None),
+            ("nominal (7): stable", f"{sn['internally_stable']} "
+             f"({sn['infeasible_steps']} infeasible QPs)", bool(sn["internally_stable"])),
+            ("robust (15): stable", f"{sr['internally_stable']} "
+             f"({sr['infeasible_steps']} infeasible QPs)", bool(sr["internally_stable"])),
+            ("lean −w_m/η²", f"{s.lean_theory * 1e3:+.1f} mm", None),
+            ("measured lean (robust)", f"{s.lean_robust * 1e3:+.1f} mm", None),
+            ("update", f"{self.timing.total_ms:.0f} ms (previous)", None),
+        ])
