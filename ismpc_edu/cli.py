@@ -49,26 +49,25 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     sc = make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration)
     gait, robust = apply_overrides(gait, sc.robust, args.set or [])
+    if args.html and args.plant != "dart":
+        raise ParameterError("--html needs --plant dart (it records the DART robot)")
     if args.plant == "lip":
         from .simulate import run_scenario
 
         res = run_scenario(args.scenario, args.controller, gait=gait, robust=robust,
                            duration=args.duration, seed=args.seed, solver=args.solver)
     else:
-        try:
-            from .dart.simulate_dart import run_dart_scenario  # type: ignore[import-not-found]
-        except ImportError as exc:
-            raise ParameterError(f"--plant dart is not available: {exc}") from exc
+        from .dart.simulate_dart import DartOptions, run_dart_scenario
+
+        opts = DartOptions(record_every=3 if args.html else 0)
         res = run_dart_scenario(args.scenario, args.controller, gait=gait, robust=robust,
                                 duration=args.duration, seed=args.seed,
-                                progress=not args.json)
+                                progress=not args.json, options=opts)
     if args.html:
-        try:
-            from .viz.recording import result_html  # type: ignore[attr-defined]
-        except ImportError as exc:
-            raise ParameterError(f"--html needs the MeshCat recording: {exc}") from exc
-        with open(args.html, "w", encoding="utf-8") as fh:
-            fh.write(result_html(res))
+        from .viz.recording import write_html
+
+        write_html([res.extra["recording"]], args.html,
+                   title=f"{args.controller} IS-MPC, {args.scenario} (DART)")
     data = res.summary()
     if args.events and not args.json:
         for ev in res.events[:20]:

@@ -84,6 +84,9 @@ class DartOptions:
         (15)/(18)), the paper's definition of nominal IS-MPC.  ``"controller"``: as
         :meth:`~ismpc_edu.ismpc.ISMPC.integrate_model` does, Eq. (16) for robust and Eq. (4)
         (no disturbance) for nominal IS-MPC, whose model then never feels the push.
+    record_every : int
+        Record a MeshCat frame every ``record_every`` ticks (0: no recording); the
+        :class:`~ismpc_edu.viz.recording.RecordedRun` lands in ``result.extra["recording"]``.
     """
 
     physics: PhysicsOptions = PhysicsOptions()
@@ -93,6 +96,7 @@ class DartOptions:
     record_joints: bool = True
     stop_on_fall: bool = True
     model_disturbance: str = "estimate"
+    record_every: int = 0
 
     def __post_init__(self) -> None:
         if self.midrange_source is not None and self.midrange_source not in MIDRANGE_SOURCES:
@@ -220,6 +224,11 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
     fall = None
     other_events: list[dict] = []
     controller.reset()
+    recorder = None
+    if opt.record_every > 0:
+        from ..viz.recording import RunRecorder
+
+        recorder = RunRecorder(walker.skel, name="robot", every=opt.record_every)
     bar = _progress(n, progress)
     wall0 = time.perf_counter()
     last = n
@@ -261,6 +270,8 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         if q_rec is not None:
             q_rec[k] = walker.skel.getPositions()
             dq_rec[k] = walker.skel.getVelocities()
+        if recorder is not None:
+            _record_frame(recorder, t, walker, com_meas, zmp_meas, hz, gait, force)
         tick = walker.tick(nxt[0], nxt[1], external_force=force)
         state = nxt
         com_meas, vel_meas = tick.com, tick.com_velocity
@@ -305,6 +316,10 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         "zmp_ref": rec["zmp_ref"][sl],
         "com_z": com_z[sl],
     }
+    if recorder is not None:
+        extra["recording"] = recorder.finish(
+            footsteps=_footstep_rects(plan, gait, terrain),
+            terrain=_terrain_boxes(terrain), label=label or "run")
     if q_rec is not None:
         extra.update(q=q_rec[sl], dq=dq_rec[sl],
                      joint_names=[walker.skel.getDof(i).getName() for i in range(ndof)])
@@ -351,3 +366,49 @@ def run_dart_scenario(scenario: str = "push", controller: str = "robust",
         "disturbance": sc.disturbance.label,
     })
     return res
+
+
+def _record_frame(recorder, t: float, walker, com, zmp, hz, gait: GaitParams, force) -> None:
+    """One MeshCat frame: robot, CoM, measured ZMP, the current ZMP box and the restricted
+    box at the middle of the control horizon, and the push arrow."""
+    from ..viz.meshcat_overlays import Rect
+
+    c0 = 0.5 * (hz.nominal_lower + hz.nominal_upper)
+    i = hz.lower.shape[0] // 2
+    lo, hi = hz.lower[i], hz.upper[i]
+    restricted = None
+    if np.all(hi > lo):
+        mid = 0.5 * (lo + hi)
+        restricted = Rect(float(mid[0]), float(mid[1]), float(hi[0] - lo[0]),
+                          float(hi[1] - lo[1]))
+    zmp3 = np.array([zmp[0], zmp[1], zmp[2] if len(zmp) > 2 else 0.0])
+    recorder.record(
+        t, walker.skel, com=np.asarray(com, dtype=float)[:3], zmp=zmp3,
+        zmp_bounds=Rect(float(c0[0]), float(c0[1]), gait.zmp_box, gait.zmp_box,
+                        z=float(zmp3[2])),
+        zmp_restricted=restricted,
+        push_point=np.asarray(com, dtype=float)[:3] if force is not None else None,
+        push_force=force if force is not None else np.zeros(3),
+    )
+
+
+def _footstep_rects(plan: FootstepPlan, gait: GaitParams, terrain) -> list:
+    from ..viz.meshcat_overlays import Rect
+
+    feet = [plan.initial_left, plan.initial_right, *plan.supports]
+    z = (lambda x: float(terrain.height(x))) if terrain is not None else (lambda x: 0.0)
+    return [Rect(f.x, f.y, gait.zmp_box, gait.zmp_box, z=z(f.x)) for f in feet]
+
+
+def _terrain_boxes(terrain) -> list:
+    if terrain is None:
+        return []
+    from ..viz.meshcat_overlays import TerrainBox
+
+    k = terrain.knots
+    boxes = []
+    for (x0, z0), (x1, z1) in zip(k[:-1], k[1:], strict=True):
+        length = float(np.hypot(x1 - x0, z1 - z0))
+        slope = float(np.degrees(np.arctan2(z1 - z0, x1 - x0)))
+        boxes.append(TerrainBox.ramp(float(x0), length, 0.4, slope, z_start=float(z0)))
+    return boxes

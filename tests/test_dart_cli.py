@@ -1,0 +1,44 @@
+"""`ismpc-edu simulate --plant dart` (and --html) and the side-by-side comparison."""
+
+import json
+
+from ismpc_edu.cli import main
+from ismpc_edu.dart.compare import compare_dart
+
+DART_KEYS = {"feasible", "infeasible_steps", "first_infeasible_time", "internally_stable",
+             "max_zmp_violation", "zmp_left_foot", "steps_completed", "wall_s",
+             "sim_time_s", "fell", "fall_time", "distance_m"}
+
+
+def test_dart_push_nominal_falls_json(capsys):
+    code = main(["simulate", "--plant", "dart", "--scenario", "push", "--controller",
+                 "nominal", "--duration", "5", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and DART_KEYS <= set(data)
+    assert data["fell"] is True and 2.5 < data["fall_time"] < 5.0
+    assert data["first_infeasible_time"] > 2.5
+    assert data["steps_completed"] < 8
+
+
+def test_dart_html_page(tmp_path, capsys):
+    page = tmp_path / "run.html"
+    code = main(["simulate", "--plant", "dart", "--scenario", "push", "--controller",
+                 "robust", "--duration", "3", "--html", str(page), "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and data["fell"] is False
+    text = page.read_text()
+    assert 2e5 < page.stat().st_size < 3e6 and "<html" in text.lower()
+
+
+def test_html_needs_dart(capsys, tmp_path):
+    code = main(["simulate", "--plant", "lip", "--html", str(tmp_path / "x.html")])
+    assert code == 2 and "--html needs --plant dart" in capsys.readouterr().err
+
+
+def test_compare_push_side_by_side():
+    c = compare_dart("push", duration=4.5)
+    nominal, robust = c.table()
+    assert nominal["fell"] and not robust["fell"]
+    assert robust["steps_completed"] > nominal["steps_completed"]
+    assert robust["mean_lateral_com_offset_mm"] < -5  # leans against the push
+    assert c.html.count("nominal") >= 1 and c.html.count("robust") >= 1
