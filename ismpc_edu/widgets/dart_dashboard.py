@@ -1,0 +1,294 @@
+"""Notebooks 07-08 dashboard: the NAO in DART, nominal vs robust IS-MPC side by side.
+
+DART runs take seconds, so they start from a button, report progress (one bar for the
+runs, DART's own tick bar in the log), and end in
+
+* a MeshCat animation replaying both runs side by side (a recorded, self-contained page:
+  it works on JupyterHub and Binder without any port forwarding), built from the joint
+  positions the DART loop records (:func:`recorded_run_from_result`);
+* the CoM / ZMP of both runs on the disturbed axis (y for the push, x for the ramps), with
+  the ZMP bounds, and the disturbance with its estimate.
+
+The simulations are :func:`ismpc_edu.dart.simulate_dart.run_dart_scenario` (the same
+IS-MPC controller object as the LIP loop).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import ipywidgets as widgets
+import numpy as np
+
+from ..params import GaitParams, preset
+from ..result import SimulationResult
+from ..scenarios import make_scenario
+from ..viz import meshcat_overlays as ov
+from ..viz.plots import COLOURS
+from .base import Dashboard, FigurePane, html_status, new_figure, set_limits, slider
+
+#: Colours of the two robots in the side-by-side view (nominal greyish red, robust blue).
+ROBOT_RGBA = {"nominal": (0.80, 0.45, 0.40, 1.0), "robust": (0.35, 0.55, 0.85, 1.0)}
+
+
+def recorded_run_from_result(result: SimulationResult, name: str,
+                             rgba: tuple[float, float, float, float] | None = None,
+                             fps: float = 25.0, scenario: str | None = None, seed: int = 0):
+    """A :class:`~ismpc_edu.viz.recording.RecordedRun` of a DART result (needs the joint
+    positions ``result.extra["q"]``): the NAO is re-posed frame by frame from them, with
+    the CoM, ZMP, ZMP bounds and the push force as overlays, the footsteps and, for ramps,
+    the terrain."""
+    from ..dart.model import load_nao
+    from ..dart.simulate_dart import terrain_from_disturbance
+    from ..viz.recording import RunRecorder
+
+    q = result.extra.get("q")
+    if q is None:
+        raise ValueError("the DART result has no joint positions (record_joints=False)")
+    g = result.gait
+    terrain = None
+    if scenario is not None:
+        sc = make_scenario(scenario, g, seed=seed, duration=float(result.t[-1]) + 1.0)
+        terrain = terrain_from_disturbance(sc.disturbance)
+    skel = load_nao(name=name)
+    rec = RunRecorder(skel, name=name, rgba=rgba)
+    step = max(int(round(1.0 / (fps * g.control_dt))), 1)
+    mass = float(result.extra.get("total_mass_kg", 5.1954))
+    com_z = result.extra.get("com_z")
+    for k in range(0, result.t.size, step):
+        if not np.all(np.isfinite(q[k])):
+            break
+        skel.setPositions(q[k])
+        ground = float(terrain.height(result.zmp[k, 0])) if terrain is not None else 0.0
+        cz = float(com_z[k]) if com_z is not None else ground + g.com_height
+        lo, hi = result.zmp_lower[k], result.zmp_upper[k]
+        com = np.array([result.com[k, 0], result.com[k, 1], cz])
+        force = np.array([*(mass * result.w[k]), 0.0]) if terrain is None else np.zeros(3)
+        rec.record(float(result.t[k]), skel, com=com,
+                   zmp=np.array([result.zmp[k, 0], result.zmp[k, 1], ground]),
+                   zmp_bounds=ov.Rect(float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2),
+                                      float(hi[0] - lo[0]), float(hi[1] - lo[1]), z=ground),
+                   push_point=com, push_force=force)
+    d = g.zmp_box
+    plan = result.plan
+    feet = [plan.initial_left, plan.initial_right, *plan.supports]
+    z_of = (lambda x: float(terrain.height(x))) if terrain is not None else (lambda x: 0.0)
+    rects = [ov.Rect(f.x, f.y, d, d, z=z_of(f.x)) for f in feet]
+    boxes = []
+    if terrain is not None:
+        x0, z0 = terrain.knots[0]
+        for s, length in zip(terrain.slopes_deg, terrain.lengths, strict=True):
+            run = length / np.cos(np.radians(s))
+            boxes.append(ov.TerrainBox.ramp(x0, run, 0.6, s, z_start=z0))
+            x0, z0 = x0 + length, z0 + length * np.tan(np.radians(s))
+    return rec.finish(footsteps=rects, terrain=boxes, label=result.label)
+
+
+@dataclass
+class DartSnapshot:
+    """Last DART comparison.
+
+    Attributes
+    ----------
+    results : dict
+        ``{"nominal": SimulationResult, "robust": SimulationResult}``.
+    summaries : dict
+        Their :meth:`~ismpc_edu.result.SimulationResult.summary` plus ``fell`` and
+        ``fall_time``.
+    page_bytes : int
+        Size of the recorded MeshCat page.
+    """
+
+    results: dict[str, SimulationResult]
+    summaries: dict[str, dict[str, Any]]
+    page_bytes: int = 0
+    wall_s: dict[str, float] = field(default_factory=dict)
+
+
+class DartComparison(Dashboard):
+    """Nominal vs robust IS-MPC on the DART NAO for one of the paper's scenarios.
+
+    Parameters
+    ----------
+    scenario : {"push", "ramps"}
+        Sim. 1 (lateral push, Fig. 3) or Sim. 2 (unknown ramps, Fig. 4).
+    duration : float
+        Simulated time (s); the slider starts there.
+    gait : GaitParams
+        Defaults to the ``nao_dart`` preset (walking height 0.26 m).
+    show_3d : bool
+        Build the recorded MeshCat page after each comparison.
+
+    Attributes
+    ----------
+    duration : FloatSlider
+    run_button : Button
+    progress : IntProgress
+    log : Output
+    view3d : HTML
+        The recorded side-by-side page (an iframe).
+    last : DartSnapshot or None
+    """
+
+    def __init__(self, scenario: str = "push", duration: float = 10.0,
+                 gait: GaitParams | None = None, seed: int = 0, show_3d: bool = True,
+                 fps: float = 25.0) -> None:
+        super().__init__()
+        if scenario not in ("push", "ramps"):
+            raise ValueError(f"scenario must be 'push' or 'ramps', got {scenario!r}")
+        self.scenario = scenario
+        self.gait = gait or preset("nao_dart")
+        self.seed = int(seed)
+        self.show_3d = bool(show_3d)
+        self.fps = float(fps)
+        self.axis = 1 if scenario == "push" else 0
+        self.duration = slider("duration [s]", float(duration), 1.0, 12.0, 0.5, ".1f", False)
+        self.run_button = widgets.Button(description="Run nominal + robust in DART",
+                                         button_style="success", icon="play",
+                                         layout=widgets.Layout(width="300px"))
+        self.run_button.on_click(lambda _b: self.run())
+        self.progress = widgets.IntProgress(value=0, min=0, max=2, description="runs",
+                                            style={"description_width": "50px"})
+        self.log = widgets.Output(layout=widgets.Layout(max_height="80px", overflow="auto"))
+        self.view3d = widgets.HTML(value="<i>3D view appears after a run</i>",
+                                   layout=widgets.Layout(width="100%"))
+        self.last: DartSnapshot | None = None
+        self._build()
+        self.status.value = html_status([("DART", "press the button to run", None)])
+        self.widget = widgets.VBox([
+            widgets.HBox([self.duration, self.run_button, self.progress]),
+            self.log, self.view3d,
+            widgets.HBox([self.pane.widget, self.status]),
+        ])
+
+    def _build(self) -> None:
+        fig, axes = new_figure((13, 4.6), 1, 2)
+        self.fig, self.axes = fig, axes
+        a, b = axes[0]
+        name = "xy"[self.axis]
+        what = "lateral push (Fig. 3)" if self.scenario == "push" else "unknown ramps (Fig. 4)"
+        a.set_title(f"(a) {what}: CoM and ZMP ({name})")
+        self.lines: dict[str, dict[str, Any]] = {}
+        self.a_lo, = a.plot([], [], color=COLOURS["bounds"], lw=1.2, label="ZMP bounds (5)")
+        self.a_hi, = a.plot([], [], color=COLOURS["bounds"], lw=1.2)
+        for kind, ls in (("nominal", "--"), ("robust", "-")):
+            self.lines[kind] = {
+                "com": a.plot([], [], color=COLOURS["com"], ls=ls, lw=2, label=f"CoM {kind}")[0],
+                "zmp": a.plot([], [], color=COLOURS["zmp"], ls=ls, lw=1.3,
+                              label=f"ZMP {kind}")[0],
+                "w": b.plot([], [], color=COLOURS["w"], ls=ls, lw=1.5,
+                            label=f"w {kind}" if kind == "robust" else None)[0],
+                "w_hat": b.plot([], [], color=COLOURS["w_hat"], ls=ls, lw=1.5,
+                                label=f"$w_m$ {kind}")[0],
+            }
+        self.a_fall = a.axvline(-1.0, color="k", lw=2, ls=":", label="nominal falls")
+        a.set_xlabel("t [s]")
+        a.set_ylabel(f"{name} [m]")
+        a.legend(loc="upper left", fontsize=9, ncol=2)
+        b.set_title("(b) disturbance w and the controller's $w_m$")
+        b.set_xlabel("t [s]")
+        b.set_ylabel("w [m/s$^2$]")
+        b.legend(loc="upper left", fontsize=9)
+        fig.tight_layout()
+        animated = [self.a_lo, self.a_hi, self.a_fall]
+        for d in self.lines.values():
+            animated.extend(d.values())
+        self.pane = FigurePane(fig, animated)
+
+    def run(self) -> DartSnapshot:
+        """Run both controllers (what the button does), then redraw and rebuild the 3D view."""
+        self.run_button.disabled = True
+        try:
+            self.update()
+        finally:
+            self.run_button.disabled = False
+        assert self.last is not None
+        return self.last
+
+    def compute(self) -> None:
+        from ..dart.simulate_dart import run_dart_scenario
+
+        results: dict[str, SimulationResult] = {}
+        summaries: dict[str, dict[str, Any]] = {}
+        walls: dict[str, float] = {}
+        self.progress.value = 0
+        for kind in ("nominal", "robust"):
+            with self.log:
+                res = run_dart_scenario(self.scenario, kind, gait=self.gait,
+                                        duration=float(self.duration.value), seed=self.seed,
+                                        progress=True)
+            results[kind] = res
+            s = res.summary()
+            s.update(fell=bool(res.extra.get("fell")), fall_time=res.extra.get("fall_time"))
+            summaries[kind] = s
+            walls[kind] = res.wall_s
+            self.progress.value += 1
+        page = 0
+        if self.show_3d:
+            from ..viz.recording import recorded_scene
+
+            runs = [recorded_run_from_result(results[k], k, ROBOT_RGBA[k], self.fps,
+                                             self.scenario, self.seed)
+                    for k in ("nominal", "robust")]
+            scene = recorded_scene(runs)
+            html = scene.embed_html(height=440)
+            self.view3d.value = html
+            page = len(html)
+        self.last = DartSnapshot(results=results, summaries=summaries, page_bytes=page,
+                                 wall_s=walls)
+
+    def draw(self) -> None:
+        s = self.last
+        assert s is not None
+        j = self.axis
+        rob = s.results["robust"]
+        self.a_lo.set_data(rob.t, rob.zmp_lower[:, j])
+        self.a_hi.set_data(rob.t, rob.zmp_upper[:, j])
+        t_end = 0.0
+        vals = [rob.zmp_lower[:, j], rob.zmp_upper[:, j]]
+        wvals = []
+        for kind, res in s.results.items():
+            ln = self.lines[kind]
+            ln["com"].set_data(res.t, res.com[:, j])
+            ln["zmp"].set_data(res.t, res.zmp[:, j])
+            ln["w"].set_data(res.t, res.w[:, j])
+            ln["w_hat"].set_data(res.t, res.w_m[:, j])
+            t_end = max(t_end, float(res.t[-1]) if res.t.size else 0.0)
+            vals.append(res.com[:, j])
+            wvals += [res.w[:, j], res.w_m[:, j]]
+        ft = s.summaries["nominal"].get("fall_time")
+        self.a_fall.set_xdata([ft if ft is not None else -1.0] * 2)
+        a, b = self.axes[0]
+        xlim = (0.0, max(round(t_end + 0.5), 1.0))
+        lo = float(np.nanmin(np.concatenate(vals)))
+        hi = float(np.nanmax(np.concatenate(vals)))
+        pad = 0.3 * (hi - lo) + 0.01
+        set_limits(self.pane, a, xlim=xlim, ylim=(round(lo - pad, 2), round(hi + pad, 2)))
+        w = np.concatenate(wvals)
+        wl, wh = float(np.nanmin(w)), float(np.nanmax(w))
+        set_limits(self.pane, b, xlim=xlim,
+                   ylim=(round(min(wl, -0.1) - 0.1, 1), round(max(wh, 0.1) + 0.1, 1)))
+        items = []
+        for kind in ("nominal", "robust"):
+            sm = s.summaries[kind]
+            fell = sm["fell"]
+            items.append((f"{kind}: fell", f"{fell} (t = {sm['fall_time']:.2f} s)" if fell
+                          else "no", not fell))
+            items.append((f"{kind}: infeasible QPs", str(sm["infeasible_steps"]), None))
+            items.append((f"{kind}: steps completed", str(sm["steps_completed"]), None))
+            items.append((f"{kind}: wall time", f"{s.wall_s[kind]:.1f} s", None))
+        if self.show_3d:
+            items.append(("3D page", f"{s.page_bytes / 1e6:.1f} MB", None))
+        self.status.value = html_status(items)
+
+
+def dart_available() -> tuple[bool, str]:
+    """Whether the DART plant can be imported here, and why not."""
+    try:
+        import dartpy  # noqa: F401
+
+        from ..dart import simulate_dart  # noqa: F401
+    except Exception as exc:  # noqa: BLE001 - any import failure means "not here"
+        return False, f"{type(exc).__name__}: {exc}"
+    return True, "ok"
