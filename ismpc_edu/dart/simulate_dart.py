@@ -84,6 +84,10 @@ class DartOptions:
         (15)/(18)), the paper's definition of nominal IS-MPC.  ``"controller"``: as
         :meth:`~ismpc_edu.ismpc.ISMPC.integrate_model` does, Eq. (16) for robust and Eq. (4)
         (no disturbance) for nominal IS-MPC, whose model then never feels the push.
+        ``"observer"``: Eq. (16) with the observer's estimate for both controllers even
+        when w_m = 0 (ramps): the model then feels the slope as the robot does. Measured
+        (10 s ramps, seed 0): nominal 378 infeasible QPs, falls at 8.03 s; robust 845,
+        falls at 8.45 s; with the default both walk 18 steps.
     record_every : int
         Record a MeshCat frame every ``record_every`` ticks (0: no recording); the
         :class:`~ismpc_edu.viz.recording.RecordedRun` lands in ``result.extra["recording"]``.
@@ -101,8 +105,9 @@ class DartOptions:
     def __post_init__(self) -> None:
         if self.midrange_source is not None and self.midrange_source not in MIDRANGE_SOURCES:
             raise ParameterError(f"midrange_source must be one of {MIDRANGE_SOURCES}")
-        if self.model_disturbance not in ("controller", "estimate"):
-            raise ParameterError("model_disturbance must be 'controller' or 'estimate'")
+        if self.model_disturbance not in ("controller", "estimate", "observer"):
+            raise ParameterError(
+                "model_disturbance must be 'controller', 'estimate' or 'observer'")
 
 
 def terrain_from_disturbance(disturbance: Disturbance) -> DartRamps | None:
@@ -245,6 +250,8 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         out = controller.step(t, state, w_m)
         if opt.model_disturbance == "estimate":
             nxt = controller.model.step(state, out.zmp_velocity, np.asarray(w_m, dtype=float))
+        elif opt.model_disturbance == "observer":
+            nxt = controller.model.step(state, out.zmp_velocity, w_hat)
         else:
             nxt = controller.integrate_model(state, out.zmp_velocity, w_m)
         force = None
