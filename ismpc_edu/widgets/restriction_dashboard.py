@@ -273,7 +273,13 @@ class RestrictionDashboard(Dashboard):
             ed = g.eta * g.delta
             beta *= (1.0 - np.exp(-ed)) / ed
         self._beta = beta
-        guaranteed = bool(beta >= margin.gamma_max + margin.mu_max and margin.respects_17)
+        if self.kind.value == "linear":
+            # the proposition itself: r_min (22)/(23) in the chosen form <= r <= r_max (20)
+            r = float(self.r.value)
+            guaranteed = bool(bounds.r_min <= r * (1 + 1e-9) and r <= bounds.r_max * (1 + 1e-9))
+        else:
+            # inequality (24) with beta integrated for this R(t), and Eq. (17)
+            guaranteed = bool(beta >= margin.gamma_max + margin.mu_max and margin.respects_17)
         res = simulate_lip(g, ctrl, self.disturbance(),
                            LoopOptions(duration=self.duration, midrange_source="oracle"),
                            label="robust")
