@@ -35,6 +35,23 @@ display(HTML(checks_html(checks)))
 print(f"{sum(c.agrees for c in checks)} of {len(checks)} agree")
 
 # %% [markdown]
+# ## What would it take? The same checks for other $d$, $T_c$, $\delta$
+#
+# Move the sliders: with $d = 5$ cm the paper's $r = 0.071$ respects (20) only for
+# $T_c \le d/(2r) = 0.35$ s — or with a 14 cm box at $T_c = 1$ s.
+
+# %%
+from ismpc_edu.widgets.paper_check_dashboard import PaperCheckExplorer
+
+explorer = PaperCheckExplorer()
+explorer.widget
+
+# %%
+explorer.control_horizon.value = 0.35
+print(f"T_c = 0.35 s: r_min (22) = {explorer.last.r_push:.4f}, r_max = {explorer.last.r_max:.4f}")
+explorer.control_horizon.value = 1.0
+
+# %% [markdown]
 # ## The factor $\eta$ of Eq. (21), seen in the exact region
 #
 # The library's feasibility region is exact for the QP. Restricting the box with

@@ -51,6 +51,15 @@ if ok:
               f"max |x_u - x_z| {s['max_divergence']:.3f} m")
 
 # %% [markdown]
+# **Compare with the paper.** Sect. IV reports that nominal IS-MPC fails on the ramps. Read
+# the printout above: in this DART loop the kinematic controller tracks the CoM reference
+# of the prediction model almost exactly, so the slope does not move the CoM: it moves
+# the *measured* ZMP, and with $w_m = 0$ (unknown slope) nothing of the disturbance reaches
+# either controller. Here the nominal robot may well walk the ramps; on the LIP (where the
+# slope does accelerate the CoM) nominal IS-MPC loses internal stability — see the
+# `ramps` rows of the claim study in notebook 06. The robust run's infeasible QPs come from
+# $r = 0.059 > r_{max}$: its restricted box is empty and the fallback drives it.
+#
 # ## Exercise 8.1 — the disturbance of a slope
 #
 # Write `ramp_disturbance(slope_deg, gravity)`: the sagittal $w$ on a ramp of slope

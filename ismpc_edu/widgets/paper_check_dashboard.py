@@ -1,0 +1,93 @@
+"""Notebook 06 dashboard: the paper check, recomputed for other d, T_c and delta.
+
+The table of :func:`ismpc_edu.paper_check.section_iv_checks` is recomputed for the gait
+parameters the sliders set, so a student can see what it would take for the paper's
+slopes (r = 0.071 and 0.035) to respect Eq. (20), and how the bounds (22)-(23) move.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ipywidgets as widgets
+
+from ..experiments import checks_html
+from ..feasibility import restriction_slope_bounds
+from ..params import GaitParams, preset
+from .base import html_status, slider
+
+
+@dataclass
+class PaperCheckSnapshot:
+    """Last recomputation: the gait, the checks, and the two bounds of Sect. IV."""
+
+    gait: GaitParams
+    checks: list
+    r_push: float
+    r_ramps: float
+    r_max: float
+
+
+class PaperCheckExplorer:
+    """Sliders for d, T_c and delta; the checks table and the bounds, recomputed.
+
+    Attributes
+    ----------
+    zmp_box, control_horizon, delta : FloatSlider
+    last : PaperCheckSnapshot
+    error : str or None
+    """
+
+    def __init__(self) -> None:
+        base = preset("paper")
+        self.zmp_box = slider("d [m]", base.zmp_box, 0.02, 0.2, 0.005, ".3f", False)
+        self.control_horizon = slider("T_c [s]", base.control_horizon, 0.2, 2.0, 0.05, ".2f",
+                                      False)
+        self.delta = widgets.Dropdown(options=[0.025, 0.05, 0.1], value=base.delta,
+                                      description="δ [s]",
+                                      style={"description_width": "150px"})
+        self.table = widgets.HTML()
+        self.status = widgets.HTML()
+        self.error: str | None = None
+        self.n_updates = 0
+        for c in (self.zmp_box, self.control_horizon, self.delta):
+            c.observe(lambda _ch: self.update(), names="value")
+        self.widget = widgets.VBox([
+            widgets.HBox([self.zmp_box, self.control_horizon, self.delta]), self.status,
+            self.table])
+        self.update()
+
+    def gait(self) -> GaitParams:
+        d = float(self.delta.value)
+        tc = round(round(float(self.control_horizon.value) / d) * d, 6)
+        box = float(self.zmp_box.value)
+        base = preset("paper")
+        # a larger ZMP box needs a larger sole (the box must fit in it)
+        return base.replace(zmp_box=box, sole_length=max(base.sole_length, box),
+                            sole_width=max(base.sole_width, box), delta=d,
+                            control_horizon=tc, control_dt=min(0.01, d),
+                            preview_horizon=max(2.0, tc))
+
+    def update(self) -> None:
+        from ..paper_check import section_iv_checks
+
+        try:
+            g = self.gait()
+        except Exception as exc:  # noqa: BLE001 - shown to the user
+            self.error = str(exc)
+            self.status.value = html_status([("parameters", self.error, False)])
+            return
+        self.error = None
+        checks = section_iv_checks(g)
+        b1 = restriction_slope_bounds(g, 0.08, 1)
+        b2 = restriction_slope_bounds(g, 0.28, 2)
+        self.last = PaperCheckSnapshot(g, checks, b1.r_min, b2.r_min, b1.r_max)
+        self.table.value = checks_html(checks)
+        self.status.value = html_status([
+            ("r_min push (22)", f"{b1.r_min:.4f} m/s", b1.satisfiable),
+            ("r_min ramps (23)", f"{b2.r_min:.4f} m/s", b2.satisfiable),
+            ("r_max = d/(2T_c) (20)", f"{b1.r_max:.4f} m/s", None),
+            ("rows agreeing with the paper", f"{sum(c.agrees for c in checks)} of {len(checks)}",
+             None),
+        ])
+        self.n_updates += 1
