@@ -28,11 +28,16 @@ AXIS = 1
 
 
 def lean_offset(result: SimulationResult, start: float, settle: float = 1.0) -> float:
-    """Mean lateral offset of the CoM from the ZMP-box centre after ``start + settle`` (m);
-    NaN if the run diverged before."""
-    sel = result.t >= start + settle
-    if result.diverged_at is not None or not sel.any():
+    """Mean lateral offset of the CoM from the ZMP-box centre (m), over whole strides
+    (two steps, so the sway averages out) from ``start + settle`` on; NaN if the run
+    diverged or is too short."""
+    g = result.gait
+    stride = 2 * (g.single_support + g.double_support)
+    t0 = start + settle
+    n = int((float(result.t[-1]) - t0) // stride) if result.t.size else 0
+    if result.diverged_at is not None or n < 1:
         return float("nan")
+    sel = (result.t >= t0) & (result.t < t0 + n * stride)
     centre = 0.5 * (result.zmp_lower[sel, AXIS] + result.zmp_upper[sel, AXIS])
     return float(np.mean(result.com[sel, AXIS] - centre))
 

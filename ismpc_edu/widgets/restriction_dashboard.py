@@ -27,6 +27,7 @@ from ..experiments import MidrangeDisturbance
 from ..feasibility import (
     RestrictionBounds,
     RestrictionMargin,
+    feasibility_region,
     restriction_margin,
     restriction_slope_bounds,
 )
@@ -56,7 +57,11 @@ class RestrictionSnapshot:
     region_at_tk : (2,) ndarray
         Robust feasibility region (21) on y at ``t_k`` (lower, upper).
     region_shift : float
-        ``-w_m / eta^2``: how the mid-range moves the region (m).
+        ``-w_m^k / eta^2`` with the mid-range the controller used at ``t_k``
+        (``w_m_at_tk``): how the mid-range moves the region (m).
+    region_at_tk_without_wm : (2,) ndarray
+        The same region for the same state with ``w_m = 0`` (library
+        :func:`~ismpc_edu.feasibility.feasibility_region`): the difference is the shift.
     restricted_tk, restricted_tk1 : (C, 2) ndarrays
         Restricted bounds (lower, upper columns) on y at the samples of the QPs at t_k
         and t_{k+1}.
@@ -71,6 +76,8 @@ class RestrictionSnapshot:
     guaranteed: bool
     region_at_tk: np.ndarray
     region_shift: float
+    region_at_tk_without_wm: np.ndarray
+    w_m_at_tk: float
     restricted_tk: np.ndarray
     restricted_tk1: np.ndarray
     predicted_zmp: np.ndarray
@@ -293,13 +300,17 @@ class RestrictionDashboard(Dashboard):
             out = ctrl.step(tk, state, res.w_m[k])
             z_pred = state[2, AXIS] + ctrl.mats.integrator @ out.solution[:, AXIS]
             region = np.array([out.x_u_lower[AXIS], out.x_u_upper[AXIS]])
+            free = feasibility_region(ctrl.builder, hz, state[2], np.zeros(2))
+            region0 = np.array([free.lower[AXIS], free.upper[AXIS]])
         else:
             z_pred = np.full(g.C, np.nan)
             region = np.full(2, np.nan)
-        shift = -float(self.w_m.value) / g.eta**2
+            region0 = np.full(2, np.nan)
+        w_m_tk = float(res.w_m[k, AXIS]) if np.isfinite(res.w_m[k, AXIS]) else 0.0
+        shift = -w_m_tk / g.eta**2
         self.last = RestrictionSnapshot(
             bounds=bounds, margin=margin, guaranteed=guaranteed, region_at_tk=region,
-            region_shift=shift,
+            region_shift=shift, region_at_tk_without_wm=region0, w_m_at_tk=w_m_tk,
             restricted_tk=np.column_stack([hz.lower[:, AXIS], hz.upper[:, AXIS]]),
             restricted_tk1=np.column_stack([hz1.lower[:, AXIS], hz1.upper[:, AXIS]]),
             predicted_zmp=np.concatenate([[state[2, AXIS]], z_pred]),

@@ -1,0 +1,134 @@
+"""Exercise checkers accept the solutions and reject wrong answers with a helpful message."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ismpc_edu.exercises import ALL_CHECKS, CheckResult, checks
+from ismpc_edu.exercises import solutions as sol
+
+SOLUTIONS = {
+    "divergent_component": sol.divergent_component,
+    "doubling_time": sol.doubling_time,
+    "stability_rhs": sol.stability_rhs,
+    "robust_rhs": sol.robust_rhs,
+    "lean": sol.lean(),
+    "restriction_shrink": sol.restriction_shrink,
+    "r_min": sol.r_min,
+    "tolerable_delta_max": sol.tolerable_delta_max,
+    "implied_mass": sol.IMPLIED_MASS,
+    "gamma_prop2": sol.gamma_prop2,
+    "push_force": sol.push_force,
+    "ramp_disturbance": sol.ramp_disturbance,
+}
+
+
+def test_every_checker_has_a_solution():
+    assert set(SOLUTIONS) == set(ALL_CHECKS)
+
+
+@pytest.mark.parametrize("name", sorted(ALL_CHECKS))
+def test_solution_is_accepted(name):
+    res = ALL_CHECKS[name](SOLUTIONS[name])
+    assert isinstance(res, CheckResult)
+    assert res.ok, res.message
+    assert "right" in res._repr_html_()
+
+
+def _stub(*_args):
+    raise NotImplementedError
+
+
+@pytest.mark.parametrize("name", sorted(k for k in ALL_CHECKS
+                                        if callable(SOLUTIONS[k])))
+def test_unfinished_function_says_not_done(name):
+    res = ALL_CHECKS[name](_stub)
+    assert not res.ok and "not done yet" in res.message
+
+
+@pytest.mark.parametrize("name", ["lean", "implied_mass"])
+def test_unfinished_number_says_not_done(name):
+    res = ALL_CHECKS[name](...)
+    assert not res.ok and "not done yet" in res.message
+
+
+def _gain(eta, delta):
+    return eta / (1 - math.exp(-eta * delta))
+
+
+WRONG = [
+    ("divergent_component", lambda x, v, e: x - v / e, "convergent"),
+    ("divergent_component", lambda x, v, e: x + v * e, "divided by eta"),
+    ("doubling_time", lambda e: 1 / e, "time constant"),
+    ("stability_rhs", lambda xu, xz, tail, eta, d: tail + _gain(eta, d) * (xu - xz),
+     "minus sign"),
+    ("stability_rhs", lambda xu, xz, tail, eta, d: _gain(eta, d) * (xu - xz), "tail"),
+    ("robust_rhs", lambda xu, xz, wm, tail, eta, d: -tail + _gain(eta, d) * (xu - xz + wm / eta),
+     "w_m / eta^2"),
+    ("robust_rhs", lambda xu, xz, wm, tail, eta, d: -tail + _gain(eta, d) * (xu - xz),
+     "nominal constraint (7)"),
+    ("robust_rhs", lambda xu, xz, wm, tail, eta, d: -tail + _gain(eta, d) * (xu - xz - wm / eta**2),
+     "sign of w_m"),
+    ("restriction_shrink", lambda r, eta, tc: sol.restriction_shrink(r, eta, tc) / eta,
+     "Eq. (21) as printed"),
+    ("r_min", lambda g, dm, v: checks.restriction_slope_bounds(g, dm, 2, v).r_min, "Eq. (23)"),
+    ("gamma_prop2", lambda dm, eta, d: dm * math.exp(eta * d) * (math.exp(eta * d) - 1) / eta**2,
+     "printed in the proof"),
+    ("push_force", lambda m, w: w / m, "F = m w"),
+    ("ramp_disturbance", lambda s, g: g * math.sin(math.radians(s)), "sign"),
+    ("ramp_disturbance", lambda s, g: -g * math.sin(s), "degrees"),
+    ("ramp_disturbance", lambda s, g: -g * math.tan(math.radians(s)), "tan"),
+]
+
+
+@pytest.mark.parametrize("name,wrong,hint", WRONG, ids=[f"{w[0]}-{w[2]}" for w in WRONG])
+def test_known_mistake_is_rejected_with_its_reason(name, wrong, hint):
+    res = ALL_CHECKS[name](wrong)
+    assert not res.ok
+    assert hint in res.message, res.message
+
+
+def test_wrong_numbers_are_diagnosed():
+    lean = sol.lean()
+    assert "sign" in checks.check_lean(-lean).message
+    assert "millimetres" in checks.check_lean(lean * 1e3).message
+    assert "F / w" in checks.check_implied_mass(0.71 / 3.2).message
+    assert not checks.check_lean(0.5).ok
+
+
+def test_unknown_mistake_reports_the_failing_case():
+    res = checks.check_divergent_component(lambda x, v, e: x + 2 * v / e)
+    assert not res.ok and "expected" in res.message and "got" in res.message
+
+
+def test_errors_and_missing_return_are_reported():
+    def raises(x, v, e):
+        return {}["nope"]
+
+    def no_return(x, v, e):
+        x + v / e  # noqa: B018 - the mistake under test
+
+    assert "KeyError" in checks.check_divergent_component(raises).message
+    assert "return" in checks.check_divergent_component(no_return).message
+    assert "expected a function" in checks.check_divergent_component(3.0).message
+
+
+def test_divergent_component_checker_uses_arrays():
+    seen = []
+
+    def spy(x, v, e):
+        seen.append(isinstance(x, np.ndarray))
+        return x + v / e
+
+    assert checks.check_divergent_component(spy).ok
+    assert any(seen), "the checker should also try numpy arrays"
+
+
+def test_solutions_are_not_in_the_checkers():
+    import inspect
+
+    assert "solutions" not in inspect.getsource(checks).split('"""', 2)[2].replace(
+        "ismpc_edu.exercises.solutions", "")
