@@ -31,6 +31,29 @@ from .footsteps import FootstepPlan
 from .ismpc import InfeasibilityEvent
 from .params import GaitParams
 
+#: Per-tick (n, 2) series that every plant records (see :func:`record_tick`).
+SERIES = ("com", "com_velocity", "zmp", "x_u", "zmp_lower", "zmp_upper", "region_lower",
+          "region_upper", "w", "w_hat", "w_m", "relaxation")
+
+
+def record_tick(rec: dict[str, np.ndarray], k: int, com, com_velocity, zmp, eta: float,
+                out, w, w_hat, w_m) -> None:
+    """Store tick k of a closed loop (measured CoM/ZMP, controller output, disturbances)
+    into the (n, 2) arrays of ``rec`` (keys :data:`SERIES`)."""
+    rec["com"][k] = com
+    rec["com_velocity"][k] = com_velocity
+    rec["zmp"][k] = zmp
+    rec["x_u"][k] = com + com_velocity / eta  # Eq. (2)
+    hz = out.horizon
+    rec["zmp_lower"][k] = hz.nominal_lower
+    rec["zmp_upper"][k] = hz.nominal_upper
+    rec["region_lower"][k] = out.x_u_lower
+    rec["region_upper"][k] = out.x_u_upper
+    rec["w"][k] = w
+    rec["w_hat"][k] = w_hat
+    rec["w_m"][k] = w_m
+    rec["relaxation"][k] = out.relaxation
+
 
 @dataclass
 class SimulationResult:

@@ -27,7 +27,7 @@ from .ismpc import ISMPC
 from .lip import DiscreteLIP
 from .observer import DisturbanceObserver, ObserverParams
 from .params import GaitParams, RobustParams
-from .result import SimulationResult
+from .result import SERIES, SimulationResult, record_tick
 from .scenarios import CONTROLLERS, MIDRANGE_SOURCES, make_scenario
 
 
@@ -82,9 +82,7 @@ def simulate_lip(
     plan = controller.plan
     c0 = plan.zmp_centre(0.0)
     state = np.array([c0, [0.0, 0.0], c0])
-    rec = {k: np.full((n, 2), np.nan) for k in (
-        "com", "com_velocity", "zmp", "x_u", "zmp_lower", "zmp_upper", "region_lower",
-        "region_upper", "w", "w_hat", "w_m", "relaxation")}
+    rec = {k: np.full((n, 2), np.nan) for k in SERIES}
     feas = np.ones((n, 2), dtype=bool)
     t_arr = dt * np.arange(n)
     eta = gait.eta
@@ -110,19 +108,7 @@ def simulate_lip(
         else:
             w_m = np.zeros(2)
         out = controller.step(t, meas, w_m)
-        hz = out.horizon
-        rec["com"][k] = state[0]
-        rec["com_velocity"][k] = state[1]
-        rec["zmp"][k] = state[2]
-        rec["x_u"][k] = state[0] + state[1] / eta
-        rec["zmp_lower"][k] = hz.nominal_lower
-        rec["zmp_upper"][k] = hz.nominal_upper
-        rec["region_lower"][k] = out.x_u_lower
-        rec["region_upper"][k] = out.x_u_upper
-        rec["w"][k] = w_true
-        rec["w_hat"][k] = w_hat
-        rec["w_m"][k] = w_m
-        rec["relaxation"][k] = out.relaxation
+        record_tick(rec, k, state[0], state[1], state[2], eta, out, w_true, w_hat, w_m)
         feas[k] = out.feasible
         state = plant.step(state, out.zmp_velocity, w_true)
         div = float(np.max(np.abs(rec["x_u"][k] - rec["zmp"][k])))

@@ -52,7 +52,7 @@ from ismpc_edu.footsteps import FootstepPlan
 from ismpc_edu.ismpc import ISMPC
 from ismpc_edu.observer import DisturbanceObserver, ObserverParams
 from ismpc_edu.params import GaitParams, RobustParams
-from ismpc_edu.result import SimulationResult
+from ismpc_edu.result import SERIES, SimulationResult, record_tick
 from ismpc_edu.scenarios import CONTROLLERS, MIDRANGE_SOURCES, Scenario, make_scenario
 
 __all__ = ["DartOptions", "simulate_dart", "run_dart_scenario", "walk_plan_from_footsteps",
@@ -216,8 +216,7 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
     com_meas = np.array(walker.skel.getCOM())
     vel_meas = np.zeros(3)
     zmp_meas = np.array([c0[0], c0[1], 0.0])
-    keys = ("com", "com_velocity", "zmp", "x_u", "zmp_lower", "zmp_upper", "region_lower",
-            "region_upper", "w", "w_hat", "w_m", "relaxation", "com_ref", "zmp_ref")
+    keys = (*SERIES, "com_ref", "zmp_ref")
     rec = {k: np.full((n, 2), np.nan) for k in keys}
     com_z = np.full(n, np.nan)
     feas = np.ones((n, 2), dtype=bool)
@@ -258,18 +257,8 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         if terrain is None and np.any(w_true != 0.0):
             force = np.array([mass * w_true[0], mass * w_true[1], 0.0])
         hz = out.horizon
-        rec["com"][k] = com_meas[:2]
-        rec["com_velocity"][k] = vel_meas[:2]
-        rec["zmp"][k] = zmp_meas[:2]
-        rec["x_u"][k] = com_meas[:2] + vel_meas[:2] / eta
-        rec["zmp_lower"][k] = hz.nominal_lower
-        rec["zmp_upper"][k] = hz.nominal_upper
-        rec["region_lower"][k] = out.x_u_lower
-        rec["region_upper"][k] = out.x_u_upper
-        rec["w"][k] = w_true
-        rec["w_hat"][k] = w_hat
-        rec["w_m"][k] = w_m
-        rec["relaxation"][k] = out.relaxation
+        record_tick(rec, k, com_meas[:2], vel_meas[:2], zmp_meas[:2], eta, out, w_true, w_hat,
+                    w_m)
         rec["com_ref"][k] = state[0]
         rec["zmp_ref"][k] = state[2]
         com_z[k] = com_meas[2]
