@@ -15,13 +15,15 @@ def closed_loop(solver, robust, duration, disturbance, source="observer"):
                                                           midrange_source=source))
 
 
-@pytest.mark.parametrize("robust", [None, RobustParams(delta_max=0.08, r=0.02),
-                                    RobustParams(delta_max=0.08)])
-def test_daqp_and_cvxpy_agree_over_closed_loops(robust):
-    """Same closed loop with both backends: inputs agree to 1e-5 (state drift included)."""
+@pytest.mark.parametrize("robust,duration", [(None, 3.0),
+                                             (RobustParams(delta_max=0.08, r=0.02), 10.0),
+                                             (RobustParams(delta_max=0.08), 3.0)])
+def test_daqp_and_cvxpy_agree_over_closed_loops(robust, duration):
+    """Same closed loop with both backends: inputs agree to 1e-5 (state drift included).
+    The nominal run diverges after the push (the loop stops), the robust ones go on."""
     dist = ConstantPush(0.71, start=1.5, axis=1)
-    a = closed_loop("daqp", robust, 3.0, dist)
-    b = closed_loop("cvxpy", robust, 3.0, dist)
+    a = closed_loop("daqp", robust, duration, dist)
+    b = closed_loop("cvxpy", robust, duration, dist)
     ua = np.diff(a.zmp, axis=0) / 0.01
     ub = np.diff(b.zmp, axis=0) / 0.01
     assert a.t.size == b.t.size >= 100
