@@ -105,6 +105,30 @@ class FigurePane:
         self.renders = 0
         self.full_renders = 0
         fig.canvas.mpl_connect("draw_event", self._on_draw)
+        if self.interactive:
+            fig.canvas.on_msg(self._on_front_end)
+
+    def _on_front_end(self, _widget: Any, content: Any, _buffers: Any) -> None:
+        """When a view connects (ipympl's ``initialized``), send full frames again a moment
+        later: with JupyterLab's *Run All*, the first frame can reach the front end before
+        the view's canvas exists, which leaves the figure blank until the next update."""
+        if not isinstance(content, dict) or content.get("type") != "initialized":
+            return
+        try:
+            import asyncio
+
+            loop = asyncio.get_event_loop()
+        except RuntimeError:  # pragma: no cover - no loop outside a kernel
+            return
+        for delay in (0.5, 2.0):
+            loop.call_later(delay, self._full_frame)
+
+    def _full_frame(self) -> None:
+        canvas = self.fig.canvas
+        canvas._force_full = True
+        with canvas.hold_sync():
+            canvas.draw()
+            _fix_ipympl_data_url(canvas)
 
     def _on_draw(self, _event: Any = None) -> None:
         canvas = self.fig.canvas
@@ -122,6 +146,23 @@ class FigurePane:
 
     def redraw(self) -> None:
         """Render the update: blit the animated artists, or a full draw when stale."""
+        if self.interactive:
+            canvas = self.fig.canvas
+            if getattr(canvas, "syncing_data_url", False):
+                # no front end has connected yet: rendering now would only store a frame
+                # nobody gets (and ipympl 0.10 stores it as a broken data URL, see
+                # _fix_ipympl_data_url). The artists already hold the new data; the front
+                # end asks for a full frame once connected, and draw_event caches the
+                # background then.
+                self._stale = True
+                return
+            with canvas.hold_sync():
+                self._render()
+                _fix_ipympl_data_url(canvas)
+        else:
+            self._render()
+
+    def _render(self) -> None:
         canvas = self.fig.canvas
         if self._stale or self._background is None:
             canvas.draw()  # fires draw_event -> background cached + animated drawn
@@ -146,6 +187,19 @@ class FigurePane:
     def pixels(self) -> np.ndarray:
         """Copy of the rendered RGBA buffer (for tests)."""
         return np.asarray(self.fig.canvas.buffer_rgba()).copy()
+
+
+def _fix_ipympl_data_url(canvas: Any) -> None:
+    """Give ipympl's ``_data_url`` its ``data:`` prefix.
+
+    ipympl 0.10 stores the bare base64 PNG in ``_data_url`` when it renders before a
+    front end is connected (``Canvas.send_binary``), while the front end uses the value as
+    an image ``src``: the view then fails with "HTMLImageElement ... 'broken' state" and
+    stays empty. Called inside ``hold_sync`` so only the fixed value is sent.
+    """
+    url = getattr(canvas, "_data_url", None)
+    if isinstance(url, str) and url and not url.startswith("data:"):
+        canvas._data_url = "data:image/png;base64," + url
 
 
 def set_limits(pane: FigurePane, ax, xlim: tuple[float, float] | None = None,

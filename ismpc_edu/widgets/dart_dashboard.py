@@ -159,7 +159,7 @@ class DartComparison(Dashboard):
         self.widget = widgets.VBox([
             widgets.HBox([self.duration, self.run_button, self.progress]),
             self.log, self.view3d,
-            widgets.HBox([self.pane.widget, self.status]),
+            self.pane.widget, self.status,
         ])
 
     def _build(self) -> None:

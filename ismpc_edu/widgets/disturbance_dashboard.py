@@ -108,7 +108,7 @@ class DisturbanceDashboard(Dashboard):
         self.widget = widgets.VBox([
             widgets.HBox([self.delta_max, self.seed, self.varying, self.worst_case]),
             widgets.HBox([self.w_m, self.source]),
-            widgets.HBox([self.pane.widget, self.status]),
+            self.pane.widget, self.status,
         ])
         self.update()
 

@@ -103,7 +103,7 @@ class LipDashboard(Dashboard):
         self.widget = widgets.VBox([
             widgets.HBox([self.com_height, self.x_z, self.capture]),
             widgets.HBox([self.x_c0, self.xdot_c0]),
-            widgets.HBox([self.pane.widget, self.status]),
+            self.pane.widget, self.status,
         ])
         self.update()
 

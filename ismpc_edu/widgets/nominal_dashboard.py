@@ -89,7 +89,7 @@ class NominalDashboard(Dashboard):
             widgets.HBox([self.control_horizon, self.preview_horizon]),
             widgets.HBox([self.single_support, self.double_support]),
             self.t_k,
-            widgets.HBox([self.pane.widget, self.status]),
+            self.pane.widget, self.status,
         ])
         self.update()
 

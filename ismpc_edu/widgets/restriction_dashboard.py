@@ -155,11 +155,11 @@ class RestrictionDashboard(Dashboard):
             widgets.HBox([self.kind, self.worst_case]),
             widgets.HBox([self.proposition, self.form]),
         ])
-        right = [self.status]
+        below = [self.status]
         if self.scene3d is not None and meshcat_backend == "widget":
-            right.append(self.scene3d.widget)
-        self.widget = widgets.VBox([controls, widgets.HBox([self.pane.widget,
-                                                            widgets.VBox(right)])])
+            self.scene3d.widget.layout = widgets.Layout(width="620px")
+            below.append(self.scene3d.widget)
+        self.widget = widgets.VBox([controls, self.pane.widget, widgets.HBox(below)])
         self.update()
 
     # ------------------------------------------------------------------ figure
@@ -379,7 +379,7 @@ class RestrictionDashboard(Dashboard):
              s.margin.respects_17),
             ("guarantee of Prop. " + str(b.proposition), "holds" if s.guaranteed else
              "does not hold", s.guaranteed),
-            ("region shift −w_m/η²", f"{s.region_shift * 1e3:+.1f} mm", None),
+            ("region shift −w_m^k/η² at t_k", f"{s.region_shift * 1e3:+.1f} mm", None),
             ("infeasible QPs", f"{s.infeasible_steps} of {res.t.size}",
              s.infeasible_steps == 0),
             ("internally stable", str(summ["internally_stable"]),

@@ -109,7 +109,7 @@ class SweepDashboard(Dashboard):
             widgets.HBox([self.setting, self.n_seeds]),
             widgets.HBox([self.proposition, self.form]),
             widgets.HBox([self.run_button, self.progress]),
-            widgets.HBox([self.pane.widget, self.status]),
+            self.pane.widget, self.status,
             self.table,
         ])
         self.status.value = html_status([("sweep", "press Run sweep", None)])
