@@ -101,7 +101,7 @@ class DisturbanceDashboard(Dashboard):
         self.w_m = slider("push w_m [m/s²]", 0.71, -1.5, 1.5, 0.01, ".2f", continuous)
         self.source = widgets.ToggleButtons(options=[("w_m known", "oracle"),
                                                      ("w_m from observer", "observer")],
-                                            value="oracle")
+                                            value="oracle", style={"button_width": "160px"})
         self._watch(self.delta_max, self.seed, self.varying, self.worst_case, self.w_m,
                     self.source)
         self._build()

@@ -132,12 +132,13 @@ class RestrictionDashboard(Dashboard):
                                      style={"description_width": "150px"})
         self.proposition = widgets.ToggleButtons(
             options=[("Prop. 1 (varying w_m, Eq. 22)", 1),
-                     ("Prop. 2 (constant w_m, Eq. 23)", 2)], value=1)
+                     ("Prop. 2 (constant w_m, Eq. 23)", 2)], value=1,
+            style={"button_width": "230px"})
         self.worst_case = widgets.Checkbox(value=True, description="worst-case Δw",
                                            indent=False)
         self.form = widgets.ToggleButtons(
             options=[("bound as printed", "paper"), ("exact bound (x_z^k a state)", "exact")],
-            value="paper")
+            value="paper", style={"button_width": "210px"})
         self.set_r_min = widgets.Button(description="r ← r_min", button_style="info")
         self.set_r_min.on_click(self._on_set_r_min)
         self._watch(self.delta_max, self.r, self.w_m, self.t_k, self.kind, self.proposition,

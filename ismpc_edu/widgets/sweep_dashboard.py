@@ -72,9 +72,11 @@ class SweepDashboard(Dashboard):
                                         style={"description_width": "80px"},
                                         layout=widgets.Layout(width="420px"))
         self.proposition = widgets.ToggleButtons(
-            options=[("Prop. 1 (varying w_m)", 1), ("Prop. 2 (constant w_m)", 2)], value=2)
+            options=[("Prop. 1 (varying w_m)", 1), ("Prop. 2 (constant w_m)", 2)], value=2,
+            style={"button_width": "190px"})
         self.form = widgets.ToggleButtons(options=[("r_min as printed", "paper"),
-                                                   ("r_min exact", "exact")], value="paper")
+                                                   ("r_min exact", "exact")], value="paper",
+                                           style={"button_width": "150px"})
         self.n_seeds = widgets.IntSlider(value=int(seeds), min=1, max=10, description="seeds",
                                          style={"description_width": "80px"})
         self.run_button = widgets.Button(description="Run sweep", button_style="success",
