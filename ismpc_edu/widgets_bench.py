@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 
-def bench_widget_update(n: int = 15, duration: float = 6.0) -> dict[str, Any]:
+def bench_widget_update(n: int = 15, duration: float = 5.0) -> dict[str, Any]:
     """Median wall times (ms) of a LIP-level dashboard update.
 
     Returns

@@ -73,7 +73,7 @@ for dm, prop in ((0.08, 1), (0.28, 2)):
 # %%
 from ismpc_edu.widgets.restriction_dashboard import RestrictionDashboard
 
-dash = RestrictionDashboard(duration=4.0 if TEST_MODE else 6.0)
+dash = RestrictionDashboard(duration=4.0 if TEST_MODE else 5.0)
 dash.widget
 
 # %% [markdown]

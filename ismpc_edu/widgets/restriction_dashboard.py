@@ -23,7 +23,7 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
-from ..experiments import MidrangeDisturbance
+from ..experiments import MidrangeDisturbance, NullObserver
 from ..feasibility import (
     RestrictionBounds,
     RestrictionMargin,
@@ -110,7 +110,7 @@ class RestrictionDashboard(Dashboard):
     last : RestrictionSnapshot
     """
 
-    def __init__(self, gait: GaitParams | None = None, duration: float = 6.0,
+    def __init__(self, gait: GaitParams | None = None, duration: float = 5.0,
                  show_3d: bool = True, meshcat_backend: str = "widget",
                  continuous: bool = True, seed: int = 0) -> None:
         super().__init__()
@@ -290,6 +290,7 @@ class RestrictionDashboard(Dashboard):
             guaranteed = bool(beta >= margin.gamma_max + margin.mu_max and margin.respects_17)
         res = simulate_lip(g, ctrl, self.disturbance(),
                            LoopOptions(duration=self.duration, midrange_source="oracle"),
+                           observer=NullObserver(),  # type: ignore[arg-type]
                            label="robust")
         tk = float(self.t_k.value)
         k = int(np.clip(round(tk / g.control_dt), 0, res.t.size - 1))

@@ -23,5 +23,5 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # %%
 from ismpc_edu.widgets.restriction_dashboard import RestrictionDashboard
 
-dashboard = RestrictionDashboard(duration=4.0 if TEST_MODE else 6.0)
+dashboard = RestrictionDashboard(duration=4.0 if TEST_MODE else 5.0)
 dashboard.widget
