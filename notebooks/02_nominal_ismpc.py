@@ -63,9 +63,9 @@ print(f"feasibility region (8) on y at t = 0: [{out.x_u_lower[1]:.4f}, {out.x_u_
 # to $T_p$ (orange); (b), (d) the closed loop with $x_u$ and the feasibility region (8);
 # (c) the ground plane. Sliders update on release (each change re-runs the whole loop).
 #
-# **Try:** shrink $T_c$ to 0.3 s (infeasible QPs appear during the first steps: the box
-# must move a whole step within the horizon), set $T_p = T_c$ (no tail: the conjectured
-# ZMP stops where the horizon ends), lengthen the single support.
+# **Try:** shrink $T_c$ to 0.3 s: infeasible QPs appear (pink ticks) — where, and does
+# the loop stay internally stable? Set $T_p = T_c$ (no tail: the conjectured ZMP stops
+# where the horizon ends); lengthen the single support.
 
 # %%
 from ismpc_edu.widgets.nominal_dashboard import NominalDashboard

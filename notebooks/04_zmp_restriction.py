@@ -64,11 +64,13 @@ for dm, prop in ((0.08, 1), (0.28, 2)):
 # (pink ticks: infeasible QPs), (d) the disturbance. The 3D view shows the LIP at $t_k$:
 # footsteps, CoM, ZMP, the current box (yellow) and the restricted one (orange), the push.
 #
-# **Try:** (1) raise $\Delta^{max}$ with $r = 0$: infeasible QPs appear, then $x_u$ leaves
-# the region for good; press **r ← r_min**. (2) Go past the tolerable $\Delta^{max}$:
-# $r_{min} > r_{max}$, the restricted box closes before $T_c$ (17) and every QP is
-# infeasible. (3) Move $w_m$: the region moves by $-w_m/\eta^2$. (4) Switch to *exact
-# bound*: $r_{min}$ grows by 14 % (the QP keeps $x_z^k$ as a state).
+# **Try:** (1) set $r = 0$ and raise $\Delta^{max}$: infeasible QPs appear around 0.1
+# m/s², and near 0.3 $x_u$ leaves the region for good (the CoM diverges); the guarantee
+# of (22) is lost much earlier (0.028): the bound is sufficient, not necessary.
+# (2) Go past the tolerable $\Delta^{max}$: $r_{min} > r_{max}$, the restricted box
+# closes before $T_c$ (17) and every QP is infeasible. (3) Move $w_m$: the region moves
+# by $-w_m/\eta^2$. (4) Switch to *exact bound*: $r_{min}$ grows by 14 % (the QP keeps
+# $x_z^k$ as a state).
 
 # %%
 from ismpc_edu.widgets.restriction_dashboard import RestrictionDashboard

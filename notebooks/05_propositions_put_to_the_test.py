@@ -56,13 +56,18 @@ sweep_paper = infeasibility_sweep(
     seeds=(0,) if TEST_MODE else (0, 1, 2), proposition=1,
     duration=3.0 if TEST_MODE else 8.0)
 display(HTML(rows_html(sweep_paper.table())))
-print(f"{sweep_paper.n_runs} runs in {sweep_paper.wall_s:.1f} s; counterexamples: "
-      f"{sweep_paper.counterexamples()}")
+ce = sweep_paper.counterexamples()
+print(f"{sweep_paper.n_runs} runs in {sweep_paper.wall_s:.1f} s")
+print(f"guaranteed runs (r_min <= r <= r_max, first QP feasible) that lost feasibility: "
+      f"{len(ce)}")
+display(HTML(rows_html(ce)))
 
 # %% [markdown]
-# Below $r_{min}$ the worst case does produce infeasible QPs; wherever the guarantee
-# applies we see none — but it applies only to tiny disturbances. Above $r_{max}$ the
-# restricted box is empty and *every* QP is infeasible.
+# Read the table: below $r_{min}$ the worst case produces infeasible QPs; above $r_{max}$
+# the restricted box is empty and *every* QP is infeasible; the guarantee covers only tiny
+# disturbances here. With the full sweep (not in CI's short one) a worst-case run at
+# $\Delta^{max} = 0.028$, $r = r_{min} \approx r_{max}$ loses feasibility: at the
+# edge, the printed bound is not sufficient for this implementation.
 #
 # ## 2. Where the propositions can bite: $T_c = 0.2$ s, MPC re-solved every $\delta$
 #
