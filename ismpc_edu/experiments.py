@@ -150,16 +150,6 @@ class MidrangeDisturbance(Disturbance):
 # --------------------------------------------------------------------------- one run
 
 
-class NullObserver:
-    """Stands in for the disturbance observer when the controller's w_m does not come
-    from it (``midrange_source`` ``"oracle"`` or ``"zero"``): ``w_hat`` is recorded as 0
-    and the closed loop skips the Kalman update (about 10 % of a LIP run)."""
-
-    def update(self, com, com_velocity, zmp) -> np.ndarray:
-        return np.zeros(2)
-
-
-
 def robust_params(delta_max: float, r: float | None, restriction: str = "linear",
                   proposition: int = 1, **kw: Any) -> RobustParams:
     """RobustParams for a restriction kind; ``r=None`` takes Prop. 1/2's ``r_min``."""
@@ -183,10 +173,8 @@ def run_lip(
     """
     plan = plan or FootstepPlan.generate(gait)
     ctrl = ISMPC(gait, plan, robust)
-    obs = NullObserver() if midrange_source != "observer" else None
     res = simulate_lip(gait, ctrl, disturbance,
                        LoopOptions(duration=duration, midrange_source=midrange_source),
-                       observer=obs,  # type: ignore[arg-type]
                        label=label or ("robust" if robust is not None else "nominal"))
     res.extra.update({"restriction": ctrl.restriction.name,
                       "r": getattr(ctrl.restriction, "r", None),

@@ -47,6 +47,10 @@ class LoopOptions:
         Std of the CoM position noise fed to the observer and controller (m).
     seed : int
         Seed of the measurement noise.
+    estimate : bool or None
+        Run the disturbance observer. None (default): only when ``midrange_source`` is
+        ``"observer"``; otherwise ``w_hat`` is recorded as 0 and the Kalman update (about
+        10 % of a LIP run) is skipped.
     """
 
     duration: float = 10.0
@@ -54,6 +58,7 @@ class LoopOptions:
     solver: str = "daqp"
     measurement_noise: float = 0.0
     seed: int = 0
+    estimate: bool | None = None
 
     def __post_init__(self) -> None:
         check_range("duration", self.duration, 0.01, 600.0, unit="s")
@@ -89,6 +94,9 @@ def simulate_lip(
     threshold = gait.divergence_threshold
     diverged_at = None
     source = opt.midrange_source
+    run_observer = (opt.estimate if opt.estimate is not None
+                    else (source == "observer" or observer is not None))
+    no_estimate = np.zeros(2)
     controller.reset()
     wall0 = time.perf_counter()
     last = n
@@ -100,7 +108,7 @@ def simulate_lip(
         if opt.measurement_noise > 0:
             meas = state.copy()
             meas[0] += rng.normal(0.0, opt.measurement_noise, 2)
-        w_hat = obs.update(meas[0], meas[1], meas[2])
+        w_hat = obs.update(meas[0], meas[1], meas[2]) if run_observer else no_estimate
         if source == "observer":
             w_m = w_hat
         elif source == "oracle":

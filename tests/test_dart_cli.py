@@ -42,3 +42,13 @@ def test_compare_push_side_by_side():
     assert robust["steps_completed"] > nominal["steps_completed"]
     assert robust["mean_lateral_com_offset_mm"] < -5  # leans against the push
     assert c.html.count("nominal") >= 1 and c.html.count("robust") >= 1
+
+
+def test_progress_callback_reports_ticks():
+    from ismpc_edu.dart.simulate_dart import run_dart_scenario
+
+    seen = []
+    run_dart_scenario("none", "nominal", duration=1.0,
+                      progress_callback=lambda k, n: seen.append((k, n)))
+    assert seen[0] == (0, 100) and seen[-1] == (100, 100)
+    assert len(seen) == 5  # every 25 ticks, then the end

@@ -288,7 +288,7 @@ def test_dart_comparison_push():
 
     d = DartComparison("push", duration=4.0, fps=10)
     s = d.run()
-    assert d.progress.value == 2
+    assert d.progress.value == d.progress.max == 200
     assert s.summaries["nominal"]["fell"] and not s.summaries["robust"]["fell"]
     assert s.page_bytes > 100_000 and "<iframe" in d.view3d.value
     assert d.lines["robust"]["com"].get_xdata().size == s.results["robust"].t.size

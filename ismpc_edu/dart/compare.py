@@ -15,7 +15,7 @@ from .simulate_dart import DartOptions, run_dart_scenario
 
 
 @dataclass
-class DartComparison:
+class ComparedRuns:
     """Results of :func:`compare_dart` and the side-by-side MeshCat page."""
 
     nominal: SimulationResult
@@ -41,7 +41,7 @@ class DartComparison:
 def compare_dart(scenario: str = "push", duration: float = 10.0,
                  gait: GaitParams | None = None, robust: RobustParams | None = None,
                  seed: int = 0, record_every: int = 3, separation: float = 0.35,
-                 progress: bool = False) -> DartComparison:
+                 progress: bool = False) -> ComparedRuns:
     """Run nominal and robust IS-MPC on the DART NAO and build the side-by-side page."""
     from ..viz.recording import animation_html
 
@@ -56,4 +56,4 @@ def compare_dart(scenario: str = "push", duration: float = 10.0,
     html = animation_html(recs, offsets=[(0.0, separation / 2, 0.0),
                                          (0.0, -separation / 2, 0.0)],
                           title=f"nominal (left) vs robust (right) IS-MPC, {scenario}")
-    return DartComparison(runs["nominal"], runs["robust"], html)
+    return ComparedRuns(runs["nominal"], runs["robust"], html)

@@ -35,6 +35,7 @@ rectangle; the sole box of this model is 0.02 m in front of the ankle, so the so
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -91,6 +92,8 @@ class DartOptions:
     record_every : int
         Record a MeshCat frame every ``record_every`` ticks (0: no recording); the
         :class:`~ismpc_edu.viz.recording.RecordedRun` lands in ``result.extra["recording"]``.
+    record_rgba : (4,) floats or None
+        Colour of the recorded robot (None: the model's own colours).
     """
 
     physics: PhysicsOptions = PhysicsOptions()
@@ -101,6 +104,7 @@ class DartOptions:
     stop_on_fall: bool = True
     model_disturbance: str = "estimate"
     record_every: int = 0
+    record_rgba: tuple[float, float, float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.midrange_source is not None and self.midrange_source not in MIDRANGE_SOURCES:
@@ -169,7 +173,9 @@ def _progress(n: int, enabled: bool):
 def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, duration: float,
                   options: DartOptions | None = None,
                   observer: DisturbanceObserver | None = None, progress: bool = False,
-                  label: str = "") -> SimulationResult:
+                  label: str = "",
+                  progress_callback: Callable[[int, int], None] | None = None,
+                  ) -> SimulationResult:
     """Run the full-body DART closed loop with ``controller`` (see the module docstring).
 
     Parameters
@@ -190,6 +196,9 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         Show a tqdm progress bar.
     label : str
         Result label.
+    progress_callback : callable or None
+        Called as ``progress_callback(tick, n_ticks)`` every 25 ticks and at the end (e.g.
+        to move a widget's progress bar).
 
     Returns
     -------
@@ -232,7 +241,8 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
     if opt.record_every > 0:
         from ..viz.recording import RunRecorder
 
-        recorder = RunRecorder(walker.skel, name="robot", every=opt.record_every)
+        recorder = RunRecorder(walker.skel, name="robot", every=opt.record_every,
+                               rgba=opt.record_rgba)
     bar = _progress(n, progress)
     wall0 = time.perf_counter()
     last = n
@@ -278,6 +288,8 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
             diverged_at = t
         if bar is not None:
             bar.update(1)
+        if progress_callback is not None and k % 25 == 0:
+            progress_callback(k, n)
         if tick.fell and fall is None:
             fall = tick.fall
             other_events.append({"type": "fall", "t": round(float(fall.time), 6),
@@ -290,6 +302,8 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
     wall = time.perf_counter() - wall0
     if bar is not None:
         bar.close()
+    if progress_callback is not None:
+        progress_callback(n, n)
     sl = slice(0, last)
     t_arr = dt * np.arange(n)[sl]
     end = fall.time if fall is not None else walker.time
@@ -333,7 +347,9 @@ def run_dart_scenario(scenario: str = "push", controller: str = "robust",
                       gait: GaitParams | None = None, robust: RobustParams | None = None,
                       duration: float = 10.0, seed: int = 0, solver: str = "daqp",
                       progress: bool = False, options: DartOptions | None = None,
-                      plan: FootstepPlan | None = None) -> SimulationResult:
+                      plan: FootstepPlan | None = None,
+                      progress_callback: Callable[[int, int], None] | None = None,
+                      ) -> SimulationResult:
     """Run one of the paper's scenarios on the DART NAO with nominal or robust IS-MPC.
 
     ``gait`` defaults to the ``nao_dart`` preset (walking height 0.26 m); ``robust``
@@ -353,7 +369,8 @@ def run_dart_scenario(scenario: str = "push", controller: str = "robust",
     plan = plan or FootstepPlan.generate(gait)
     ctrl = ISMPC(gait, plan, rp if controller == "robust" else None, solver=solver)
     res = simulate_dart(gait, sc, ctrl, duration, options=options, progress=progress,
-                        label=f"{controller} / {scenario} (DART)")
+                        label=f"{controller} / {scenario} (DART)",
+                        progress_callback=progress_callback)
     res.extra.update({
         "scenario": scenario, "controller": controller,
         "delta_max": rp.delta_max if controller == "robust" else 0.0,

@@ -1,11 +1,11 @@
 """Notebooks 07-08 dashboard: the NAO in DART, nominal vs robust IS-MPC side by side.
 
-DART runs take seconds, so they start from a button, report progress (one bar for the
-runs, DART's own tick bar in the log), and end in
+DART runs take seconds, so they start from a button, report progress (a bar that moves
+with the simulated ticks of both runs), and end in
 
 * a MeshCat animation replaying both runs side by side (a recorded, self-contained page:
-  it works on JupyterHub and Binder without any port forwarding), built from the joint
-  positions the DART loop records (:func:`recorded_run_from_result`);
+  it works on JupyterHub and Binder without any port forwarding), recorded inside the
+  DART loop (``DartOptions.record_every``);
 * the CoM / ZMP of both runs on the disturbed axis (y for the push, x for the ramps), with
   the ZMP bounds, and the disturbance with its estimate.
 
@@ -23,66 +23,11 @@ import numpy as np
 
 from ..params import GaitParams, preset
 from ..result import SimulationResult
-from ..scenarios import make_scenario
-from ..viz import meshcat_overlays as ov
 from ..viz.plots import COLOURS
 from .base import Dashboard, FigurePane, html_status, new_figure, set_limits, slider
 
 #: Colours of the two robots in the side-by-side view (nominal greyish red, robust blue).
 ROBOT_RGBA = {"nominal": (0.80, 0.45, 0.40, 1.0), "robust": (0.35, 0.55, 0.85, 1.0)}
-
-
-def recorded_run_from_result(result: SimulationResult, name: str,
-                             rgba: tuple[float, float, float, float] | None = None,
-                             fps: float = 25.0, scenario: str | None = None, seed: int = 0):
-    """A :class:`~ismpc_edu.viz.recording.RecordedRun` of a DART result (needs the joint
-    positions ``result.extra["q"]``): the NAO is re-posed frame by frame from them, with
-    the CoM, ZMP, ZMP bounds and the push force as overlays, the footsteps and, for ramps,
-    the terrain."""
-    from ..dart.model import load_nao
-    from ..dart.simulate_dart import terrain_from_disturbance
-    from ..viz.recording import RunRecorder
-
-    q = result.extra.get("q")
-    if q is None:
-        raise ValueError("the DART result has no joint positions (record_joints=False)")
-    g = result.gait
-    terrain = None
-    if scenario is not None:
-        sc = make_scenario(scenario, g, seed=seed, duration=float(result.t[-1]) + 1.0)
-        terrain = terrain_from_disturbance(sc.disturbance)
-    skel = load_nao(name=name)
-    rec = RunRecorder(skel, name=name, rgba=rgba)
-    step = max(int(round(1.0 / (fps * g.control_dt))), 1)
-    mass = float(result.extra.get("total_mass_kg", 5.1954))
-    com_z = result.extra.get("com_z")
-    for k in range(0, result.t.size, step):
-        if not np.all(np.isfinite(q[k])):
-            break
-        skel.setPositions(q[k])
-        ground = float(terrain.height(result.zmp[k, 0])) if terrain is not None else 0.0
-        cz = float(com_z[k]) if com_z is not None else ground + g.com_height
-        lo, hi = result.zmp_lower[k], result.zmp_upper[k]
-        com = np.array([result.com[k, 0], result.com[k, 1], cz])
-        force = np.array([*(mass * result.w[k]), 0.0]) if terrain is None else np.zeros(3)
-        rec.record(float(result.t[k]), skel, com=com,
-                   zmp=np.array([result.zmp[k, 0], result.zmp[k, 1], ground]),
-                   zmp_bounds=ov.Rect(float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2),
-                                      float(hi[0] - lo[0]), float(hi[1] - lo[1]), z=ground),
-                   push_point=com, push_force=force)
-    d = g.zmp_box
-    plan = result.plan
-    feet = [plan.initial_left, plan.initial_right, *plan.supports]
-    z_of = (lambda x: float(terrain.height(x))) if terrain is not None else (lambda x: 0.0)
-    rects = [ov.Rect(f.x, f.y, d, d, z=z_of(f.x)) for f in feet]
-    boxes = []
-    if terrain is not None:
-        x0, z0 = terrain.knots[0]
-        for s, length in zip(terrain.slopes_deg, terrain.lengths, strict=True):
-            run = length / np.cos(np.radians(s))
-            boxes.append(ov.TerrainBox.ramp(x0, run, 0.6, s, z_start=z0))
-            x0, z0 = x0 + length, z0 + length * np.tan(np.radians(s))
-    return rec.finish(footsteps=rects, terrain=boxes, label=result.label)
 
 
 @dataclass
@@ -148,7 +93,7 @@ class DartComparison(Dashboard):
                                          button_style="success", icon="play",
                                          layout=widgets.Layout(width="300px"))
         self.run_button.on_click(lambda _b: self.run())
-        self.progress = widgets.IntProgress(value=0, min=0, max=2, description="runs",
+        self.progress = widgets.IntProgress(value=0, min=0, max=200, description="DART",
                                             style={"description_width": "50px"})
         self.log = widgets.Output(layout=widgets.Layout(max_height="80px", overflow="auto"))
         self.view3d = widgets.HTML(value="<i>3D view appears after a run</i>",
@@ -207,30 +152,38 @@ class DartComparison(Dashboard):
         return self.last
 
     def compute(self) -> None:
-        from ..dart.simulate_dart import run_dart_scenario
+        from ..dart.simulate_dart import DartOptions, run_dart_scenario
 
         results: dict[str, SimulationResult] = {}
         summaries: dict[str, dict[str, Any]] = {}
         walls: dict[str, float] = {}
         self.progress.value = 0
-        for kind in ("nominal", "robust"):
-            with self.log:
-                res = run_dart_scenario(self.scenario, kind, gait=self.gait,
-                                        duration=float(self.duration.value), seed=self.seed,
-                                        progress=True)
+        every = max(int(round(1.0 / (self.fps * self.gait.control_dt))), 1)
+        for i, kind in enumerate(("nominal", "robust")):
+            opts = DartOptions(record_every=every if self.show_3d else 0,
+                               record_rgba=ROBOT_RGBA[kind])
+
+            def moved(k: int, n: int, base: int = 100 * i) -> None:
+                self.progress.value = base + int(100 * k / max(n, 1))
+
+            res = run_dart_scenario(self.scenario, kind, gait=self.gait,
+                                    duration=float(self.duration.value), seed=self.seed,
+                                    options=opts, progress_callback=moved)
             results[kind] = res
             s = res.summary()
             s.update(fell=bool(res.extra.get("fell")), fall_time=res.extra.get("fall_time"))
             summaries[kind] = s
             walls[kind] = res.wall_s
-            self.progress.value += 1
+        self.progress.value = 200
         page = 0
         if self.show_3d:
             from ..viz.recording import recorded_scene
 
-            runs = [recorded_run_from_result(results[k], k, ROBOT_RGBA[k], self.fps,
-                                             self.scenario, self.seed)
-                    for k in ("nominal", "robust")]
+            runs = []
+            for k in ("nominal", "robust"):
+                rec = results[k].extra["recording"]
+                rec.name = k
+                runs.append(rec)
             scene = recorded_scene(runs)
             html = scene.embed_html(height=440)
             self.view3d.value = html

@@ -23,7 +23,7 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
-from ..experiments import MidrangeDisturbance, NullObserver
+from ..experiments import MidrangeDisturbance
 from ..feasibility import (
     RestrictionBounds,
     RestrictionMargin,
@@ -290,7 +290,6 @@ class RestrictionDashboard(Dashboard):
             guaranteed = bool(beta >= margin.gamma_max + margin.mu_max and margin.respects_17)
         res = simulate_lip(g, ctrl, self.disturbance(),
                            LoopOptions(duration=self.duration, midrange_source="oracle"),
-                           observer=NullObserver(),  # type: ignore[arg-type]
                            label="robust")
         tk = float(self.t_k.value)
         k = int(np.clip(round(tk / g.control_dt), 0, res.t.size - 1))
