@@ -15,6 +15,7 @@ run away; ``diverged_at`` records when it first crossed the threshold).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -119,10 +120,11 @@ def simulate_lip(
         record_tick(rec, k, state[0], state[1], state[2], eta, out, w_true, w_hat, w_m)
         feas[k] = out.feasible
         state = plant.step(state, out.zmp_velocity, w_true)
-        div = float(np.max(np.abs(rec["x_u"][k] - rec["zmp"][k])))
+        xu, zk = rec["x_u"][k], rec["zmp"][k]
+        div = max(abs(float(xu[0]) - float(zk[0])), abs(float(xu[1]) - float(zk[1])))
         if diverged_at is None and div > threshold:
             diverged_at = t
-        if div > 10 * threshold or not np.all(np.isfinite(state)):
+        if div > 10 * threshold or not math.isfinite(float(state.sum())):
             last = k + 1
             break
     wall = time.perf_counter() - wall0
