@@ -1,0 +1,43 @@
+"""The README's main command, `./dev lab`, starts JupyterLab on notebooks/."""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import time
+import urllib.request
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_dev_lab_serves_the_notebooks():
+    port = free_port()
+    proc = subprocess.Popen(
+        [str(ROOT / "dev"), "lab", "--no-browser", f"--port={port}",
+         "--ServerApp.token=ismpc", "--ServerApp.open_browser=False"],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        names = None
+        deadline = time.time() + 90
+        while time.time() < deadline and proc.poll() is None:
+            try:
+                url = f"http://127.0.0.1:{port}/api/contents?token=ismpc"
+                with urllib.request.urlopen(url, timeout=2) as r:
+                    names = {c["name"] for c in json.load(r)["content"]}
+                break
+            except OSError:
+                time.sleep(0.5)
+        assert proc.poll() is None, proc.stdout.read().decode(errors="replace")[-2000:]
+        assert names is not None, "JupyterLab did not answer within 90 s"
+        assert "04_zmp_restriction.ipynb" in names and "dashboards" in names
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=30)
