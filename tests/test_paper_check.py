@@ -24,3 +24,14 @@ def test_claims_nominal_fails_robust_survives_and_guarantee_where_satisfiable():
     assert exact.infeasible_steps == 0
     assert paper.infeasible_steps > 0  # the printed bound is not sufficient
     assert not get[("push", "robust", 0.05, 0.2, "paper")].class_member
+
+
+def test_docs_paper_check_is_up_to_date():
+    """docs/paper_check.md is generated: regenerate it if this fails
+    (``python -m ismpc_edu.paper_check > docs/paper_check.md``)."""
+    from pathlib import Path
+
+    from ismpc_edu.paper_check import markdown
+
+    committed = (Path(__file__).resolve().parents[1] / "docs" / "paper_check.md").read_text()
+    assert markdown().strip() == committed.strip()
