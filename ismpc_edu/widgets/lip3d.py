@@ -81,6 +81,17 @@ class LipScene:
                            kind="Line", key=key)
         self.scene.set_object(self.scene.overlay_path("com_path", self.ROBOT), obj)
 
+    def _show_leg(self, zmp: np.ndarray, com: np.ndarray) -> None:
+        """The massless leg of the inverted pendulum: a segment from the ZMP to the CoM
+        (the LIP of Eq. (1) pivots about the ZMP)."""
+        self._leg_version = getattr(self, "_leg_version", 0) + 1
+        key = f"lip/leg/{self._leg_version}"
+        pts = np.vstack([zmp, com]).astype(np.float32)
+        obj = scene_object(buffer_geometry(pts, key=key),
+                           material(ov.COLORS["trail"], "LineBasicMaterial", key=key),
+                           kind="Line", key=key)
+        self.scene.set_object(self.scene.overlay_path("leg", self.ROBOT), obj)
+
     def show(self, result: SimulationResult, t: float, restricted: tuple | None = None) -> None:
         """Put the CoM, ZMP, bounds and push arrow of ``result`` at time ``t``.
 
@@ -95,6 +106,7 @@ class LipScene:
             return
         self.scene.show_com(com, robot=self.ROBOT)
         self.scene.show_zmp(result.zmp[k], robot=self.ROBOT)
+        self._show_leg(np.array([*result.zmp[k], 0.0]), com)
         lo, hi = result.zmp_lower[k], result.zmp_upper[k]
         bounds = ov.Rect(float((lo[0] + hi[0]) / 2), float((lo[1] + hi[1]) / 2),
                          float(hi[0] - lo[0]), float(hi[1] - lo[1]))
