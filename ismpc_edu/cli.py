@@ -49,6 +49,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     sc = make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration)
     gait, robust = apply_overrides(gait, sc.robust, args.set or [])
+    if args.save and not args.save.endswith((".json", ".csv", ".npz")):
+        raise ParameterError(f"--save must end in .json, .csv or .npz, got {args.save!r}")
     if args.html and args.plant != "dart":
         raise ParameterError("--html needs --plant dart (it records the DART robot)")
     if args.plant == "lip":
@@ -68,6 +70,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         write_html([res.extra["recording"]], args.html,
                    title=f"{args.controller} IS-MPC, {args.scenario} (DART)")
+    if args.save:
+        _save_result(res, args.save)
     data = res.summary()
     if args.events and not args.json:
         for ev in res.events[:20]:
@@ -75,6 +79,18 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     _print(data, args.json, f"{args.controller} IS-MPC, scenario {args.scenario}, "
                             f"plant {args.plant}:")
     return 0
+
+
+def _save_result(res, path: str) -> None:
+    """Write the run's time series: ``.json`` (with events), ``.csv`` or ``.npz``."""
+    if path.endswith(".json"):
+        res.to_json(path)
+    elif path.endswith(".csv"):
+        res.to_csv(path)
+    elif path.endswith(".npz"):
+        res.to_npz(path)
+    else:
+        raise ParameterError(f"--save must end in .json, .csv or .npz, got {path!r}")
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -112,6 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--set", action="append", metavar="NAME=VALUE")
     s.add_argument("--html", metavar="FILE", help="write a MeshCat page of the run")
     s.add_argument("--events", action="store_true", help="list the first infeasibilities")
+    s.add_argument("--save", metavar="FILE",
+                   help="write the time series to FILE (.json with events, .csv or .npz)")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_simulate)
 

@@ -51,3 +51,24 @@ def test_console_script_entry_point():
     out = subprocess.run([sys.executable, "-m", "ismpc_edu.cli", "bounds", "--json"],
                          capture_output=True, text=True, check=True)
     assert json.loads(out.stdout)["r_max"] == pytest.approx(0.025)
+
+
+@pytest.mark.parametrize("ext", ["json", "csv", "npz"])
+def test_simulate_saves_plain_data(capsys, tmp_path, ext):
+    import numpy as np
+
+    path = tmp_path / f"run.{ext}"
+    code, _, _ = run(capsys, "simulate", "--scenario", "push", "--controller", "robust",
+                     "--duration", "3", "--save", str(path), "--json")
+    assert code == 0 and path.exists()
+    if ext == "json":
+        data = json.loads(path.read_text())
+        assert len(data["t"]) == 300 and data["events"][0]["axis"] in ("x", "y")
+    elif ext == "csv":
+        arr = np.genfromtxt(path, delimiter=",", names=True)
+        assert arr.shape == (300,) and "zmp_y" in arr.dtype.names
+    else:
+        with np.load(path) as z:
+            assert z["com"].shape == (300, 2)
+    code, _, err = run(capsys, "simulate", "--duration", "1", "--save", str(tmp_path / "x.txt"))
+    assert code == 2 and "--save must end in" in err
