@@ -155,6 +155,9 @@ class HorizonBuilder:
         self._pre = {
             "lower": lower, "upper": upper, "box_ok": np.all(lower <= upper + 1e-12, axis=1),
             "c0": c[:, 0], "tail": tail, "tick": self._grid_centres[1:n_ticks + 1],
+            "nom_lo": c[:, 0] - self._half, "nom_hi": c[:, 0] + self._half,
+            "tick_lo": self._grid_centres[1:n_ticks + 1] - self._half,
+            "tick_hi": self._grid_centres[1:n_ticks + 1] + self._half,
         }
         self._n_pre = n_ticks
 
@@ -173,11 +176,10 @@ class HorizonBuilder:
         k = int(round(j))
         if self._pre is not None and abs(j - k) < 1e-9 and 0 <= k < self._n_pre:
             p = self._pre
-            c0, ct = p["c0"][k], p["tick"][k]
-            h = self._half
             return HorizonData(t=t, lower=p["lower"][k], upper=p["upper"][k],
-                               nominal_lower=c0 - h, nominal_upper=c0 + h, tail=p["tail"][k],
-                               tick_lower=ct - h, tick_upper=ct + h, box_ok=p["box_ok"][k])
+                               nominal_lower=p["nom_lo"][k], nominal_upper=p["nom_hi"][k],
+                               tail=p["tail"][k], tick_lower=p["tick_lo"][k],
+                               tick_upper=p["tick_hi"][k], box_ok=p["box_ok"][k])
         c = self.centres(t)
         C = self.mats.C
         inner = c[1:C + 1]
