@@ -19,18 +19,11 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+from browser_support import MARKS
 
-CHROMIUM = "/usr/bin/chromium"
 ROOT = Path(__file__).resolve().parents[1]
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
-pytestmark = [
-    pytest.mark.browser,
-    pytest.mark.skipif(not os.path.exists(CHROMIUM),
-                       reason=f"Debian chromium not installed at {CHROMIUM} "
-                              "(apt-get install chromium; ./dev test does it)"),
-]
+pytestmark = MARKS
 
 
 def _free_port() -> int:
@@ -81,16 +74,6 @@ def lab(tmp_path_factory):
         except subprocess.TimeoutExpired:
             proc.kill()
         log.close()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_api = pytest.importorskip("playwright.sync_api")
-    with sync_api.sync_playwright() as p:
-        # never downloads: the system chromium, playwright makes its own fresh profile
-        b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
-        yield b
-        b.close()
 
 
 def _figure_png(page) -> bytes:

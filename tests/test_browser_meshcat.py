@@ -14,28 +14,11 @@ import time
 
 import numpy as np
 import pytest
+from browser_support import MARKS
 
-CHROMIUM = "/usr/bin/chromium"
-pytestmark = [
-    pytest.mark.browser,
-    pytest.mark.skipif(not os.path.exists(CHROMIUM),
-                       reason=f"Debian chromium not installed at {CHROMIUM} "
-                              "(apt-get install chromium; ./dev test does it)"),
-]
+pytestmark = MARKS
 
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 ORIGIN = "http://ismpc-edu.test"
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_api = pytest.importorskip("playwright.sync_api")
-    with sync_api.sync_playwright() as p:
-        # playwright makes its own fresh --user-data-dir
-        b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
-        yield b
-        b.close()
 
 
 def _open(browser, files: dict[str, str], entry: str = "index.html", ready="meshcatReady"):

@@ -1,0 +1,18 @@
+"""Shared set-up of the real-browser tests: Debian chromium, headless, never downloaded.
+
+Flags as measured in ``shared/GUIDE.md``; playwright gives each launch a fresh profile.
+"""
+
+import os
+
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+MARKS = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not os.path.exists(CHROMIUM),
+                       reason=f"Debian chromium not installed at {CHROMIUM} "
+                              "(apt-get install chromium; ./dev test does it)"),
+]
