@@ -276,6 +276,17 @@ class Dashboard:
         raise NotImplementedError
 
     # -------------------------------------------------------------- machinery
+    def _run_from_button(self, button: widgets.Button) -> Any:
+        """What a "run" button does for slow dashboards: disable it, update, re-enable it;
+        returns what :meth:`compute` left in ``self.last``."""
+        button.disabled = True
+        try:
+            self.update()
+        finally:
+            button.disabled = False
+        assert getattr(self, "last", None) is not None
+        return self.last
+
     def _watch(self, *controls: widgets.ValueWidget) -> None:
         for c in controls:
             c.observe(self._on_change, names="value")

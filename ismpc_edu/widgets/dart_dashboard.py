@@ -143,13 +143,7 @@ class DartComparison(Dashboard):
 
     def run(self) -> DartSnapshot:
         """Run both controllers (what the button does), then redraw and rebuild the 3D view."""
-        self.run_button.disabled = True
-        try:
-            self.update()
-        finally:
-            self.run_button.disabled = False
-        assert self.last is not None
-        return self.last
+        return self._run_from_button(self.run_button)
 
     def compute(self) -> None:
         from ..dart.simulate_dart import DartOptions, run_dart_scenario

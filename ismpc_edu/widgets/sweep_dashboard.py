@@ -128,13 +128,7 @@ class SweepDashboard(Dashboard):
 
     def run(self) -> SweepResult:
         """Run the sweep now (what the button does) and redraw."""
-        self.run_button.disabled = True
-        try:
-            self.update()
-        finally:
-            self.run_button.disabled = False
-        assert self.last is not None
-        return self.last
+        return self._run_from_button(self.run_button)
 
     def compute(self) -> None:
         g, dm = self.grid()
