@@ -10,7 +10,7 @@ from typing import Any
 from .exceptions import ParameterError
 from .feasibility import restriction_slope_bounds
 from .params import PRESETS, RobustParams, apply_overrides, preset
-from .scenarios import CONTROLLERS, SCENARIOS
+from .scenarios import CONTROLLERS, SCENARIOS, make_scenario
 
 
 def _print(data: dict[str, Any], as_json: bool, title: str) -> None:
@@ -42,11 +42,9 @@ def cmd_bounds(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    gait = preset(args.preset if args.plant == "lip" or args.preset != "paper" else "paper")
-    if args.plant == "dart" and args.preset == "paper":
-        gait = preset("nao_dart")
-    from .scenarios import make_scenario
-
+    # the paper's z_c = 0.33 m is out of the DART NAO's reach: its preset is nao_dart
+    name = "nao_dart" if args.plant == "dart" and args.preset == "paper" else args.preset
+    gait = preset(name)
     sc = make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration)
     gait, robust = apply_overrides(gait, sc.robust, args.set or [])
     if args.save and not args.save.endswith((".json", ".csv", ".npz")):
@@ -121,7 +119,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plant", default="lip", choices=["lip", "dart"])
     s.add_argument("--scenario", default="push", choices=SCENARIOS)
     s.add_argument("--controller", default="robust", choices=CONTROLLERS)
-    s.add_argument("--preset", default="paper", choices=sorted(PRESETS))
+    s.add_argument("--preset", default="paper", choices=sorted(PRESETS),
+                   help="gait preset (with --plant dart, 'paper' means 'nao_dart')")
     s.add_argument("--duration", type=float, default=10.0)
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--solver", default="daqp", choices=["daqp", "cvxpy"])
