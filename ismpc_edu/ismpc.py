@@ -39,7 +39,7 @@ from .feasibility import linear_restriction_from_proposition
 from .footsteps import FootstepPlan
 from .lip import DiscreteLIP
 from .params import GaitParams, RobustParams
-from .qp import HorizonBuilder, HorizonData, stability_lhs_range
+from .qp import HorizonBuilder, HorizonData
 from .restriction import NoRestriction, Restriction, make_restriction
 from .solvers import QPProblem, make_backend
 
@@ -164,9 +164,15 @@ class ISMPC:
         self.events: list[InfeasibilityEvent] = []
         self.tick_constraint = tick_constraint
         self.qp_log: list[QPProblem] | None = None  # set to [] to record feasible QPs
-        self._fast = hasattr(self.backends[0], "solve_bounds")
         self._tick_ratio = self.mats.delta / gait.control_dt
         self._w1 = float(self.mats.zmp_weights[0])
+        # [a; G] transposed: r = x @ rows_t gives (a^T x, G x) for one or both axes
+        self._constraint_rows_t = np.ascontiguousarray(
+            np.vstack([mats.weights[None, :], mats.integrator]).T)
+        # per-axis solver bounds [b, lower_1..C] / [b, upper_1..C], reused every step
+        self._bounds_lower = np.zeros((2, mats.C + 1))
+        self._bounds_upper = np.zeros((2, mats.C + 1))
+        self._fast = hasattr(self.backends[0], "solve_rows")
         if fallback_margin is None:
             fallback_margin = ((gait.sole_length - gait.zmp_box) / 2,
                                (gait.sole_width - gait.zmp_box) / 2)
@@ -210,131 +216,171 @@ class ISMPC:
         """
         state = np.asarray(state, dtype=float)
         mats = self.mats
-        eta, gain = mats.eta, mats.gain
-        z0 = state[2]
-        x_u = state[0] + state[1] / eta  # Eq. (2)
+        eta, gain, inv_delta = mats.eta, mats.gain, 1.0 / mats.delta
         hz = self.builder.at(t)
-        shift = (np.asarray(w_m, dtype=float) / eta**2 if self.use_midrange
-                 else np.zeros(2))
-        # Eq. (15) (Eq. (7) when w_m = 0): right-hand side
-        b = gain * (x_u - z0 + shift) - hz.tail
-        lower = hz.lower - z0  # ZMP displacements from x_z^k allowed at samples 1..C
-        upper = hz.upper - z0
-        zw = mats.zmp_weights
-        b_min = zw @ lower
-        b_max = zw @ upper
-        # Eq. (21) (Eq. (8) when R = 0 and w_m = 0), exact for the sampled QP
-        xu_lo = x_u + (b_min - b) / gain
-        xu_hi = x_u + (b_max - b) / gain
-        u0 = np.zeros(2)
-        sol = np.zeros((mats.C, 2))
-        feasible = np.ones(2, dtype=bool)
-        relax = np.zeros(2)
-        new_events: list[InfeasibilityEvent] = []
-        for j in range(2):
-            lo, hi = lower[:, j], upper[:, j]
-            bj = float(b[j])
-            tol = FEAS_TOL_XU * gain
-            if hz.box_ok[j] and b_min[j] - tol <= bj <= b_max[j] + tol:
-                bj = min(max(bj, float(b_min[j])), float(b_max[j]))
-                x = self._solve_feasible(j, bj, lo, hi, hz, float(z0[j]),
-                                         (float(b_min[j]), float(b_max[j])))
+        # Scalar work per axis runs on Python floats and the vector work on both axes at
+        # once: on 2 x 20 numbers numpy's per-call overhead, not arithmetic, is the cost.
+        xc, vc, zz = state.tolist()
+        if self.use_midrange:
+            w0, w1 = w_m
+            shifts = (float(w0) / eta**2, float(w1) / eta**2)
+        else:
+            shifts = (0.0, 0.0)
+        tails = hz.tail.tolist()
+        wlo, whi = hz.weighted_lower.tolist(), hz.weighted_upper.tolist()
+        box_ok = hz.box_ok.tolist()
+        # solver bounds, rows (axis) of [b, z_1 - x_z^k .. z_C - x_z^k]: the ZMP
+        # displacements from x_z^k allowed at samples 1..C, Eq. (18)
+        bl, bu = self._bounds_lower, self._bounds_upper
+        z0 = state[2][:, None]
+        np.subtract(hz.lower_by_axis, z0, out=bl[:, 1:])
+        np.subtract(hz.upper_by_axis, z0, out=bu[:, 1:])
+        tol = FEAS_TOL_XU * gain
+        x_u = [0.0, 0.0]
+        xu_lo = [0.0, 0.0]
+        xu_hi = [0.0, 0.0]
+        rhs = [0.0, 0.0]
+        posed_feasible = [False, False]
+        solved = [False, False]
+        sol = np.zeros((2, mats.C))  # per axis (rows), as the solver buffers
+        for j in (0, 1):
+            zj = zz[j]
+            xu = xc[j] + vc[j] / eta  # Eq. (2)
+            x_u[j] = xu
+            # Eq. (15) (Eq. (7) when w_m = 0): right-hand side
+            bj = gain * (xu - zj + shifts[j]) - tails[j]
+            # range of its left side over the sampled (restricted) box, then Eq. (21)
+            # (Eq. (8) when R = 0 and w_m = 0), exact for the sampled QP
+            b_min = wlo[j] - zj * inv_delta
+            b_max = whi[j] - zj * inv_delta
+            xu_lo[j] = xu + (b_min - bj) / gain
+            xu_hi[j] = xu + (b_max - bj) / gain
+            rhs[j] = bj
+            if box_ok[j] and b_min - tol <= bj <= b_max + tol:
+                posed_feasible[j] = True
+                bj = min(max(bj, b_min), b_max)
+                rhs[j] = bj
+                if self.tick_constraint:
+                    self._add_tick_bound(j, bj, hz, zj, b_min, b_max)
+                x = self._solve_posed(j, bj)
                 if x is not None:
-                    sol[:, j] = x
-                    u0[j] = x[0]
+                    sol[j] = x
+                    solved[j] = True
+        if solved[0] or solved[1]:
+            ok = self._check(sol)
+            solved = [solved[0] and ok[0], solved[1] and ok[1]]
+        relax = [0.0, 0.0]
+        new_events: list[InfeasibilityEvent] = []
+        if not (solved[0] and solved[1]):
+            for j in (0, 1):
+                if solved[j]:
                     continue
-                reason = "solver failed on a feasible QP"
-            else:
-                reason = ""
-            x, s, reason, region = self._fallback(j, bj, lo, hi, float(x_u[j]), reason)
-            feasible[j] = False
-            relax[j] = s
-            xu_lo[j], xu_hi[j] = region
-            new_events.append(InfeasibilityEvent(
-                t=float(t), axis=AXES[j], reason=reason, x_u=float(x_u[j]),
-                x_u_lower=float(xu_lo[j]), x_u_upper=float(xu_hi[j]), relaxation=float(s)))
-            sol[:, j] = x
-            u0[j] = x[0]
-        self.events.extend(new_events)
-        return StepOutput(zmp_velocity=u0, feasible=feasible, relaxation=relax, x_u=x_u,
-                          x_u_lower=xu_lo, x_u_upper=xu_hi, horizon=hz, solution=sol,
-                          events=new_events)
+                reason = "solver failed on a feasible QP" if posed_feasible[j] else ""
+                x, s, reason, region = self._fallback(j, rhs[j], hz, zz[j], x_u[j], reason)
+                relax[j] = s
+                xu_lo[j], xu_hi[j] = region
+                new_events.append(InfeasibilityEvent(
+                    t=float(t), axis=AXES[j], reason=reason, x_u=x_u[j],
+                    x_u_lower=region[0], x_u_upper=region[1], relaxation=s))
+                sol[j] = x
+            self.events.extend(new_events)
+        return StepOutput(zmp_velocity=sol[:, 0].copy(), feasible=np.array(solved),
+                          relaxation=np.array(relax), x_u=np.array(x_u),
+                          x_u_lower=np.array(xu_lo), x_u_upper=np.array(xu_hi), horizon=hz,
+                          solution=sol.T, events=new_events)
 
-    def _solve_feasible(self, j: int, b: float, lo: np.ndarray, hi: np.ndarray,
-                        hz: HorizonData, z0: float, b_range: tuple[float, float]
-                        ) -> np.ndarray | None:
-        """Solve the (feasible) QP of axis j; add the next-tick ZMP bound when compatible.
+    def _check(self, sol: np.ndarray) -> list[bool]:
+        """Independent check of what the solver returned (never apply garbage): the
+        equality (15) and the sampled bounds (18) in the solver buffers, both axes at once
+        (``r = [a; G] x``), within 1e-6. ``sol`` is (2, C), one row per axis."""
+        r = sol @ self._constraint_rows_t
+        viol = np.maximum(self._bounds_lower - r, r - self._bounds_upper).max(axis=1)
+        return (viol <= 1e-6).tolist()
+
+    def _add_tick_bound(self, j: int, b: float, hz: HorizonData, z0: float,
+                        b_min: float, b_max: float) -> None:
+        """Bound the ZMP at the next control tick too, when the QP stays feasible with it.
 
         The paper samples the ZMP constraint every delta. The applied ZMP moves for one
         control period only, so we also bound it at ``t_k + control_dt``: this is a bound
         on ``z_1 = x_z^k + delta xdot_z^k`` scaled by ``delta / control_dt``. It is used
         only when the QP stays feasible with it (it never makes a feasible QP infeasible).
-        ``lo`` and ``hi`` are modified in place.
+        Writes the first sample's bounds of axis j in the solver buffers.
         """
-        if self.tick_constraint:
-            lt = (hz.tick_lower[j] - z0) * self._tick_ratio
-            ut = (hz.tick_upper[j] - z0) * self._tick_ratio
-            lo0, hi0 = lo[0], hi[0]
-            new_lo, new_hi = max(lo0, lt), min(hi0, ut)
-            if new_lo <= new_hi:
-                w1 = self._w1
-                if (b_range[0] + w1 * (new_lo - lo0) <= b
-                        <= b_range[1] + w1 * (new_hi - hi0)):
-                    lo[0], hi[0] = new_lo, new_hi
-        backend = self.backends[j]
+        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
+        lt = (float(hz.tick_lower[j]) - z0) * self._tick_ratio
+        ut = (float(hz.tick_upper[j]) - z0) * self._tick_ratio
+        lo0, hi0 = float(bl[1]), float(bu[1])
+        new_lo, new_hi = max(lo0, lt), min(hi0, ut)
+        if new_lo <= new_hi:
+            w1 = self._w1
+            if b_min + w1 * (new_lo - lo0) <= b <= b_max + w1 * (new_hi - hi0):
+                bl[1], bu[1] = new_lo, new_hi
+
+    def _solve_posed(self, j: int, b: float) -> np.ndarray | None:
+        """Solve the QP of axis j posed in the solver buffers with right-hand side ``b``;
+        None unless the solver reports success."""
+        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
+        bl[0] = bu[0] = b
         if self.qp_log is not None:
             self.qp_log.append(QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator,
-                                         lower=lo.copy(), upper=hi.copy()))
+                                         lower=bl[1:].copy(), upper=bu[1:].copy()))
+        backend = self.backends[j]
         if self._fast:
-            x, flag = backend.solve_bounds(b, lo, hi)
-            ok = flag == 1 or flag == 2
-        else:
-            res = backend.solve(QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator,
-                                          lower=lo, upper=hi))
-            x, ok = res.x, res.ok
-        if not ok:
-            return None
-        # independent check of what the solver returned (never apply garbage)
-        z = self.mats.integrator @ x
-        viol = max(abs(float(self.mats.weights @ x) - b), float((lo - z).max()),
-                   float((z - hi).max()))
-        return x if viol <= 1e-6 else None
+            x, flag = backend.solve_rows(bl, bu)
+            return x if flag == 1 or flag == 2 else None
+        res = backend.solve(QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator,
+                                      lower=bl[1:].copy(), upper=bu[1:].copy()))
+        return res.x if res.ok else None
 
-    def _fallback(self, j: int, b: float, lo: np.ndarray, hi: np.ndarray, x_u: float,
-                  reason: str):
-        """Declared fallback for an infeasible QP (see the module docstring).
+    def _fallback(self, j: int, b: float, hz: HorizonData, z0: float, x_u: float,
+                  reason: str) -> tuple[np.ndarray, float, str, tuple[float, float]]:
+        """Declared fallback for an infeasible QP of axis j (see the module docstring).
 
-        Returns ``(solution, relaxation, reason, (x_u^m, x_u^M))``.
+        Returns ``(solution, relaxation, reason, (x_u^m, x_u^M))``; the region is that
+        of the midpoint-shrunk box.
         """
         mats = self.mats
-        crossed = lo > hi
-        if crossed.any():
-            mid = 0.5 * (lo + hi)
-            lo = np.where(crossed, mid, lo)
-            hi = np.where(crossed, mid, hi)
+        if hz.crossed[j]:
             reason = _join(reason, "restricted box empty (Eq. 17 violated)")
-        bmin, bmax = stability_lhs_range(mats, 0.0, lo, hi)
+        # range of the left side of (15) over the midpoint-shrunk box (stability_lhs_range)
+        bmin = float(hz.midpoint_weighted_lower[j]) - z0 / mats.delta
+        bmax = float(hz.midpoint_weighted_upper[j]) - z0 / mats.delta
         region = (x_u + (bmin - b) / mats.gain, x_u + (bmax - b) / mats.gain)
         need = max(mats.delta * (bmin - b), mats.delta * (b - bmax), 0.0)
         if need > 0:
             reason = _join(reason, "x_u above region" if b > bmax else "x_u below region")
         cap = float(self.fallback_margin[j])
         s = need * (1 + 1e-6) + 1e-7 if need > 0 else 0.0
-        problem = QPProblem(a=mats.weights, b=b, G=mats.integrator, lower=lo, upper=hi)
-        if s <= cap:
-            problem.lower, problem.upper = lo - s, hi + s
-            res = self.backends[j].solve(problem)
-        else:
+        soft = s > cap
+        if soft:
             s = cap
-            problem.lower, problem.upper = lo - s, hi + s
             reason = _join(reason, f"relaxation capped at {cap:.4g} m (real sole): "
                                    "stability constraint softened")
+        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
+        np.subtract(hz.midpoint_lower_by_axis[j], z0 + s, out=bl[1:])
+        np.subtract(hz.midpoint_upper_by_axis[j], z0 - s, out=bu[1:])
+        if not soft:
+            x = self._solve_posed(j, b)
+            if x is not None and self._check_axis(j, x):
+                return x, s, reason, region
+            status = "failed or returned a solution that violates the relaxed bounds"
+        else:
+            problem = QPProblem(a=mats.weights, b=b, G=mats.integrator,
+                                lower=bl[1:].copy(), upper=bu[1:].copy())
             res = self.backends[j].solve_soft(problem, 1e6)
-        if res.ok:
-            return res.x, s, reason, region
+            if res.ok:
+                return res.x, s, reason, region
+            status = res.status
         # never apply what a failed solver returned
-        reason = _join(reason, f"fallback solver: {res.status}; zero ZMP velocity applied")
+        reason = _join(reason, f"fallback solver: {status}; zero ZMP velocity applied")
         return np.zeros(mats.C), s, reason, region
+
+    def _check_axis(self, j: int, x: np.ndarray) -> bool:
+        """:meth:`_check` for one axis."""
+        r = x @ self._constraint_rows_t
+        viol = np.maximum(self._bounds_lower[j] - r, r - self._bounds_upper[j]).max()
+        return bool(viol <= 1e-6)
 
     def integrate_model(self, state: np.ndarray, zmp_velocity, w_m=(0.0, 0.0)) -> np.ndarray:
         """Propagate the prediction model (16) over one control period with the first

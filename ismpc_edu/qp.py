@@ -102,6 +102,20 @@ class HorizonData:
         Unrestricted bounds at the next control tick ``t_k + control_dt``.
     box_ok : (2,) bool ndarray
         Whether ``lower <= upper`` at every sample (the restricted box is non-empty).
+    lower_by_axis, upper_by_axis : (2, C) ndarray
+        ``lower.T`` and ``upper.T``, contiguous per axis (what a solver is given).
+    weighted_lower, weighted_upper : (2,) ndarray
+        ``zmp_weights @ lower`` and ``zmp_weights @ upper``: with ``z0 / delta``
+        subtracted, the range of the left side of (7)/(15) (see
+        :func:`stability_lhs_range`).
+    crossed : (2,) bool ndarray
+        Whether ``lower > upper`` at some sample (R > d/2 there: Eq. (17) violated).
+    midpoint_lower_by_axis, midpoint_upper_by_axis : (2, C) ndarray
+        The bounds per axis with every crossed sample shrunk to its midpoint (the first
+        step of the controller's fallback); equal to ``lower_by_axis``/``upper_by_axis``
+        where nothing is crossed.
+    midpoint_weighted_lower, midpoint_weighted_upper : (2,) ndarray
+        ``zmp_weights`` times those.
     """
 
     t: float
@@ -113,6 +127,15 @@ class HorizonData:
     tick_lower: np.ndarray
     tick_upper: np.ndarray
     box_ok: np.ndarray
+    lower_by_axis: np.ndarray
+    upper_by_axis: np.ndarray
+    weighted_lower: np.ndarray
+    weighted_upper: np.ndarray
+    crossed: np.ndarray
+    midpoint_lower_by_axis: np.ndarray
+    midpoint_upper_by_axis: np.ndarray
+    midpoint_weighted_lower: np.ndarray
+    midpoint_weighted_upper: np.ndarray
 
 
 class HorizonBuilder:
@@ -152,8 +175,19 @@ class HorizonBuilder:
         vel = np.diff(c[:, C:], axis=1) / self.mats.delta
         tail = np.einsum("i,kij->kj", self.mats.tail_weights, vel)
         lower, upper = inner - self._half + R, inner + self._half - R
+        zw = self.mats.zmp_weights
+        mid_lo, mid_hi, crossed = _midpoint_shrunk(lower, upper, axis=1)
         self._pre = {
             "lower": lower, "upper": upper, "box_ok": np.all(lower <= upper + 1e-12, axis=1),
+            "lower_ax": np.ascontiguousarray(lower.transpose(0, 2, 1)),
+            "upper_ax": np.ascontiguousarray(upper.transpose(0, 2, 1)),
+            "w_lo": np.einsum("i,kij->kj", zw, lower),
+            "w_hi": np.einsum("i,kij->kj", zw, upper),
+            "crossed": crossed,
+            "mid_lo_ax": np.ascontiguousarray(mid_lo.transpose(0, 2, 1)),
+            "mid_hi_ax": np.ascontiguousarray(mid_hi.transpose(0, 2, 1)),
+            "mid_w_lo": np.einsum("i,kij->kj", zw, mid_lo),
+            "mid_w_hi": np.einsum("i,kij->kj", zw, mid_hi),
             "c0": c[:, 0], "tail": tail, "tick": self._grid_centres[1:n_ticks + 1],
             "nom_lo": c[:, 0] - self._half, "nom_hi": c[:, 0] + self._half,
             "tick_lo": self._grid_centres[1:n_ticks + 1] - self._half,
@@ -179,7 +213,14 @@ class HorizonBuilder:
             return HorizonData(t=t, lower=p["lower"][k], upper=p["upper"][k],
                                nominal_lower=p["nom_lo"][k], nominal_upper=p["nom_hi"][k],
                                tail=p["tail"][k], tick_lower=p["tick_lo"][k],
-                               tick_upper=p["tick_hi"][k], box_ok=p["box_ok"][k])
+                               tick_upper=p["tick_hi"][k], box_ok=p["box_ok"][k],
+                               lower_by_axis=p["lower_ax"][k], upper_by_axis=p["upper_ax"][k],
+                               weighted_lower=p["w_lo"][k], weighted_upper=p["w_hi"][k],
+                               crossed=p["crossed"][k],
+                               midpoint_lower_by_axis=p["mid_lo_ax"][k],
+                               midpoint_upper_by_axis=p["mid_hi_ax"][k],
+                               midpoint_weighted_lower=p["mid_w_lo"][k],
+                               midpoint_weighted_upper=p["mid_w_hi"][k])
         c = self.centres(t)
         C = self.mats.C
         inner = c[1:C + 1]
@@ -190,6 +231,8 @@ class HorizonBuilder:
         # phase changes inside the first interval; evaluate it exactly
         c_tick = self._centre_at(t + self._dt)
         lower, upper = inner - self._half + R, inner + self._half - R
+        mid_lo, mid_hi, crossed = _midpoint_shrunk(lower, upper, axis=0)
+        zw = self.mats.zmp_weights
         return HorizonData(
             t=t,
             lower=lower,
@@ -200,6 +243,15 @@ class HorizonBuilder:
             tail=tail,
             tick_lower=c_tick - self._half,
             tick_upper=c_tick + self._half,
+            lower_by_axis=np.ascontiguousarray(lower.T),
+            upper_by_axis=np.ascontiguousarray(upper.T),
+            weighted_lower=zw @ lower,
+            weighted_upper=zw @ upper,
+            crossed=crossed,
+            midpoint_lower_by_axis=np.ascontiguousarray(mid_lo.T),
+            midpoint_upper_by_axis=np.ascontiguousarray(mid_hi.T),
+            midpoint_weighted_lower=zw @ mid_lo,
+            midpoint_weighted_upper=zw @ mid_hi,
         )
 
     def _centre_at(self, t: float) -> np.ndarray:
@@ -208,6 +260,16 @@ class HorizonBuilder:
         if abs(j - jr) < 1e-9 and 0 <= jr < self._n_grid:
             return self._grid_centres[jr]
         return self.plan.zmp_centre(t)
+
+
+def _midpoint_shrunk(lower: np.ndarray, upper: np.ndarray, axis: int):
+    """Bounds with every crossed sample (``lower > upper``, Eq. (17) violated) shrunk to
+    its midpoint: the smallest per-sample relaxation, the same as saturating R at d/2.
+    Returns ``(lower, upper, crossed_anywhere)``; ``axis`` is the samples' axis."""
+    crossed = lower > upper
+    mid = 0.5 * (lower + upper)
+    return (np.where(crossed, mid, lower), np.where(crossed, mid, upper),
+            crossed.any(axis=axis))
 
 
 def stability_rhs(mats: HorizonMatrices, x_u, x_z, w_m, tail) -> np.ndarray:

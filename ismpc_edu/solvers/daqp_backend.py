@@ -58,6 +58,13 @@ class DaqpBackend(QPBackend):
         x, _fval, flag, _info = self._model.solve()
         return np.array(x), flag
 
+    def solve_rows(self, lower: np.ndarray, upper: np.ndarray):
+        """Fastest path: ``lower``/``upper`` are ``[b, bounds_1..n]`` (contiguous), as the
+        model's rows ``[a; G]`` expect. Returns ``(x, exitflag)`` like :meth:`solve_bounds`."""
+        self._model.update(bupper=upper, blower=lower)
+        x, _fval, flag, _info = self._model.solve()
+        return x, flag
+
     def solve_soft(self, problem: QPProblem, weight: float) -> QPSolution:
         """Minimise ``||u||^2 + weight (a^T u - b)^2`` under the inequalities only."""
         a = problem.a
