@@ -222,72 +222,127 @@ class ISMPC:
         # once: on 2 x 20 numbers numpy's per-call overhead, not arithmetic, is the cost.
         xc, vc, zz = state.tolist()
         if self.use_midrange:
-            w0, w1 = w_m
-            shifts = (float(w0) / eta**2, float(w1) / eta**2)
+            w0, w1 = np.asarray(w_m, dtype=float).tolist()
+            shifts = (w0 / eta**2, w1 / eta**2)
         else:
             shifts = (0.0, 0.0)
-        tails = hz.tail.tolist()
-        wlo, whi = hz.weighted_lower.tolist(), hz.weighted_upper.tolist()
-        box_ok = hz.box_ok.tolist()
+        scalars = hz.axis_scalars()  # per axis, in the order of qp.HORIZON_SCALARS
+        tol = FEAS_TOL_XU * gain
+        x_u = [0.0, 0.0]
+        xu_lo = [0.0, 0.0]
+        xu_hi = [0.0, 0.0]
+        rhs = [0.0, 0.0]
+        posed = [False, False]
+        for j in (0, 1):
+            tail, wlo, whi = scalars[j][:3]
+            zj = zz[j]
+            xu = xc[j] + vc[j] / eta  # Eq. (2)
+            x_u[j] = xu
+            # Eq. (15) (Eq. (7) when w_m = 0): right-hand side
+            bj = gain * (xu - zj + shifts[j]) - tail
+            # range of its left side over the sampled (restricted) box, then Eq. (21)
+            # (Eq. (8) when R = 0 and w_m = 0), exact for the sampled QP
+            b_min = wlo - zj * inv_delta
+            b_max = whi - zj * inv_delta
+            xu_lo[j] = xu + (b_min - bj) / gain
+            xu_hi[j] = xu + (b_max - bj) / gain
+            if scalars[j][5] and b_min - tol <= bj <= b_max + tol:  # box_ok, in region
+                posed[j] = True
+                bj = min(max(bj, b_min), b_max)
+            rhs[j] = bj
+        sol = np.zeros((2, mats.C))  # per axis (rows), as the solver buffers
+        solved = [False, False]
+        if posed[0] or posed[1]:
+            solved = self._solve_posed_axes(hz, state, scalars, rhs, posed, sol)
+        relax = [0.0, 0.0]
+        new_events: list[InfeasibilityEvent] = []
+        if not (solved[0] and solved[1]):
+            for j, reason in self._solve_fallback_axes(hz, state, scalars, rhs, x_u, posed,
+                                                       solved, sol, relax, xu_lo, xu_hi):
+                new_events.append(InfeasibilityEvent(
+                    t=float(t), axis=AXES[j], reason=reason, x_u=x_u[j],
+                    x_u_lower=xu_lo[j], x_u_upper=xu_hi[j], relaxation=relax[j]))
+            self.events.extend(new_events)
+        return StepOutput(zmp_velocity=sol[:, 0].copy(), feasible=np.array(solved),
+                          relaxation=np.array(relax), x_u=np.array(x_u),
+                          x_u_lower=np.array(xu_lo), x_u_upper=np.array(xu_hi), horizon=hz,
+                          solution=sol.T, events=new_events)
+
+    def _solve_posed_axes(self, hz: HorizonData, state: np.ndarray, scalars: list,
+                          rhs: list[float], posed: list[bool], sol: np.ndarray) -> list[bool]:
+        """Solve the QPs as posed (Eqs. (15) and (18)) on the axes where they are
+        feasible, into ``sol``; returns which axes were solved and passed :meth:`_check`.
+
+        Besides the paper's samples every delta, the ZMP is also bounded at the next
+        control tick: the applied ZMP moves for one control period, and the bound on
+        ``z_1 = x_z^k + delta xdot_z^k`` is scaled by ``delta / control_dt``. It is used
+        only when the QP stays feasible with it, so it never makes a feasible QP
+        infeasible.
+        """
         # solver bounds, rows (axis) of [b, z_1 - x_z^k .. z_C - x_z^k]: the ZMP
         # displacements from x_z^k allowed at samples 1..C, Eq. (18)
         bl, bu = self._bounds_lower, self._bounds_upper
         z0 = state[2][:, None]
         np.subtract(hz.lower_by_axis, z0, out=bl[:, 1:])
         np.subtract(hz.upper_by_axis, z0, out=bu[:, 1:])
-        tol = FEAS_TOL_XU * gain
-        x_u = [0.0, 0.0]
-        xu_lo = [0.0, 0.0]
-        xu_hi = [0.0, 0.0]
-        rhs = [0.0, 0.0]
-        posed_feasible = [False, False]
         solved = [False, False]
-        sol = np.zeros((2, mats.C))  # per axis (rows), as the solver buffers
+        tick_ratio, w1st, inv_delta = self._tick_ratio, self._w1, 1.0 / self.mats.delta
         for j in (0, 1):
-            zj = zz[j]
-            xu = xc[j] + vc[j] / eta  # Eq. (2)
-            x_u[j] = xu
-            # Eq. (15) (Eq. (7) when w_m = 0): right-hand side
-            bj = gain * (xu - zj + shifts[j]) - tails[j]
-            # range of its left side over the sampled (restricted) box, then Eq. (21)
-            # (Eq. (8) when R = 0 and w_m = 0), exact for the sampled QP
-            b_min = wlo[j] - zj * inv_delta
-            b_max = whi[j] - zj * inv_delta
-            xu_lo[j] = xu + (b_min - bj) / gain
-            xu_hi[j] = xu + (b_max - bj) / gain
-            rhs[j] = bj
-            if box_ok[j] and b_min - tol <= bj <= b_max + tol:
-                posed_feasible[j] = True
-                bj = min(max(bj, b_min), b_max)
-                rhs[j] = bj
-                if self.tick_constraint:
-                    self._add_tick_bound(j, bj, hz, zj, b_min, b_max)
-                x = self._solve_posed(j, bj)
-                if x is not None:
-                    sol[j] = x
-                    solved[j] = True
-        if solved[0] or solved[1]:
-            ok = self._check(sol)
-            solved = [solved[0] and ok[0], solved[1] and ok[1]]
-        relax = [0.0, 0.0]
-        new_events: list[InfeasibilityEvent] = []
-        if not (solved[0] and solved[1]):
-            for j in (0, 1):
-                if solved[j]:
-                    continue
-                reason = "solver failed on a feasible QP" if posed_feasible[j] else ""
-                x, s, reason, region = self._fallback(j, rhs[j], hz, zz[j], x_u[j], reason)
-                relax[j] = s
-                xu_lo[j], xu_hi[j] = region
-                new_events.append(InfeasibilityEvent(
-                    t=float(t), axis=AXES[j], reason=reason, x_u=x_u[j],
-                    x_u_lower=region[0], x_u_upper=region[1], relaxation=s))
+            if not posed[j]:
+                continue
+            bj = rhs[j]
+            blj, buj = bl[j], bu[j]
+            if self.tick_constraint:
+                _, wlo, whi, tick_lo, tick_hi = scalars[j][:5]
+                zj = float(state[2, j])
+                lo0, hi0 = blj[1], buj[1]
+                new_lo = max(lo0, (tick_lo - zj) * tick_ratio)
+                new_hi = min(hi0, (tick_hi - zj) * tick_ratio)
+                if (new_lo <= new_hi and wlo - zj * inv_delta + w1st * (new_lo - lo0) <= bj
+                        <= whi - zj * inv_delta + w1st * (new_hi - hi0)):
+                    blj[1], buj[1] = new_lo, new_hi
+            x = self._solve_posed(j, bj)
+            if x is not None:
                 sol[j] = x
-            self.events.extend(new_events)
-        return StepOutput(zmp_velocity=sol[:, 0].copy(), feasible=np.array(solved),
-                          relaxation=np.array(relax), x_u=np.array(x_u),
-                          x_u_lower=np.array(xu_lo), x_u_upper=np.array(xu_hi), horizon=hz,
-                          solution=sol.T, events=new_events)
+                solved[j] = True
+        ok = self._check(sol)
+        return [solved[0] and ok[0], solved[1] and ok[1]]
+
+    def _solve_fallback_axes(self, hz: HorizonData, state: np.ndarray, scalars: list,
+                             rhs: list[float], x_u: list[float], posed: list[bool],
+                             solved: list[bool], sol: np.ndarray, relax: list[float],
+                             xu_lo: list[float], xu_hi: list[float]
+                             ) -> list[tuple[int, str]]:
+        """Apply the declared fallback on every axis not in ``solved`` (module docstring).
+
+        Writes the solutions into ``sol`` (zero where even the fallback solver failed:
+        nothing a failed solver returned is applied), the margins into ``relax`` and the
+        regions of the midpoint-shrunk box into ``xu_lo``/``xu_hi``. Returns
+        ``(axis, reason)`` per axis handled.
+        """
+        zz = state[2].tolist()
+        fallback = [j for j in (0, 1) if not solved[j]]
+        notes = []
+        for j in fallback:
+            reason = "solver failed on a feasible QP" if posed[j] else ""
+            relax[j], reason, region = self._relax(j, rhs[j], hz, scalars[j], zz[j],
+                                                   x_u[j], reason)
+            xu_lo[j], xu_hi[j] = region
+            x, failure = self._solve_relaxed(j, rhs[j])
+            if x is not None:
+                sol[j] = x
+            notes.append((j, reason, failure))
+        ok = self._check(sol)
+        out = []
+        for j, reason, failure in notes:
+            if failure is None and not ok[j]:
+                failure = "returned a solution that violates the relaxed bounds"
+            if failure is not None:
+                sol[j] = 0.0
+                reason = _join(reason, f"fallback solver: {failure}; zero ZMP velocity "
+                                       "applied")
+            out.append((j, reason))
+        return out
 
     def _check(self, sol: np.ndarray) -> list[bool]:
         """Independent check of what the solver returned (never apply garbage): the
@@ -296,26 +351,6 @@ class ISMPC:
         r = sol @ self._constraint_rows_t
         viol = np.maximum(self._bounds_lower - r, r - self._bounds_upper).max(axis=1)
         return (viol <= 1e-6).tolist()
-
-    def _add_tick_bound(self, j: int, b: float, hz: HorizonData, z0: float,
-                        b_min: float, b_max: float) -> None:
-        """Bound the ZMP at the next control tick too, when the QP stays feasible with it.
-
-        The paper samples the ZMP constraint every delta. The applied ZMP moves for one
-        control period only, so we also bound it at ``t_k + control_dt``: this is a bound
-        on ``z_1 = x_z^k + delta xdot_z^k`` scaled by ``delta / control_dt``. It is used
-        only when the QP stays feasible with it (it never makes a feasible QP infeasible).
-        Writes the first sample's bounds of axis j in the solver buffers.
-        """
-        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
-        lt = (float(hz.tick_lower[j]) - z0) * self._tick_ratio
-        ut = (float(hz.tick_upper[j]) - z0) * self._tick_ratio
-        lo0, hi0 = float(bl[1]), float(bu[1])
-        new_lo, new_hi = max(lo0, lt), min(hi0, ut)
-        if new_lo <= new_hi:
-            w1 = self._w1
-            if b_min + w1 * (new_lo - lo0) <= b <= b_max + w1 * (new_hi - hi0):
-                bl[1], bu[1] = new_lo, new_hi
 
     def _solve_posed(self, j: int, b: float) -> np.ndarray | None:
         """Solve the QP of axis j posed in the solver buffers with right-hand side ``b``;
@@ -333,54 +368,53 @@ class ISMPC:
                                       lower=bl[1:].copy(), upper=bu[1:].copy()))
         return res.x if res.ok else None
 
-    def _fallback(self, j: int, b: float, hz: HorizonData, z0: float, x_u: float,
-                  reason: str) -> tuple[np.ndarray, float, str, tuple[float, float]]:
-        """Declared fallback for an infeasible QP of axis j (see the module docstring).
+    def _relax(self, j: int, b: float, hz: HorizonData, scalars: list[float], z0: float,
+               x_u: float, reason: str) -> tuple[float, str, tuple[float, float]]:
+        """Pose the declared fallback QP of axis j in the solver buffers (see the module
+        docstring): midpoint-shrunk box relaxed by the smallest uniform margin ``s``,
+        capped at ``fallback_margin``; beyond the cap the stability constraint is
+        marked soft (its buffer row set to +-inf).
 
-        Returns ``(solution, relaxation, reason, (x_u^m, x_u^M))``; the region is that
-        of the midpoint-shrunk box.
+        Returns ``(s, reason, (x_u^m, x_u^M))``; the region is that of the midpoint-
+        shrunk box.
         """
         mats = self.mats
-        if hz.crossed[j]:
+        crossed, mid_wlo, mid_whi = scalars[6:9]  # see qp.HORIZON_SCALARS
+        if crossed:
             reason = _join(reason, "restricted box empty (Eq. 17 violated)")
         # range of the left side of (15) over the midpoint-shrunk box (stability_lhs_range)
-        bmin = float(hz.midpoint_weighted_lower[j]) - z0 / mats.delta
-        bmax = float(hz.midpoint_weighted_upper[j]) - z0 / mats.delta
+        bmin = mid_wlo - z0 / mats.delta
+        bmax = mid_whi - z0 / mats.delta
         region = (x_u + (bmin - b) / mats.gain, x_u + (bmax - b) / mats.gain)
         need = max(mats.delta * (bmin - b), mats.delta * (b - bmax), 0.0)
         if need > 0:
             reason = _join(reason, "x_u above region" if b > bmax else "x_u below region")
         cap = float(self.fallback_margin[j])
         s = need * (1 + 1e-6) + 1e-7 if need > 0 else 0.0
-        soft = s > cap
-        if soft:
+        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
+        bl[0] = bu[0] = b
+        if s > cap:
             s = cap
             reason = _join(reason, f"relaxation capped at {cap:.4g} m (real sole): "
                                    "stability constraint softened")
-        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
+            bl[0], bu[0] = -np.inf, np.inf
         np.subtract(hz.midpoint_lower_by_axis[j], z0 + s, out=bl[1:])
         np.subtract(hz.midpoint_upper_by_axis[j], z0 - s, out=bu[1:])
-        if not soft:
-            x = self._solve_posed(j, b)
-            if x is not None and self._check_axis(j, x):
-                return x, s, reason, region
-            status = "failed or returned a solution that violates the relaxed bounds"
-        else:
-            problem = QPProblem(a=mats.weights, b=b, G=mats.integrator,
-                                lower=bl[1:].copy(), upper=bu[1:].copy())
-            res = self.backends[j].solve_soft(problem, 1e6)
-            if res.ok:
-                return res.x, s, reason, region
-            status = res.status
-        # never apply what a failed solver returned
-        reason = _join(reason, f"fallback solver: {status}; zero ZMP velocity applied")
-        return np.zeros(mats.C), s, reason, region
+        return s, reason, region
 
-    def _check_axis(self, j: int, x: np.ndarray) -> bool:
-        """:meth:`_check` for one axis."""
-        r = x @ self._constraint_rows_t
-        viol = np.maximum(self._bounds_lower[j] - r, r - self._bounds_upper[j]).max()
-        return bool(viol <= 1e-6)
+    def _solve_relaxed(self, j: int, b: float) -> tuple[np.ndarray | None, str | None]:
+        """Solve the fallback QP that :meth:`_relax` posed; ``(x, None)`` or
+        ``(None, why)``. With the stability row marked soft, ``||u||^2 + 1e6 (a^T u -
+        b)^2`` is minimised under the bounds only."""
+        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
+        if np.isfinite(bl[0]):
+            x = self._solve_posed(j, b)
+            return (x, None) if x is not None else (None, "failed")
+        mats = self.mats
+        problem = QPProblem(a=mats.weights, b=b, G=mats.integrator,
+                            lower=bl[1:].copy(), upper=bu[1:].copy())
+        res = self.backends[j].solve_soft(problem, 1e6)
+        return (res.x, None) if res.ok else (None, res.status)
 
     def integrate_model(self, state: np.ndarray, zmp_velocity, w_m=(0.0, 0.0)) -> np.ndarray:
         """Propagate the prediction model (16) over one control period with the first

@@ -7,7 +7,7 @@ the sagittal (x) and coronal (y) axes, whose dynamics are identical and decouple
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -74,6 +74,12 @@ class DiscreteLIP:
     Ad: np.ndarray
     Bd: np.ndarray
     Ed: np.ndarray
+    #: ``[Ad | Bd | Ed]`` (3, 5): one product propagates state and inputs together
+    stacked: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stacked",
+                           np.hstack([self.Ad, self.Bd[:, None], self.Ed[:, None]]))
 
     @classmethod
     def build(cls, eta: float, dt: float) -> DiscreteLIP:
@@ -86,8 +92,14 @@ class DiscreteLIP:
 
     def step(self, state: np.ndarray, zmp_velocity, w=0.0) -> np.ndarray:
         """Propagate one step. ``state`` is (3,) or (3, n_axes); inputs broadcast per axis."""
-        u = np.asarray(zmp_velocity, dtype=float)
-        w = np.asarray(w, dtype=float)
-        if u.ndim == 0:
+        state = np.asarray(state, dtype=float)
+        if state.ndim == 1:
+            u = np.asarray(zmp_velocity, dtype=float)
+            w = np.asarray(w, dtype=float)
             return self.Ad @ state + self.Bd * u + self.Ed * w
-        return self.Ad @ state + self.Bd[:, None] * u + self.Ed[:, None] * w
+        # (3, n): x+ = [Ad | Bd | Ed] [x; u; w], one product (the closed loop's hot path)
+        z = np.empty((5, state.shape[1]))
+        z[:3] = state
+        z[3] = zmp_velocity
+        z[4] = w
+        return self.stacked @ z

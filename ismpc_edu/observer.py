@@ -63,6 +63,10 @@ class DisturbanceObserver:
         self.params = params or ObserverParams()
         self.eta, self.dt = eta, dt
         self.F, self.G, self.H, self.K = _observer_matrices(eta, dt, self.params)
+        correct = np.eye(3) - self.K @ self.H
+        self._update_matrix = np.hstack([correct @ self.F, (correct @ self.G)[:, None],
+                                         self.K])
+        self._stacked_input = np.zeros((6, 2))
         self.state = np.zeros((3, 2))
         self._last_zmp = np.zeros(2)
         self._initialised = False
@@ -88,13 +92,17 @@ class DisturbanceObserver:
             self.reset(com, com_velocity, zmp)
             return self.state[2].copy()
         zmp = np.asarray(zmp, dtype=float)
-        # the ZMP moved (about linearly) from the last to the new measurement: use the mean
-        pred = self.F @ self.state
-        pred += self.G[:, None] * (0.5 * (self._last_zmp + zmp))
-        innov = np.empty((2, 2))
-        innov[0] = com - pred[0]
-        innov[1] = com_velocity - pred[1]
-        self.state = pred + self.K @ innov
+        # predict s- = F s + G zbar, where the ZMP moved (about linearly) from the last to
+        # the new measurement (zbar: their mean), then correct s = s- + K (y - H s-).
+        # Both in one product: s = [(I - KH) F | (I - KH) G | K] [s; zbar; y]
+        z = self._stacked_input
+        z[:3] = self.state
+        z[3] = self._last_zmp
+        z[3] += zmp
+        z[3] *= 0.5
+        z[4] = com
+        z[5] = com_velocity
+        self.state = self._update_matrix @ z
         self._last_zmp = zmp
         return self.state[2].copy()
 

@@ -84,9 +84,19 @@ class HorizonMatrices:
         )
 
 
-@dataclass
+#: Per-axis scalars of a horizon, packed in this order (see :class:`HorizonData`).
+HORIZON_SCALARS = ("tail", "weighted_lower", "weighted_upper", "tick_lower", "tick_upper",
+                   "box_ok", "crossed", "midpoint_weighted_lower", "midpoint_weighted_upper",
+                   "nominal_lower", "nominal_upper")
+_BOOL_SCALARS = ("box_ok", "crossed")
+#: Per-axis (2, C) arrays of a horizon (see :class:`HorizonData`).
+HORIZON_ARRAYS = ("lower_by_axis", "upper_by_axis", "midpoint_lower_by_axis",
+                  "midpoint_upper_by_axis")
+
+
 class HorizonData:
-    """The QP data that change with t_k, for both axes.
+    """The QP data that change with t_k, for both axes: a read-only view of tick ``k`` of
+    a store of horizons computed together (:meth:`HorizonBuilder.at`).
 
     Attributes
     ----------
@@ -116,26 +126,60 @@ class HorizonData:
         where nothing is crossed.
     midpoint_weighted_lower, midpoint_weighted_upper : (2,) ndarray
         ``zmp_weights`` times those.
+
+    Notes
+    -----
+    The controller reads :meth:`axis_scalars` (all scalars of both axes as two lists, in
+    the order :data:`HORIZON_SCALARS`) and the (2, C) arrays; the other attributes are
+    read on access. Nothing is copied per tick.
     """
 
-    t: float
-    lower: np.ndarray
-    upper: np.ndarray
-    nominal_lower: np.ndarray
-    nominal_upper: np.ndarray
-    tail: np.ndarray
-    tick_lower: np.ndarray
-    tick_upper: np.ndarray
-    box_ok: np.ndarray
-    lower_by_axis: np.ndarray
-    upper_by_axis: np.ndarray
-    weighted_lower: np.ndarray
-    weighted_upper: np.ndarray
-    crossed: np.ndarray
-    midpoint_lower_by_axis: np.ndarray
-    midpoint_upper_by_axis: np.ndarray
-    midpoint_weighted_lower: np.ndarray
-    midpoint_weighted_upper: np.ndarray
+    __slots__ = ("t", "_store", "_k")
+
+    def __init__(self, t: float, store: dict[str, np.ndarray], k: int) -> None:
+        self.t = t
+        self._store = store
+        self._k = k
+
+    def axis_scalars(self) -> list[list[float]]:
+        """``[[x-axis scalars], [y-axis scalars]]`` in the order :data:`HORIZON_SCALARS`
+        (booleans as 0.0/1.0)."""
+        return self._store["scalars"][self._k].tolist()
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self._store["lower_by_axis"][self._k].T
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self._store["upper_by_axis"][self._k].T
+
+    def __repr__(self) -> str:
+        return f"HorizonData(t={self.t!r})"
+
+
+def _scalar_property(name: str) -> property:
+    i = HORIZON_SCALARS.index(name)
+    is_bool = name in _BOOL_SCALARS
+
+    def get(self: HorizonData) -> np.ndarray:
+        value = self._store["scalars"][self._k][:, i]
+        return value.astype(bool) if is_bool else value.copy()
+
+    return property(get, doc=f"(2,) ``{name}`` of both axes (see the class docstring).")
+
+
+def _array_property(name: str) -> property:
+    def get(self: HorizonData) -> np.ndarray:
+        return self._store[name][self._k]
+
+    return property(get, doc=f"(2, C) ``{name}`` (see the class docstring).")
+
+
+for _name in HORIZON_SCALARS:
+    setattr(HorizonData, _name, _scalar_property(_name))
+for _name in HORIZON_ARRAYS:
+    setattr(HorizonData, _name, _array_property(_name))
 
 
 class HorizonBuilder:
@@ -163,37 +207,48 @@ class HorizonBuilder:
 
     def _precompute(self) -> None:
         """All horizons on the tick grid at once (vectorised), for O(1) :meth:`at`."""
-        C, P, s = self.mats.C, self.mats.P, self._stride
+        P, s = self.mats.P, self._stride
         n_ticks = self._n_grid - s * P - 1
         if n_ticks <= 0:
             self._pre = None
             return
         idx = np.arange(n_ticks)[:, None] + s * np.arange(P + 1)[None, :]
-        c = self._grid_centres[idx]  # (n_ticks, P+1, 2)
+        self._pre = self._store(self._grid_centres[idx],
+                                self._grid_centres[1:n_ticks + 1])
+        self._n_pre = n_ticks
+
+    def _store(self, c: np.ndarray, c_tick: np.ndarray) -> dict[str, np.ndarray]:
+        """Horizon data for m horizons at once: box centres ``c`` (m, P+1, 2) at
+        ``t_k + i delta`` and ``c_tick`` (m, 2) at the next control tick."""
+        C = self.mats.C
+        half = self._half
         inner = c[:, 1:C + 1]
         R = self.R[None, :, None]
-        vel = np.diff(c[:, C:], axis=1) / self.mats.delta
-        tail = np.einsum("i,kij->kj", self.mats.tail_weights, vel)
-        lower, upper = inner - self._half + R, inner + self._half - R
-        zw = self.mats.zmp_weights
+        vel = np.diff(c[:, C:], axis=1) / self.mats.delta  # tail velocities
+        lower, upper = inner - half + R, inner + half - R  # (m, C, 2), Eq. (18)
         mid_lo, mid_hi, crossed = _midpoint_shrunk(lower, upper, axis=1)
-        self._pre = {
-            "lower": lower, "upper": upper, "box_ok": np.all(lower <= upper + 1e-12, axis=1),
-            "lower_ax": np.ascontiguousarray(lower.transpose(0, 2, 1)),
-            "upper_ax": np.ascontiguousarray(upper.transpose(0, 2, 1)),
-            "w_lo": np.einsum("i,kij->kj", zw, lower),
-            "w_hi": np.einsum("i,kij->kj", zw, upper),
+        zw = self.mats.zmp_weights
+        columns = {
+            "tail": np.einsum("i,kij->kj", self.mats.tail_weights, vel),
+            "weighted_lower": np.einsum("i,kij->kj", zw, lower),
+            "weighted_upper": np.einsum("i,kij->kj", zw, upper),
+            "tick_lower": c_tick - half,
+            "tick_upper": c_tick + half,
+            "box_ok": np.all(lower <= upper + 1e-12, axis=1),
             "crossed": crossed,
-            "mid_lo_ax": np.ascontiguousarray(mid_lo.transpose(0, 2, 1)),
-            "mid_hi_ax": np.ascontiguousarray(mid_hi.transpose(0, 2, 1)),
-            "mid_w_lo": np.einsum("i,kij->kj", zw, mid_lo),
-            "mid_w_hi": np.einsum("i,kij->kj", zw, mid_hi),
-            "c0": c[:, 0], "tail": tail, "tick": self._grid_centres[1:n_ticks + 1],
-            "nom_lo": c[:, 0] - self._half, "nom_hi": c[:, 0] + self._half,
-            "tick_lo": self._grid_centres[1:n_ticks + 1] - self._half,
-            "tick_hi": self._grid_centres[1:n_ticks + 1] + self._half,
+            "midpoint_weighted_lower": np.einsum("i,kij->kj", zw, mid_lo),
+            "midpoint_weighted_upper": np.einsum("i,kij->kj", zw, mid_hi),
+            "nominal_lower": c[:, 0] - half,
+            "nominal_upper": c[:, 0] + half,
         }
-        self._n_pre = n_ticks
+        scalars = np.stack([np.asarray(columns[name], dtype=float)
+                            for name in HORIZON_SCALARS], axis=-1)  # (m, 2, S)
+        per_axis = {"lower_by_axis": lower, "upper_by_axis": upper,
+                    "midpoint_lower_by_axis": mid_lo, "midpoint_upper_by_axis": mid_hi}
+        store = {name: np.ascontiguousarray(a.transpose(0, 2, 1))
+                 for name, a in per_axis.items()}
+        store["scalars"] = scalars
+        return store
 
     def centres(self, t: float) -> np.ndarray:
         """Box centres at ``t + i delta``, i = 0..P, shape (P+1, 2)."""
@@ -205,54 +260,16 @@ class HorizonBuilder:
         return self.plan.zmp_centre(t + self._offsets)
 
     def at(self, t: float) -> HorizonData:
-        """QP data at t_k = t."""
+        """QP data at t_k = t (a view of the tick grid when t is on it)."""
         j = t / self._dt
         k = int(round(j))
         if self._pre is not None and abs(j - k) < 1e-9 and 0 <= k < self._n_pre:
-            p = self._pre
-            return HorizonData(t=t, lower=p["lower"][k], upper=p["upper"][k],
-                               nominal_lower=p["nom_lo"][k], nominal_upper=p["nom_hi"][k],
-                               tail=p["tail"][k], tick_lower=p["tick_lo"][k],
-                               tick_upper=p["tick_hi"][k], box_ok=p["box_ok"][k],
-                               lower_by_axis=p["lower_ax"][k], upper_by_axis=p["upper_ax"][k],
-                               weighted_lower=p["w_lo"][k], weighted_upper=p["w_hi"][k],
-                               crossed=p["crossed"][k],
-                               midpoint_lower_by_axis=p["mid_lo_ax"][k],
-                               midpoint_upper_by_axis=p["mid_hi_ax"][k],
-                               midpoint_weighted_lower=p["mid_w_lo"][k],
-                               midpoint_weighted_upper=p["mid_w_hi"][k])
+            return HorizonData(t, self._pre, k)
+        # off the grid: the box centre at the next control tick is linear in time within
+        # [c[0], c[1]] unless a phase changes inside the first interval; evaluate it exactly
         c = self.centres(t)
-        C = self.mats.C
-        inner = c[1:C + 1]
-        R = self.R[:, None]
-        vel = np.diff(c[C:], axis=0) / self.mats.delta  # (P-C, 2): tail velocities
-        tail = self.mats.tail_weights @ vel
-        # box centre at the next control tick: linear in time within [c[0], c[1]] unless a
-        # phase changes inside the first interval; evaluate it exactly
         c_tick = self._centre_at(t + self._dt)
-        lower, upper = inner - self._half + R, inner + self._half - R
-        mid_lo, mid_hi, crossed = _midpoint_shrunk(lower, upper, axis=0)
-        zw = self.mats.zmp_weights
-        return HorizonData(
-            t=t,
-            lower=lower,
-            upper=upper,
-            box_ok=np.all(lower <= upper + 1e-12, axis=0),
-            nominal_lower=c[0] - self._half,
-            nominal_upper=c[0] + self._half,
-            tail=tail,
-            tick_lower=c_tick - self._half,
-            tick_upper=c_tick + self._half,
-            lower_by_axis=np.ascontiguousarray(lower.T),
-            upper_by_axis=np.ascontiguousarray(upper.T),
-            weighted_lower=zw @ lower,
-            weighted_upper=zw @ upper,
-            crossed=crossed,
-            midpoint_lower_by_axis=np.ascontiguousarray(mid_lo.T),
-            midpoint_upper_by_axis=np.ascontiguousarray(mid_hi.T),
-            midpoint_weighted_lower=zw @ mid_lo,
-            midpoint_weighted_upper=zw @ mid_hi,
-        )
+        return HorizonData(t, self._store(c[None], np.asarray(c_tick)[None]), 0)
 
     def _centre_at(self, t: float) -> np.ndarray:
         j = t / self._dt

@@ -119,11 +119,11 @@ def simulate_lip(
         out = controller.step(t, meas, w_m)
         record_tick(rec, k, state[0], state[1], state[2], eta, out, w_true, w_hat, w_m)
         feas[k] = out.feasible
-        state = plant.step(state, out.zmp_velocity, w_true)
-        xu, zk = rec["x_u"][k], rec["zmp"][k]
-        div = max(abs(float(xu[0]) - float(zk[0])), abs(float(xu[1]) - float(zk[1])))
+        (xu0, xu1), (z0, z1) = rec["x_u"][k].tolist(), rec["zmp"][k].tolist()
+        div = max(abs(xu0 - z0), abs(xu1 - z1))
         if diverged_at is None and div > threshold:
             diverged_at = t
+        state = plant.step(state, out.zmp_velocity, w_true)
         if div > 10 * threshold or not math.isfinite(float(state.sum())):
             last = k + 1
             break
