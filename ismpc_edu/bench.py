@@ -61,17 +61,28 @@ def bench_solvers(problems: list[QPProblem], rounds: int = 3) -> dict[str, Any]:
     return out
 
 
-def bench_closed_loop(gait: GaitParams, duration: float = 10.0,
-                      repeats: int = 5) -> dict[str, Any]:
-    """Wall time (median of ``repeats``) of 10 s LIP closed loops at 100 Hz, both axes.
+#: Target of the LIP closed loop (issue 2): 10 s at 100 Hz, both axes.
+CLOSED_LOOP_TARGET_S = 0.050
 
-    Entries: ``daqp`` (robust push, the paper's r: every QP goes through the fallback),
-    ``daqp_nominal_walk`` (undisturbed nominal walk: every QP feasible), ``cvxpy``
-    (robust push, once: it is slow).
+
+def bench_closed_loop(gait: GaitParams, duration: float = 10.0,
+                      repeats: int = 7) -> dict[str, Any]:
+    """Wall time of 10 s LIP closed loops at 100 Hz, both axes, observer on.
+
+    Entries: ``daqp`` (robust push, the paper's r: every QP goes through the fallback,
+    the slowest path), ``daqp_nominal_walk`` (undisturbed nominal walk: every QP
+    feasible), ``daqp_nominal_push`` (nominal push until it diverges), ``cvxpy``
+    (robust push, once: it is slow). The cases alternate within each repeat so machine
+    noise hits them alike; each reports the median and the minimum over the repeats,
+    the median per controller tick, and whether that meets the target per tick,
+    :data:`CLOSED_LOOP_TARGET_S` over 1000 ticks (a nominal push diverges and stops
+    early, so it is compared per tick).
     """
-    cases = [("daqp", "daqp", "push", RobustParams(delta_max=0.08), repeats),
+    push = RobustParams(delta_max=0.08)
+    cases = [("daqp", "daqp", "push", push, repeats),
              ("daqp_nominal_walk", "daqp", "none", None, repeats),
-             ("cvxpy", "cvxpy", "push", RobustParams(delta_max=0.08), 1)]
+             ("daqp_nominal_push", "daqp", "push", None, repeats),
+             ("cvxpy", "cvxpy", "push", push, 1)]
     walls: dict[str, list[float]] = {c[0]: [] for c in cases}
     steps: dict[str, int] = {}
     for rep in range(repeats):
@@ -86,7 +97,15 @@ def bench_closed_loop(gait: GaitParams, duration: float = 10.0,
                                            solver=solver))
             walls[key].append(res.wall_s)
             steps[key] = int(res.t.size)
-    return {k: {"wall_s": float(np.median(v)), "steps": steps[k]} for k, v in walls.items()}
+    target_us = CLOSED_LOOP_TARGET_S / 1000 * 1e6
+    out: dict[str, Any] = {}
+    for key, v in walls.items():
+        med = float(np.median(v))
+        per_tick = med / steps[key] * 1e6
+        out[key] = {"wall_s": med, "min_s": float(np.min(v)), "repeats": len(v),
+                    "steps": steps[key], "us_per_tick": per_tick,
+                    "within_target": bool(per_tick <= target_us)}
+    return out
 
 
 def run_bench(duration: float = 10.0, include_dart: bool = False) -> dict[str, Any]:

@@ -52,9 +52,12 @@ AXES = ("x", "y")
 FEAS_TOL_XU = 1e-6
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class InfeasibilityEvent:
     """An infeasible (or unsolved) QP at time ``t`` on ``axis``.
+
+    A plain record (not frozen: a robust run with the paper's r creates two per tick and
+    a frozen dataclass takes 2.6x as long to build, measured).
 
     Attributes
     ----------
@@ -176,8 +179,13 @@ class ISMPC:
         if fallback_margin is None:
             fallback_margin = ((gait.sole_length - gait.zmp_box) / 2,
                                (gait.sole_width - gait.zmp_box) / 2)
-        self.fallback_margin = np.asarray(fallback_margin, dtype=float)
+        self._fallback_caps = [float(m) for m in fallback_margin]
         self.model = DiscreteLIP.build(gait.eta, gait.control_dt)
+
+    @property
+    def fallback_margin(self) -> np.ndarray:
+        """Largest relaxation of the ZMP bounds the fallback may use, per axis (m)."""
+        return np.array(self._fallback_caps)
 
     def _restriction_from(self, robust: RobustParams | None) -> Restriction:
         if robust is None or robust.restriction == "none":
@@ -263,10 +271,11 @@ class ISMPC:
                     t=float(t), axis=AXES[j], reason=reason, x_u=x_u[j],
                     x_u_lower=xu_lo[j], x_u_upper=xu_hi[j], relaxation=relax[j]))
             self.events.extend(new_events)
+        per_axis = np.array((x_u, xu_lo, xu_hi, relax))  # one conversion, row views
         return StepOutput(zmp_velocity=sol[:, 0].copy(), feasible=np.array(solved),
-                          relaxation=np.array(relax), x_u=np.array(x_u),
-                          x_u_lower=np.array(xu_lo), x_u_upper=np.array(xu_hi), horizon=hz,
-                          solution=sol.T, events=new_events)
+                          relaxation=per_axis[3], x_u=per_axis[0], x_u_lower=per_axis[1],
+                          x_u_upper=per_axis[2], horizon=hz, solution=sol.T,
+                          events=new_events)
 
     def _solve_posed_axes(self, hz: HorizonData, state: np.ndarray, scalars: list,
                           rhs: list[float], posed: list[bool], sol: np.ndarray) -> list[bool]:
@@ -325,16 +334,30 @@ class ISMPC:
         notes = []
         for j in fallback:
             reason = "solver failed on a feasible QP" if posed[j] else ""
-            relax[j], reason, region = self._relax(j, rhs[j], hz, scalars[j], zz[j],
-                                                   x_u[j], reason)
+            relax[j], reason, region = self._relax(j, rhs[j], scalars[j], zz[j], x_u[j],
+                                                   reason)
             xu_lo[j], xu_hi[j] = region
-            x, failure = self._solve_relaxed(j, rhs[j])
+            notes.append((j, reason))
+        # the relaxed, midpoint-shrunk bounds in the solver buffers (both axes in one op)
+        bl, bu = self._bounds_lower, self._bounds_upper
+        if len(fallback) == 2:
+            z0 = state[2][:, None]
+            s = np.array(relax)[:, None]
+            np.subtract(hz.midpoint_lower_by_axis, z0 + s, out=bl[:, 1:])
+            np.subtract(hz.midpoint_upper_by_axis, z0 - s, out=bu[:, 1:])
+        else:
+            (j,) = fallback
+            np.subtract(hz.midpoint_lower_by_axis[j], zz[j] + relax[j], out=bl[j, 1:])
+            np.subtract(hz.midpoint_upper_by_axis[j], zz[j] - relax[j], out=bu[j, 1:])
+        failures = {}
+        for j in fallback:
+            x, failures[j] = self._solve_relaxed(j, rhs[j])
             if x is not None:
                 sol[j] = x
-            notes.append((j, reason, failure))
         ok = self._check(sol)
         out = []
-        for j, reason, failure in notes:
+        for j, reason in notes:
+            failure = failures[j]
             if failure is None and not ok[j]:
                 failure = "returned a solution that violates the relaxed bounds"
             if failure is not None:
@@ -368,15 +391,15 @@ class ISMPC:
                                       lower=bl[1:].copy(), upper=bu[1:].copy()))
         return res.x if res.ok else None
 
-    def _relax(self, j: int, b: float, hz: HorizonData, scalars: list[float], z0: float,
-               x_u: float, reason: str) -> tuple[float, str, tuple[float, float]]:
-        """Pose the declared fallback QP of axis j in the solver buffers (see the module
-        docstring): midpoint-shrunk box relaxed by the smallest uniform margin ``s``,
-        capped at ``fallback_margin``; beyond the cap the stability constraint is
-        marked soft (its buffer row set to +-inf).
+    def _relax(self, j: int, b: float, scalars: list[float], z0: float, x_u: float,
+               reason: str) -> tuple[float, str, tuple[float, float]]:
+        """The declared fallback of axis j (see the module docstring): the smallest
+        uniform margin ``s`` that makes the QP on the midpoint-shrunk box feasible,
+        capped at ``fallback_margin``; beyond the cap the stability constraint is marked
+        soft (its row of the solver buffers set to +-inf).
 
         Returns ``(s, reason, (x_u^m, x_u^M))``; the region is that of the midpoint-
-        shrunk box.
+        shrunk box. The caller writes the relaxed bounds.
         """
         mats = self.mats
         crossed, mid_wlo, mid_whi = scalars[6:9]  # see qp.HORIZON_SCALARS
@@ -389,7 +412,7 @@ class ISMPC:
         need = max(mats.delta * (bmin - b), mats.delta * (b - bmax), 0.0)
         if need > 0:
             reason = _join(reason, "x_u above region" if b > bmax else "x_u below region")
-        cap = float(self.fallback_margin[j])
+        cap = self._fallback_caps[j]
         s = need * (1 + 1e-6) + 1e-7 if need > 0 else 0.0
         bl, bu = self._bounds_lower[j], self._bounds_upper[j]
         bl[0] = bu[0] = b
@@ -398,8 +421,6 @@ class ISMPC:
             reason = _join(reason, f"relaxation capped at {cap:.4g} m (real sole): "
                                    "stability constraint softened")
             bl[0], bu[0] = -np.inf, np.inf
-        np.subtract(hz.midpoint_lower_by_axis[j], z0 + s, out=bl[1:])
-        np.subtract(hz.midpoint_upper_by_axis[j], z0 - s, out=bu[1:])
         return s, reason, region
 
     def _solve_relaxed(self, j: int, b: float) -> tuple[np.ndarray | None, str | None]:
@@ -407,7 +428,7 @@ class ISMPC:
         ``(None, why)``. With the stability row marked soft, ``||u||^2 + 1e6 (a^T u -
         b)^2`` is minimised under the bounds only."""
         bl, bu = self._bounds_lower[j], self._bounds_upper[j]
-        if np.isfinite(bl[0]):
+        if bu[0] != np.inf:
             x = self._solve_posed(j, b)
             return (x, None) if x is not None else (None, "failed")
         mats = self.mats

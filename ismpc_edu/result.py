@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -31,28 +31,37 @@ from .footsteps import FootstepPlan
 from .ismpc import InfeasibilityEvent
 from .params import GaitParams
 
-#: Per-tick (n, 2) series that every plant records (see :func:`record_tick`).
+#: Per-tick (n, 2) series that every plant records (see :func:`record_tick` and
+#: :func:`fill_derived_series`).
 SERIES = ("com", "com_velocity", "zmp", "x_u", "zmp_lower", "zmp_upper", "region_lower",
           "region_upper", "w", "w_hat", "w_m", "relaxation")
 
 
-def record_tick(rec: dict[str, np.ndarray], k: int, com, com_velocity, zmp, eta: float,
-                out, w, w_hat, w_m) -> None:
+def record_tick(rec: dict[str, np.ndarray], k: int, com, com_velocity, zmp, out, w, w_hat,
+                w_m) -> None:
     """Store tick k of a closed loop (measured CoM/ZMP, controller output, disturbances)
-    into the (n, 2) arrays of ``rec`` (keys :data:`SERIES`)."""
+    into the (n, 2) arrays of ``rec`` (keys :data:`SERIES`). The series that follow from
+    these (x_u, the ZMP box) are filled after the loop by :func:`fill_derived_series`."""
     rec["com"][k] = com
     rec["com_velocity"][k] = com_velocity
     rec["zmp"][k] = zmp
-    rec["x_u"][k] = com + com_velocity / eta  # Eq. (2)
-    hz = out.horizon
-    rec["zmp_lower"][k] = hz.nominal_lower
-    rec["zmp_upper"][k] = hz.nominal_upper
     rec["region_lower"][k] = out.x_u_lower
     rec["region_upper"][k] = out.x_u_upper
     rec["w"][k] = w
     rec["w_hat"][k] = w_hat
     rec["w_m"][k] = w_m
     rec["relaxation"][k] = out.relaxation
+
+
+def fill_derived_series(rec: dict[str, np.ndarray], eta: float, plan: FootstepPlan,
+                        zmp_box: float, t: np.ndarray) -> None:
+    """After a loop, fill ``x_u`` (Eq. (2), from the recorded CoM) and the unrestricted
+    ZMP box (Eq. (5)) at the recorded ticks ``t``, vectorised."""
+    n = t.size
+    rec["x_u"][:n] = rec["com"][:n] + rec["com_velocity"][:n] / eta
+    centre = plan.zmp_centre(t)
+    rec["zmp_lower"][:n] = centre - zmp_box / 2.0
+    rec["zmp_upper"][:n] = centre + zmp_box / 2.0
 
 
 @dataclass
@@ -176,7 +185,7 @@ class SimulationResult:
             "zmp_upper": arr(self.zmp_upper), "region_lower": arr(self.region_lower),
             "region_upper": arr(self.region_upper), "w": arr(self.w), "w_hat": arr(self.w_hat),
             "w_m": arr(self.w_m), "feasible": arr(self.feasible),
-            "events": [e.__dict__ for e in self.events] + list(self.other_events),
+            "events": [asdict(e) for e in self.events] + list(self.other_events),
         }
 
     def to_json(self, path: str | None = None) -> str:

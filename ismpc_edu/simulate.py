@@ -28,7 +28,7 @@ from .ismpc import ISMPC
 from .lip import DiscreteLIP
 from .observer import DisturbanceObserver, ObserverParams
 from .params import GaitParams, RobustParams
-from .result import SERIES, SimulationResult, record_tick
+from .result import SERIES, SimulationResult, fill_derived_series, record_tick
 from .scenarios import CONTROLLERS, MIDRANGE_SOURCES, make_scenario
 
 
@@ -117,10 +117,10 @@ def simulate_lip(
         else:
             w_m = np.zeros(2)
         out = controller.step(t, meas, w_m)
-        record_tick(rec, k, state[0], state[1], state[2], eta, out, w_true, w_hat, w_m)
+        record_tick(rec, k, state[0], state[1], state[2], out, w_true, w_hat, w_m)
         feas[k] = out.feasible
-        (xu0, xu1), (z0, z1) = rec["x_u"][k].tolist(), rec["zmp"][k].tolist()
-        div = max(abs(xu0 - z0), abs(xu1 - z1))
+        (c0, c1), (v0, v1), (z0, z1) = state.tolist()
+        div = max(abs(c0 + v0 / eta - z0), abs(c1 + v1 / eta - z1))  # |x_u - x_z|, Eq. (2)
         if diverged_at is None and div > threshold:
             diverged_at = t
         state = plant.step(state, out.zmp_velocity, w_true)
@@ -129,6 +129,7 @@ def simulate_lip(
             break
     wall = time.perf_counter() - wall0
     sl = slice(0, last)
+    fill_derived_series(rec, eta, plan, gait.zmp_box, t_arr[sl])
     return SimulationResult(
         label=label or ("robust" if controller.is_robust else "nominal"),
         plant="lip", gait=gait, plan=plan, t=t_arr[sl],

@@ -93,3 +93,65 @@ def test_infeasible_qp_never_passes_garbage():
 
 def test_disturbance_none_zero():
     assert np.all(Disturbance().value(3.0) == 0)
+
+
+class _LyingBackend:
+    """Fault injection for the controller's guard (the solver is not under test here):
+    wraps a real DAQP backend and shifts every solution it reports as optimal."""
+
+    def __init__(self, inner, shift: float) -> None:
+        self.inner, self.shift = inner, shift
+
+    def solve_rows(self, lower, upper):
+        x, flag = self.inner.solve_rows(lower, upper)
+        return x + self.shift, flag
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+
+def _rest_state(plan):
+    """At rest between the feet at t = 0 (the start of every walk: feasible)."""
+    c = plan.zmp_centre(0.0)
+    return np.array([c, [0.0, 0.0], c])
+
+
+def test_solution_that_violates_constraints_is_never_applied():
+    """A solver that reports success but returns a point outside the constraints: the
+    independent check rejects it for the posed QP and for the fallback, an event says
+    why, and zero ZMP velocity is applied on that axis only."""
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    honest = ISMPC(g, plan, None)
+    ctrl = ISMPC(g, plan, None)
+    ctrl.backends[1] = _LyingBackend(ctrl.backends[1], 0.5)
+    state = _rest_state(plan)
+    ref = honest.step(0.0, state)
+    out = ctrl.step(0.0, state)
+    assert ref.feasible.all() and ref.zmp_velocity[1] != 0.0
+    assert out.feasible[0] and not out.feasible[1]
+    assert out.zmp_velocity[0] == ref.zmp_velocity[0]
+    assert out.zmp_velocity[1] == 0.0 and np.all(out.solution[:, 1] == 0.0)
+    (ev,) = ctrl.events
+    assert ev.axis == "y" and ev.t == 0.0
+    assert "solver failed on a feasible QP" in ev.reason
+    assert "violates the relaxed bounds" in ev.reason
+
+
+def test_failed_fallback_solver_is_reported():
+    """A solver that fails outright (exit flag -1) on every QP: both axes record the
+    failure with its status and apply zero ZMP velocity."""
+
+    class _Failing(_LyingBackend):
+        def solve_rows(self, lower, upper):
+            x, _flag = self.inner.solve_rows(lower, upper)
+            return x, -1
+
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    ctrl = ISMPC(g, plan, None)
+    ctrl.backends = [_Failing(b, 0.0) for b in ctrl.backends]
+    out = ctrl.step(0.0, _rest_state(plan))
+    assert not out.feasible.any() and np.all(out.zmp_velocity == 0.0)
+    assert [e.axis for e in ctrl.events] == ["x", "y"]
+    assert all("fallback solver: failed" in e.reason for e in ctrl.events)

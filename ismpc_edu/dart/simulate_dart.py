@@ -53,7 +53,7 @@ from ismpc_edu.footsteps import FootstepPlan
 from ismpc_edu.ismpc import ISMPC
 from ismpc_edu.observer import DisturbanceObserver, ObserverParams
 from ismpc_edu.params import GaitParams, RobustParams
-from ismpc_edu.result import SERIES, SimulationResult, record_tick
+from ismpc_edu.result import SERIES, SimulationResult, fill_derived_series, record_tick
 from ismpc_edu.scenarios import CONTROLLERS, MIDRANGE_SOURCES, Scenario, make_scenario
 
 __all__ = ["DartOptions", "simulate_dart", "run_dart_scenario", "walk_plan_from_footsteps",
@@ -267,8 +267,7 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         if terrain is None and np.any(w_true != 0.0):
             force = np.array([mass * w_true[0], mass * w_true[1], 0.0])
         hz = out.horizon
-        record_tick(rec, k, com_meas[:2], vel_meas[:2], zmp_meas[:2], eta, out, w_true, w_hat,
-                    w_m)
+        record_tick(rec, k, com_meas[:2], vel_meas[:2], zmp_meas[:2], out, w_true, w_hat, w_m)
         rec["com_ref"][k] = state[0]
         rec["zmp_ref"][k] = state[2]
         com_z[k] = com_meas[2]
@@ -283,7 +282,9 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         com_meas, vel_meas = tick.com, tick.com_velocity
         if tick.zmp is not None:
             zmp_meas = tick.zmp
-        div = float(np.max(np.abs(rec["x_u"][k] - rec["zmp"][k])))
+        # |x_u - x_z| of the recorded tick, Eq. (2)
+        div = float(np.max(np.abs(rec["com"][k] + rec["com_velocity"][k] / eta
+                                  - rec["zmp"][k])))
         if diverged_at is None and div > threshold:
             diverged_at = t
         if bar is not None:
@@ -306,6 +307,7 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         progress_callback(n, n)
     sl = slice(0, last)
     t_arr = dt * np.arange(n)[sl]
+    fill_derived_series(rec, eta, plan, gait.zmp_box, t_arr)
     end = fall.time if fall is not None else walker.time
     steps_done = int(np.sum(wplan.times[:, 1] <= end + 1e-9)) if len(wplan.steps) else 0
     extra = {
