@@ -66,19 +66,26 @@ class DisturbanceObserver:
         correct = np.eye(3) - self.K @ self.H
         self._update_matrix = np.hstack([correct @ self.F, (correct @ self.G)[:, None],
                                          self.K])
-        self._stacked_input = np.zeros((6, 2))
-        self.state = np.zeros((3, 2))
-        self._last_zmp = np.zeros(2)
+        # [s; zbar; y]: the estimate s lives in the first three rows (updated in place)
+        self._stacked = np.zeros((6, 2))
+        self._next = np.zeros((3, 2))
         self._initialised = False
+
+    @property
+    def state(self) -> np.ndarray:
+        """Current estimate ``(x_c, xdot_c, w)`` (rows) on (x, y) (columns)."""
+        return self._stacked[:3]
 
     def reset(self, com=None, com_velocity=None, zmp=None) -> None:
         """Set the estimate to a measured state with zero disturbance."""
-        self.state = np.zeros((3, 2))
+        z = self._stacked
+        z[:] = 0.0
         if com is not None:
-            self.state[0] = com
+            z[0] = com
         if com_velocity is not None:
-            self.state[1] = com_velocity
-        self._last_zmp = np.zeros(2) if zmp is None else np.asarray(zmp, dtype=float)
+            z[1] = com_velocity
+        if zmp is not None:
+            z[3] = zmp  # the last measured ZMP until the next update
         self._initialised = True
 
     def update(self, com, com_velocity, zmp) -> np.ndarray:
@@ -86,25 +93,21 @@ class DisturbanceObserver:
 
         Returns the disturbance estimate ``w_hat`` on (x, y).
         """
-        com = np.asarray(com, dtype=float)
-        com_velocity = np.asarray(com_velocity, dtype=float)
         if not self._initialised:
             self.reset(com, com_velocity, zmp)
-            return self.state[2].copy()
-        zmp = np.asarray(zmp, dtype=float)
+            return self._stacked[2].copy()
         # predict s- = F s + G zbar, where the ZMP moved (about linearly) from the last to
         # the new measurement (zbar: their mean), then correct s = s- + K (y - H s-).
         # Both in one product: s = [(I - KH) F | (I - KH) G | K] [s; zbar; y]
-        z = self._stacked_input
-        z[:3] = self.state
-        z[3] = self._last_zmp
-        z[3] += zmp
+        z = self._stacked
+        z[3] += zmp  # row 3 holds the last measured ZMP
         z[3] *= 0.5
         z[4] = com
         z[5] = com_velocity
-        self.state = self._update_matrix @ z
-        self._last_zmp = zmp
-        return self.state[2].copy()
+        np.matmul(self._update_matrix, z, out=self._next)
+        z[:3] = self._next
+        z[3] = zmp
+        return self._next[2].copy()
 
     @property
     def estimate(self) -> np.ndarray:
