@@ -296,20 +296,21 @@ class ISMPC:
         np.subtract(hz.upper_by_axis, z0, out=bu[:, 1:])
         solved = [False, False]
         tick_ratio, w1st, inv_delta = self._tick_ratio, self._w1, 1.0 / self.mats.delta
+        zz = state[2].tolist()
         for j in (0, 1):
             if not posed[j]:
                 continue
             bj = rhs[j]
-            blj, buj = bl[j], bu[j]
             if self.tick_constraint:
-                _, wlo, whi, tick_lo, tick_hi = scalars[j][:5]
-                zj = float(state[2, j])
-                lo0, hi0 = blj[1], buj[1]
+                (_, wlo, whi, tick_lo, tick_hi, _, _, _, _, _, _, first_lo,
+                 first_hi) = scalars[j]  # qp.HORIZON_SCALARS
+                zj = zz[j]
+                lo0, hi0 = first_lo - zj, first_hi - zj  # first sample, as written above
                 new_lo = max(lo0, (tick_lo - zj) * tick_ratio)
                 new_hi = min(hi0, (tick_hi - zj) * tick_ratio)
                 if (new_lo <= new_hi and wlo - zj * inv_delta + w1st * (new_lo - lo0) <= bj
                         <= whi - zj * inv_delta + w1st * (new_hi - hi0)):
-                    blj[1], buj[1] = new_lo, new_hi
+                    bl[j, 1], bu[j, 1] = new_lo, new_hi
             x = self._solve_posed(j, bj)
             if x is not None:
                 sol[j] = x

@@ -87,7 +87,7 @@ class HorizonMatrices:
 #: Per-axis scalars of a horizon, packed in this order (see :class:`HorizonData`).
 HORIZON_SCALARS = ("tail", "weighted_lower", "weighted_upper", "tick_lower", "tick_upper",
                    "box_ok", "crossed", "midpoint_weighted_lower", "midpoint_weighted_upper",
-                   "nominal_lower", "nominal_upper")
+                   "nominal_lower", "nominal_upper", "first_lower", "first_upper")
 _BOOL_SCALARS = ("box_ok", "crossed")
 #: Per-axis (2, C) arrays of a horizon (see :class:`HorizonData`).
 HORIZON_ARRAYS = ("lower_by_axis", "upper_by_axis", "midpoint_lower_by_axis",
@@ -126,6 +126,8 @@ class HorizonData:
         where nothing is crossed.
     midpoint_weighted_lower, midpoint_weighted_upper : (2,) ndarray
         ``zmp_weights`` times those.
+    first_lower, first_upper : (2,) ndarray
+        ``lower[0]`` and ``upper[0]``: the (restricted) bounds at the first sample.
 
     Notes
     -----
@@ -240,6 +242,8 @@ class HorizonBuilder:
             "midpoint_weighted_upper": np.einsum("i,kij->kj", zw, mid_hi),
             "nominal_lower": c[:, 0] - half,
             "nominal_upper": c[:, 0] + half,
+            "first_lower": lower[:, 0],
+            "first_upper": upper[:, 0],
         }
         scalars = np.stack([np.asarray(columns[name], dtype=float)
                             for name in HORIZON_SCALARS], axis=-1)  # (m, 2, S)
