@@ -103,6 +103,11 @@ def simulate_lip(
     last = n
     for k in range(n):
         t = k * dt
+        (c0, c1), (v0, v1), (z0, z1) = state.tolist()
+        div = max(abs(c0 + v0 / eta - z0), abs(c1 + v1 / eta - z1))  # |x_u - x_z|, Eq. (2)
+        if not math.isfinite(div):  # the last step left a non-finite state: stop there
+            last = k
+            break
         com = state[0]
         w_true = disturbance.value(t, com)
         meas = state
@@ -119,14 +124,12 @@ def simulate_lip(
         out = controller.step(t, meas, w_m)
         record_tick(rec, k, state[0], state[1], state[2], out, w_true, w_hat, w_m)
         feas[k] = out.feasible
-        (c0, c1), (v0, v1), (z0, z1) = state.tolist()
-        div = max(abs(c0 + v0 / eta - z0), abs(c1 + v1 / eta - z1))  # |x_u - x_z|, Eq. (2)
         if diverged_at is None and div > threshold:
             diverged_at = t
-        state = plant.step(state, out.zmp_velocity, w_true)
-        if div > 10 * threshold or not math.isfinite(float(state.sum())):
+        if div > 10 * threshold:
             last = k + 1
             break
+        state = plant.step(state, out.zmp_velocity, w_true)
     wall = time.perf_counter() - wall0
     sl = slice(0, last)
     fill_derived_series(rec, eta, plan, gait.zmp_box, t_arr[sl])
