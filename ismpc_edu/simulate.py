@@ -104,10 +104,10 @@ def simulate_lip(
     for k in range(n):
         t = k * dt
         (c0, c1), (v0, v1), (z0, z1) = state.tolist()
-        div = max(abs(c0 + v0 / eta - z0), abs(c1 + v1 / eta - z1))  # |x_u - x_z|, Eq. (2)
-        if not math.isfinite(div):  # the last step left a non-finite state: stop there
-            last = k
+        if not math.isfinite(c0 + c1 + v0 + v1 + z0 + z1):  # (a NaN would pass max())
+            last = k  # the last step left a non-finite state: stop before using it
             break
+        div = max(abs(c0 + v0 / eta - z0), abs(c1 + v1 / eta - z1))  # |x_u - x_z|, Eq. (2)
         com = state[0]
         w_true = disturbance.value(t, com)
         meas = state

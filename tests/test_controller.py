@@ -155,3 +155,19 @@ def test_failed_fallback_solver_is_reported():
     assert not out.feasible.any() and np.all(out.zmp_velocity == 0.0)
     assert [e.axis for e in ctrl.events] == ["x", "y"]
     assert all("fallback solver: failed" in e.reason for e in ctrl.events)
+
+
+def test_loop_stops_at_a_non_finite_state():
+    """A disturbance that turns NaN at t = 1.0 s: the run ends with the last finite tick
+    (recorded series all finite), instead of feeding NaN to the controller."""
+
+    class _NanAfter(Disturbance):
+        def value(self, t, com=None):
+            return np.array([0.0, np.nan]) if t >= 1.0 - 1e-9 else np.zeros(2)
+
+    g = preset("paper")
+    ctrl = ISMPC(g, FootstepPlan.generate(g), None)
+    r = simulate_lip(g, ctrl, _NanAfter(), LoopOptions(duration=3.0, midrange_source="zero"))
+    # the tick at 1.0 s is recorded (its state is finite), the step it takes is not
+    assert r.t.size == 101 and r.t[-1] == pytest.approx(1.0)
+    assert np.isfinite(r.com).all() and np.isfinite(r.zmp).all()
