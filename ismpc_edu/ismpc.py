@@ -31,10 +31,12 @@ ever applied.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .exceptions import ParameterError
 from .feasibility import linear_restriction_from_proposition
 from .footsteps import FootstepPlan
 from .lip import DiscreteLIP
@@ -228,9 +230,17 @@ class ISMPC:
         hz = self.builder.at(t)
         # Scalar work per axis runs on Python floats and the vector work on both axes at
         # once: on 2 x 20 numbers numpy's per-call overhead, not arithmetic, is the cost.
+        if state.shape != (3, 2):
+            raise ParameterError(f"state must have shape (3, 2) ((x_c, xdot_c, x_z) x "
+                                 f"(x, y)), got {state.shape}")
         xc, vc, zz = state.tolist()
+        if not math.isfinite(sum(xc) + sum(vc) + sum(zz)):
+            raise ParameterError(f"state must be finite (any real numbers), got {state.tolist()}")
         if self.use_midrange:
             w0, w1 = np.asarray(w_m, dtype=float).tolist()
+            if not math.isfinite(w0 + w1):
+                raise ParameterError(f"w_m must be finite (m/s^2, any real numbers), got "
+                                     f"{[w0, w1]}")
             shifts = (w0 / eta**2, w1 / eta**2)
         else:
             shifts = (0.0, 0.0)

@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from ismpc_edu.disturbances import ConstantPush, Disturbance
+from ismpc_edu.exceptions import ParameterError
 from ismpc_edu.footsteps import FootstepPlan
 from ismpc_edu.ismpc import ISMPC
 from ismpc_edu.params import RobustParams, preset
@@ -171,3 +172,16 @@ def test_loop_stops_at_a_non_finite_state():
     # the tick at 1.0 s is recorded (its state is finite), the step it takes is not
     assert r.t.size == 101 and r.t[-1] == pytest.approx(1.0)
     assert np.isfinite(r.com).all() and np.isfinite(r.zmp).all()
+
+
+@pytest.mark.parametrize("state,w_m,name", [
+    (np.full((3, 2), np.nan), (0.0, 0.0), "state"),
+    (np.zeros((2, 2)), (0.0, 0.0), "state"),
+    (np.zeros((3, 2)), (np.inf, 0.0), "w_m"),
+])
+def test_step_rejects_bad_input_naming_it(state, w_m, name):
+    g = preset("paper")
+    ctrl = ISMPC(g, FootstepPlan.generate(g), RobustParams(delta_max=0.08))
+    with pytest.raises(ParameterError, match=name):
+        ctrl.step(0.0, state, w_m)
+    assert ctrl.events == []
