@@ -352,10 +352,9 @@ class ISMPC:
         # the relaxed, midpoint-shrunk bounds in the solver buffers (both axes in one op)
         bl, bu = self._bounds_lower, self._bounds_upper
         if len(fallback) == 2:
-            z0 = state[2][:, None]
-            s = np.array(relax)[:, None]
-            np.subtract(hz.midpoint_lower_by_axis, z0 + s, out=bl[:, 1:])
-            np.subtract(hz.midpoint_upper_by_axis, z0 - s, out=bu[:, 1:])
+            (s0, s1), (z0, z1) = relax, zz
+            np.subtract(hz.midpoint_lower_by_axis, ((z0 + s0,), (z1 + s1,)), out=bl[:, 1:])
+            np.subtract(hz.midpoint_upper_by_axis, ((z0 - s0,), (z1 - s1,)), out=bu[:, 1:])
         else:
             (j,) = fallback
             np.subtract(hz.midpoint_lower_by_axis[j], zz[j] + relax[j], out=bl[j, 1:])
