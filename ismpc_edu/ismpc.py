@@ -225,25 +225,26 @@ class ISMPC:
         StepOutput
         """
         state = np.asarray(state, dtype=float)
-        mats = self.mats
-        eta, gain, inv_delta = mats.eta, mats.gain, 1.0 / mats.delta
-        hz = self.builder.at(t)
-        # Scalar work per axis runs on Python floats and the vector work on both axes at
-        # once: on 2 x 20 numbers numpy's per-call overhead, not arithmetic, is the cost.
         if state.shape != (3, 2):
             raise ParameterError(f"state must have shape (3, 2) ((x_c, xdot_c, x_z) x "
                                  f"(x, y)), got {state.shape}")
+        # Scalar work per axis runs on Python floats and the vector work on both axes at
+        # once: on 2 x 20 numbers numpy's per-call overhead, not arithmetic, is the cost.
         xc, vc, zz = state.tolist()
         if not math.isfinite(sum(xc) + sum(vc) + sum(zz)):
             raise ParameterError(f"state must be finite (any real numbers), got {state.tolist()}")
+        mats = self.mats
+        eta, gain, inv_delta = mats.eta, mats.gain, 1.0 / mats.delta
         if self.use_midrange:
-            w0, w1 = np.asarray(w_m, dtype=float).tolist()
-            if not math.isfinite(w0 + w1):
-                raise ParameterError(f"w_m must be finite (m/s^2, any real numbers), got "
-                                     f"{[w0, w1]}")
+            w = np.asarray(w_m, dtype=float)
+            if w.shape != (2,) or not math.isfinite(float(w[0] + w[1])):
+                raise ParameterError(f"w_m must be two finite numbers (m/s^2, on x and y), "
+                                     f"got {w.tolist()}")
+            w0, w1 = w.tolist()
             shifts = (w0 / eta**2, w1 / eta**2)
         else:
             shifts = (0.0, 0.0)
+        hz = self.builder.at(t)
         scalars = hz.axis_scalars()  # per axis, in the order of qp.HORIZON_SCALARS
         tol = FEAS_TOL_XU * gain
         x_u = [0.0, 0.0]

@@ -178,6 +178,7 @@ def test_loop_stops_at_a_non_finite_state():
     (np.full((3, 2), np.nan), (0.0, 0.0), "state"),
     (np.zeros((2, 2)), (0.0, 0.0), "state"),
     (np.zeros((3, 2)), (np.inf, 0.0), "w_m"),
+    (np.zeros((3, 2)), (0.1, 0.2, 0.3), "w_m"),
 ])
 def test_step_rejects_bad_input_naming_it(state, w_m, name):
     g = preset("paper")
