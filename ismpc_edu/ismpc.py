@@ -251,6 +251,7 @@ class ISMPC:
         xu_lo = [0.0, 0.0]
         xu_hi = [0.0, 0.0]
         rhs = [0.0, 0.0]
+        b_ranges = [(0.0, 0.0), (0.0, 0.0)]
         posed = [False, False]
         for j in (0, 1):
             tail, wlo, whi = scalars[j][:3]
@@ -265,6 +266,7 @@ class ISMPC:
             b_max = whi - zj * inv_delta
             xu_lo[j] = xu + (b_min - bj) / gain
             xu_hi[j] = xu + (b_max - bj) / gain
+            b_ranges[j] = (b_min, b_max)
             if scalars[j][5] and b_min - tol <= bj <= b_max + tol:  # box_ok, in region
                 posed[j] = True
                 bj = min(max(bj, b_min), b_max)
@@ -272,11 +274,11 @@ class ISMPC:
         sol = np.zeros((2, mats.C))  # per axis (rows), as the solver buffers
         solved = [False, False]
         if posed[0] or posed[1]:
-            solved = self._solve_posed_axes(hz, state, scalars, rhs, posed, sol)
+            solved = self._solve_posed_axes(hz, zz, scalars, rhs, b_ranges, posed, sol)
         relax = [0.0, 0.0]
         new_events: list[InfeasibilityEvent] = []
         if not (solved[0] and solved[1]):
-            for j, reason in self._solve_fallback_axes(hz, state, scalars, rhs, x_u, posed,
+            for j, reason in self._solve_fallback_axes(hz, zz, scalars, rhs, x_u, posed,
                                                        solved, sol, relax, xu_lo, xu_hi):
                 new_events.append(InfeasibilityEvent(
                     t=float(t), axis=AXES[j], reason=reason, x_u=x_u[j],
@@ -288,8 +290,9 @@ class ISMPC:
                           x_u_upper=per_axis[2], horizon=hz, solution=sol.T,
                           events=new_events)
 
-    def _solve_posed_axes(self, hz: HorizonData, state: np.ndarray, scalars: list,
-                          rhs: list[float], posed: list[bool], sol: np.ndarray) -> list[bool]:
+    def _solve_posed_axes(self, hz: HorizonData, zz: list[float], scalars: list,
+                          rhs: list[float], b_ranges: list[tuple[float, float]],
+                          posed: list[bool], sol: np.ndarray) -> list[bool]:
         """Solve the QPs as posed (Eqs. (15) and (18)) on the axes where they are
         feasible, into ``sol``; returns which axes were solved and passed :meth:`_check`.
 
@@ -302,25 +305,25 @@ class ISMPC:
         # solver bounds, rows (axis) of [b, z_1 - x_z^k .. z_C - x_z^k]: the ZMP
         # displacements from x_z^k allowed at samples 1..C, Eq. (18)
         bl, bu = self._bounds_lower, self._bounds_upper
-        z0 = state[2][:, None]
+        z0 = ((zz[0],), (zz[1],))
         np.subtract(hz.lower_by_axis, z0, out=bl[:, 1:])
         np.subtract(hz.upper_by_axis, z0, out=bu[:, 1:])
         solved = [False, False]
-        tick_ratio, w1st, inv_delta = self._tick_ratio, self._w1, 1.0 / self.mats.delta
-        zz = state[2].tolist()
+        tick_ratio, w1st = self._tick_ratio, self._w1
         for j in (0, 1):
             if not posed[j]:
                 continue
             bj = rhs[j]
             if self.tick_constraint:
-                (_, wlo, whi, tick_lo, tick_hi, _, _, _, _, _, _, first_lo,
+                (_, _, _, tick_lo, tick_hi, _, _, _, _, _, _, first_lo,
                  first_hi) = scalars[j]  # qp.HORIZON_SCALARS
                 zj = zz[j]
+                b_min, b_max = b_ranges[j]
                 lo0, hi0 = first_lo - zj, first_hi - zj  # first sample, as written above
                 new_lo = max(lo0, (tick_lo - zj) * tick_ratio)
                 new_hi = min(hi0, (tick_hi - zj) * tick_ratio)
-                if (new_lo <= new_hi and wlo - zj * inv_delta + w1st * (new_lo - lo0) <= bj
-                        <= whi - zj * inv_delta + w1st * (new_hi - hi0)):
+                if (new_lo <= new_hi and b_min + w1st * (new_lo - lo0) <= bj
+                        <= b_max + w1st * (new_hi - hi0)):
                     bl[j, 1], bu[j, 1] = new_lo, new_hi
             x = self._solve_posed(j, bj)
             if x is not None:
@@ -329,7 +332,7 @@ class ISMPC:
         ok = self._check(sol)
         return [solved[0] and ok[0], solved[1] and ok[1]]
 
-    def _solve_fallback_axes(self, hz: HorizonData, state: np.ndarray, scalars: list,
+    def _solve_fallback_axes(self, hz: HorizonData, zz: list[float], scalars: list,
                              rhs: list[float], x_u: list[float], posed: list[bool],
                              solved: list[bool], sol: np.ndarray, relax: list[float],
                              xu_lo: list[float], xu_hi: list[float]
@@ -341,15 +344,14 @@ class ISMPC:
         regions of the midpoint-shrunk box into ``xu_lo``/``xu_hi``. Returns
         ``(axis, reason)`` per axis handled.
         """
-        zz = state[2].tolist()
         fallback = [j for j in (0, 1) if not solved[j]]
         notes = []
         for j in fallback:
             reason = "solver failed on a feasible QP" if posed[j] else ""
-            relax[j], reason, region = self._relax(j, rhs[j], scalars[j], zz[j], x_u[j],
-                                                   reason)
+            relax[j], soft, reason, region = self._relax(j, rhs[j], scalars[j], zz[j],
+                                                         x_u[j], reason)
             xu_lo[j], xu_hi[j] = region
-            notes.append((j, reason))
+            notes.append((j, soft, reason))
         # the relaxed, midpoint-shrunk bounds in the solver buffers (both axes in one op)
         bl, bu = self._bounds_lower, self._bounds_upper
         if len(fallback) == 2:
@@ -361,13 +363,13 @@ class ISMPC:
             np.subtract(hz.midpoint_lower_by_axis[j], zz[j] + relax[j], out=bl[j, 1:])
             np.subtract(hz.midpoint_upper_by_axis[j], zz[j] - relax[j], out=bu[j, 1:])
         failures = {}
-        for j in fallback:
-            x, failures[j] = self._solve_relaxed(j, rhs[j])
+        for j, soft, _ in notes:
+            x, failures[j] = self._solve_relaxed(j, rhs[j], soft)
             if x is not None:
                 sol[j] = x
         ok = self._check(sol)
         out = []
-        for j, reason in notes:
+        for j, _, reason in notes:
             failure = failures[j]
             if failure is None and not ok[j]:
                 failure = "returned a solution that violates the relaxed bounds"
@@ -403,14 +405,14 @@ class ISMPC:
         return res.x if res.ok else None
 
     def _relax(self, j: int, b: float, scalars: list[float], z0: float, x_u: float,
-               reason: str) -> tuple[float, str, tuple[float, float]]:
+               reason: str) -> tuple[float, bool, str, tuple[float, float]]:
         """The declared fallback of axis j (see the module docstring): the smallest
         uniform margin ``s`` that makes the QP on the midpoint-shrunk box feasible,
-        capped at ``fallback_margin``; beyond the cap the stability constraint is marked
-        soft (its row of the solver buffers set to +-inf).
+        capped at ``fallback_margin``; beyond the cap the stability constraint is to be
+        softened.
 
-        Returns ``(s, reason, (x_u^m, x_u^M))``; the region is that of the midpoint-
-        shrunk box. The caller writes the relaxed bounds.
+        Returns ``(s, soft, reason, (x_u^m, x_u^M))``; the region is that of the
+        midpoint-shrunk box. Scalars only: the caller writes the relaxed bounds.
         """
         mats = self.mats
         crossed, mid_wlo, mid_whi = scalars[6:9]  # see qp.HORIZON_SCALARS
@@ -425,23 +427,24 @@ class ISMPC:
             reason = _join(reason, "x_u above region" if b > bmax else "x_u below region")
         cap = self._fallback_caps[j]
         s = need * (1 + 1e-6) + 1e-7 if need > 0 else 0.0
-        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
-        bl[0] = bu[0] = b
-        if s > cap:
+        soft = s > cap
+        if soft:
             s = cap
             reason = _join(reason, f"relaxation capped at {cap:.4g} m (real sole): "
                                    "stability constraint softened")
-            bl[0], bu[0] = -np.inf, np.inf
-        return s, reason, region
+        return s, soft, reason, region
 
-    def _solve_relaxed(self, j: int, b: float) -> tuple[np.ndarray | None, str | None]:
-        """Solve the fallback QP that :meth:`_relax` posed; ``(x, None)`` or
-        ``(None, why)``. With the stability row marked soft, ``||u||^2 + 1e6 (a^T u -
-        b)^2`` is minimised under the bounds only."""
-        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
-        if bu[0] != np.inf:
+    def _solve_relaxed(self, j: int, b: float, soft: bool
+                       ) -> tuple[np.ndarray | None, str | None]:
+        """Solve the fallback QP on the relaxed bounds in the solver buffers; ``(x, None)``
+        or ``(None, why)``. If ``soft``, ``||u||^2 + 1e6 (a^T u - b)^2`` is minimised
+        under the bounds only, and the stability row of the buffers is set to +-inf so
+        that :meth:`_check` does not impose it."""
+        if not soft:
             x = self._solve_posed(j, b)
             return (x, None) if x is not None else (None, "failed")
+        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
+        bl[0], bu[0] = -np.inf, np.inf
         mats = self.mats
         problem = QPProblem(a=mats.weights, b=b, G=mats.integrator,
                             lower=bl[1:].copy(), upper=bu[1:].copy())

@@ -228,7 +228,7 @@ class HorizonBuilder:
         R = self.R[None, :, None]
         vel = np.diff(c[:, C:], axis=1) / self.mats.delta  # tail velocities
         lower, upper = inner - half + R, inner + half - R  # (m, C, 2), Eq. (18)
-        mid_lo, mid_hi, crossed = _midpoint_shrunk(lower, upper, axis=1)
+        mid_lo, mid_hi, crossed = _midpoint_shrunk(lower, upper)
         zw = self.mats.zmp_weights
         columns = {
             "tail": np.einsum("i,kij->kj", self.mats.tail_weights, vel),
@@ -283,14 +283,14 @@ class HorizonBuilder:
         return self.plan.zmp_centre(t)
 
 
-def _midpoint_shrunk(lower: np.ndarray, upper: np.ndarray, axis: int):
-    """Bounds with every crossed sample (``lower > upper``, Eq. (17) violated) shrunk to
-    its midpoint: the smallest per-sample relaxation, the same as saturating R at d/2.
-    Returns ``(lower, upper, crossed_anywhere)``; ``axis`` is the samples' axis."""
+def _midpoint_shrunk(lower: np.ndarray, upper: np.ndarray):
+    """Bounds (m, C, 2) with every crossed sample (``lower > upper``, Eq. (17) violated)
+    shrunk to its midpoint: the smallest per-sample relaxation, the same as saturating R
+    at d/2. Returns ``(lower, upper, crossed_anywhere)``, the last (m, 2)."""
     crossed = lower > upper
     mid = 0.5 * (lower + upper)
     return (np.where(crossed, mid, lower), np.where(crossed, mid, upper),
-            crossed.any(axis=axis))
+            crossed.any(axis=1))
 
 
 def stability_rhs(mats: HorizonMatrices, x_u, x_z, w_m, tail) -> np.ndarray:

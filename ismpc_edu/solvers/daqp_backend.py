@@ -44,23 +44,18 @@ class DaqpBackend(QPBackend):
         self._model.settings = {"primal_tol": primal_tol}
 
     def solve(self, problem: QPProblem) -> QPSolution:
-        x, flag = self.solve_bounds(problem.b, problem.lower, problem.upper)
+        bu, bl = self._bu, self._bl
+        bu[0] = bl[0] = problem.b
+        bu[1:] = problem.upper
+        bl[1:] = problem.lower
+        x, flag = self.solve_rows(bl, bu)
         ok = flag in (1, 2)
         return QPSolution(x=x if ok else None, ok=ok, status=_STATUS.get(int(flag), str(flag)))
 
-    def solve_bounds(self, b: float, lower: np.ndarray, upper: np.ndarray):
-        """Fast path: returns ``(x, exitflag)``; ``x`` is meaningful only if flag is 1 or 2."""
-        bu, bl = self._bu, self._bl
-        bu[0] = bl[0] = b
-        bu[1:] = upper
-        bl[1:] = lower
-        self._model.update(bupper=bu, blower=bl)
-        x, _fval, flag, _info = self._model.solve()
-        return np.array(x), flag
-
     def solve_rows(self, lower: np.ndarray, upper: np.ndarray):
-        """Fastest path: ``lower``/``upper`` are ``[b, bounds_1..n]`` (contiguous), as the
-        model's rows ``[a; G]`` expect. Returns ``(x, exitflag)`` like :meth:`solve_bounds`."""
+        """Fast path: ``lower``/``upper`` are ``[b, bounds_1..n]`` (contiguous), as the
+        model's rows ``[a; G]`` expect. Returns ``(x, exitflag)``; ``x`` (a new array
+        from each solve) is meaningful only if the flag is 1 or 2."""
         self._model.update(bupper=upper, blower=lower)
         x, _fval, flag, _info = self._model.solve()
         return x, flag

@@ -112,6 +112,15 @@ class DisturbanceDashboard(Dashboard):
         ])
         self.update()
 
+    def _style_lateral(self, ax, half: float) -> None:
+        """Push line, limits, labels and legend of a lateral (y) time plot."""
+        ax.axvline(self.push_start, color="red", lw=1.5)
+        ax.set_xlim(0, self.duration)
+        ax.set_ylim(-half - 0.08, half + 0.08)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("y [m]")
+        ax.legend(loc="upper left", fontsize=9, ncol=2)
+
     def _build(self) -> None:
         g = self.gait
         fig, axes = new_figure((13, 8.2), 2, 2)
@@ -137,12 +146,7 @@ class DisturbanceDashboard(Dashboard):
         self.b_cr, = b.plot([], [], color=COLOURS["com"], lw=2.5, label="CoM robust (15)")
         self.b_zn, = b.plot([], [], color=COLOURS["zmp"], lw=1.2, ls="--", label="ZMP nominal")
         self.b_zr, = b.plot([], [], color=COLOURS["zmp"], lw=1.5, label="ZMP robust")
-        b.axvline(self.push_start, color="red", lw=1.5)
-        b.set_xlim(0, self.duration)
-        b.set_ylim(-half - 0.08, half + 0.08)
-        b.set_xlabel("t [s]")
-        b.set_ylabel("y [m]")
-        b.legend(loc="upper left", fontsize=9, ncol=2)
+        self._style_lateral(b, half)
         c.set_title("(c) $x_u$ and its feasibility region (y)")
         self.c_xn, = c.plot([], [], color=COLOURS["xu"], lw=1.5, ls="--", label="$x_u$ nominal")
         self.c_xr, = c.plot([], [], color=COLOURS["xu"], lw=2, label="$x_u$ robust")
@@ -151,12 +155,7 @@ class DisturbanceDashboard(Dashboard):
         self.c_rlo, = c.plot([], [], color=COLOURS["region"], lw=1.3,
                              label="region with $w_m$ (15)")
         self.c_rhi, = c.plot([], [], color=COLOURS["region"], lw=1.3)
-        c.axvline(self.push_start, color="red", lw=1.5)
-        c.set_xlim(0, self.duration)
-        c.set_ylim(-half - 0.08, half + 0.08)
-        c.set_xlabel("t [s]")
-        c.set_ylabel("y [m]")
-        c.legend(loc="upper left", fontsize=9, ncol=2)
+        self._style_lateral(c, half)
         d.set_title("(d) leaning against the disturbance")
         wgrid = np.linspace(-1.5, 1.5, 2)
         d.plot(wgrid, -wgrid / g.eta**2 * 1e3, color="k", lw=2, label=r"$-w_m/\eta^2$")
