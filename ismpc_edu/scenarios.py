@@ -15,7 +15,8 @@ random     a random member of the class (11)-(12), Delta^max = 0.08,         ora
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, fields
 
 from .disturbances import ConstantPush, Disturbance, RampTerrain, RandomClassDisturbance
 from .exceptions import ParameterError
@@ -24,6 +25,38 @@ from .params import GaitParams, RobustParams
 SCENARIOS = ("none", "push", "ramps", "random")
 CONTROLLERS = ("nominal", "robust")
 MIDRANGE_SOURCES = ("observer", "oracle", "zero")
+
+
+@dataclass(frozen=True)
+class ScenarioOptions:
+    """The scenario's own knobs (not gait or robust parameters): every field is sweepable.
+
+    Attributes
+    ----------
+    push_acceleration : float
+        Magnitude of the lateral push as a LIP disturbance ``w`` (m/s^2), in [0, 10];
+        Sim. 1 uses 0.71 m/s^2 (3.2 N on the paper's NAO).
+    push_start : float
+        Onset of the push (s), in [0, 600].
+    max_slope_deg : float
+        Largest ramp slope (deg), in [0, 10]; Sim. 2 uses 1.6 deg.
+    """
+
+    push_acceleration: float = 0.71
+    push_start: float = 2.5
+    max_slope_deg: float = 1.6
+
+    #: allowed closed ranges, by field (used by validation and the sweep specs)
+    RANGES = {"push_acceleration": (0.0, 10.0), "push_start": (0.0, 600.0),
+              "max_slope_deg": (0.0, 10.0)}
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            lo, hi = self.RANGES[f.name]
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                    or not lo <= v <= hi:
+                raise ParameterError(f"{f.name} must be in [{lo:g}, {hi:g}], got {v!r}")
 
 
 @dataclass
@@ -38,9 +71,15 @@ class Scenario:
 
 
 def make_scenario(name: str, gait: GaitParams, seed: int = 0, duration: float = 10.0,
-                  push_acceleration: float = 0.71, push_start: float = 2.5,
-                  max_slope_deg: float = 1.6) -> Scenario:
-    """Build a scenario of :data:`SCENARIOS` for the given gait parameters."""
+                  options: ScenarioOptions | None = None) -> Scenario:
+    """Build a scenario of :data:`SCENARIOS` for the given gait parameters.
+
+    ``options`` holds the scenario's own knobs (:class:`ScenarioOptions`, defaults: the
+    paper's values).
+    """
+    opts = options or ScenarioOptions()
+    push_acceleration, push_start = opts.push_acceleration, opts.push_start
+    max_slope_deg = opts.max_slope_deg
     if name == "none":
         return Scenario(name, Disturbance(), RobustParams(delta_max=0.0, restriction="none"),
                         "zero")

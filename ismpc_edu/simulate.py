@@ -29,7 +29,7 @@ from .lip import DiscreteLIP
 from .observer import DisturbanceObserver, ObserverParams
 from .params import GaitParams, RobustParams
 from .result import SERIES, SimulationResult, fill_derived_series, record_tick
-from .scenarios import CONTROLLERS, MIDRANGE_SOURCES, make_scenario
+from .scenarios import CONTROLLERS, MIDRANGE_SOURCES, ScenarioOptions, make_scenario
 
 
 @dataclass(frozen=True)
@@ -152,17 +152,19 @@ def run_scenario(
     solver: str = "daqp",
     midrange_source: str | None = None,
     plan: FootstepPlan | None = None,
+    scenario_options: ScenarioOptions | None = None,
 ) -> SimulationResult:
     """Run one of the paper's scenarios on the LIP with the nominal or robust controller.
 
-    ``robust`` overrides the scenario's robust parameters (e.g. another r).
+    ``robust`` overrides the scenario's robust parameters (e.g. another r);
+    ``scenario_options`` the scenario's own knobs (push magnitude and onset, ramp slopes).
     """
     from .params import preset
 
     if controller not in CONTROLLERS:
         raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
     gait = gait or preset("paper")
-    sc = make_scenario(scenario, gait, seed=seed, duration=duration)
+    sc = make_scenario(scenario, gait, seed=seed, duration=duration, options=scenario_options)
     rp = robust or sc.robust
     plan = plan or FootstepPlan.generate(gait)
     ctrl = ISMPC(gait, plan, rp if controller == "robust" else None, solver=solver)

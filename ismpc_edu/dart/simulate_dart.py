@@ -54,7 +54,13 @@ from ismpc_edu.ismpc import ISMPC
 from ismpc_edu.observer import DisturbanceObserver, ObserverParams
 from ismpc_edu.params import GaitParams, RobustParams
 from ismpc_edu.result import SERIES, SimulationResult, fill_derived_series, record_tick
-from ismpc_edu.scenarios import CONTROLLERS, MIDRANGE_SOURCES, Scenario, make_scenario
+from ismpc_edu.scenarios import (
+    CONTROLLERS,
+    MIDRANGE_SOURCES,
+    Scenario,
+    ScenarioOptions,
+    make_scenario,
+)
 
 __all__ = ["DartOptions", "simulate_dart", "run_dart_scenario", "walk_plan_from_footsteps",
            "terrain_from_disturbance"]
@@ -351,11 +357,13 @@ def run_dart_scenario(scenario: str = "push", controller: str = "robust",
                       progress: bool = False, options: DartOptions | None = None,
                       plan: FootstepPlan | None = None,
                       progress_callback: Callable[[int, int], None] | None = None,
+                      scenario_options: ScenarioOptions | None = None,
                       ) -> SimulationResult:
     """Run one of the paper's scenarios on the DART NAO with nominal or robust IS-MPC.
 
     ``gait`` defaults to the ``nao_dart`` preset (walking height 0.26 m); ``robust``
-    overrides the scenario's robust parameters.
+    overrides the scenario's robust parameters; ``scenario_options`` the scenario's own
+    knobs (push magnitude and onset, ramp slopes).
     """
     from ismpc_edu.params import preset
 
@@ -366,7 +374,7 @@ def run_dart_scenario(scenario: str = "push", controller: str = "robust",
         raise ParameterError(
             f"com_height {gait.com_height} m is not reachable by the NAO model "
             f"(straight legs: 0.278 m); use about {DEFAULT_WALKING_HEIGHT} m")
-    sc = make_scenario(scenario, gait, seed=seed, duration=duration)
+    sc = make_scenario(scenario, gait, seed=seed, duration=duration, options=scenario_options)
     rp = robust or sc.robust
     plan = plan or FootstepPlan.generate(gait)
     ctrl = ISMPC(gait, plan, rp if controller == "robust" else None, solver=solver)
