@@ -1,15 +1,32 @@
-"""Command line: ``ismpc-edu {bounds, simulate, bench}`` (``--json`` for plain data)."""
+"""Command line: ismpc-edu {bounds, simulate, bench} (--json for plain data).
+
+Every value is checked before any work; a bad one is an error naming the option or the
+--set name you gave, with its allowed range (exit code 2). "ismpc-edu SUBCOMMAND --help"
+lists the options with their defaults and units.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from typing import Any
 
+from .cli_args import (
+    SEED_MAX,
+    assignment,
+    bounded_float,
+    bounded_int,
+    finish_parser,
+    output_file,
+    parameters_epilog,
+    resolve_sets,
+    warn_unused,
+)
 from .exceptions import ParameterError
 from .feasibility import restriction_slope_bounds
-from .params import PRESETS, RobustParams, apply_overrides, preset
+from .params import PRESETS, RobustParams, preset
 from .scenarios import CONTROLLERS, SCENARIOS, make_scenario
 
 
@@ -33,7 +50,8 @@ def cmd_bounds(args: argparse.Namespace) -> int:
     gait = preset(args.preset)
     robust = RobustParams(delta_max=args.delta_max,
                           proposition=2 if args.constant_midrange else 1)
-    gait, robust = apply_overrides(gait, robust, args.set or [])
+    sets = resolve_sets(args.set, gait, robust)
+    gait, robust = sets.gait, sets.robust
     b = restriction_slope_bounds(gait, robust.delta_max, robust.proposition, form=args.form)
     data = b.as_dict()
     _print(data, args.json, f"Bounds on r (Prop. {b.proposition}, Eq. "
@@ -45,31 +63,46 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     # the paper's z_c = 0.33 m is out of the DART NAO's reach: its preset is nao_dart
     name = "nao_dart" if args.plant == "dart" and args.preset == "paper" else args.preset
     gait = preset(name)
-    sc = make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration)
-    gait, robust = apply_overrides(gait, sc.robust, args.set or [])
-    if args.save and not args.save.endswith((".json", ".csv", ".npz")):
-        raise ParameterError(f"--save must end in .json, .csv or .npz, got {args.save!r}")
     if args.html and args.plant != "dart":
         raise ParameterError("--html needs --plant dart (it records the DART robot)")
+    base = make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration).robust
+    sets = resolve_sets(args.set, gait, base, scenario_knobs=True)
+    gait, robust = sets.gait, sets.robust
+    # the scenario again, with the --set gait and knobs (validated before any run)
+    make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration,
+                  options=sets.scenario)
+    warn_unused(sets, args.controller, args.scenario)
     if args.plant == "lip":
         from .simulate import run_scenario
 
         res = run_scenario(args.scenario, args.controller, gait=gait, robust=robust,
-                           duration=args.duration, seed=args.seed, solver=args.solver)
+                           duration=args.duration, seed=args.seed, solver=args.solver,
+                           midrange_source=sets.midrange_source,
+                           scenario_options=sets.scenario)
     else:
         from .dart.simulate_dart import DartOptions, run_dart_scenario
 
+        if sets.midrange_source is not None:
+            raise ParameterError("--set w_m=... applies to --plant lip only (the DART "
+                                 "scenarios use their own mid-range source)")
         opts = DartOptions(record_every=3 if args.html else 0)
         res = run_dart_scenario(args.scenario, args.controller, gait=gait, robust=robust,
-                                duration=args.duration, seed=args.seed,
-                                progress=not args.json, options=opts)
+                                duration=args.duration, seed=args.seed, solver=args.solver,
+                                progress=not args.json, options=opts,
+                                scenario_options=sets.scenario)
+    say = _confirm(args.json)
     if args.html:
         from .viz.recording import write_html
 
         write_html([res.extra["recording"]], args.html,
                    title=f"{args.controller} IS-MPC, {args.scenario} (DART)")
+        say(f"wrote {args.html}: MeshCat page of the run "
+            f"({os.path.getsize(args.html) / 1e6:.1f} MB, open it in a browser)")
     if args.save:
         _save_result(res, args.save)
+        say(f"wrote {args.save}: {res.t.size} samples (t = {res.t[0]:g} .. {res.t[-1]:g} s)"
+            + (f" and {len(res.events)} infeasibility events" if args.save.endswith(".json")
+               else ""))
     data = res.summary()
     if args.events and not args.json:
         for ev in res.events[:20]:
@@ -79,16 +112,20 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _confirm(as_json: bool):
+    """Where confirmations go: stdout, or stderr when stdout carries the JSON."""
+    stream = sys.stderr if as_json else sys.stdout
+    return lambda text: print(text, file=stream)
+
+
 def _save_result(res, path: str) -> None:
     """Write the run's time series: ``.json`` (with events), ``.csv`` or ``.npz``."""
     if path.endswith(".json"):
         res.to_json(path)
     elif path.endswith(".csv"):
         res.to_csv(path)
-    elif path.endswith(".npz"):
-        res.to_npz(path)
     else:
-        raise ParameterError(f"--save must end in .json, .csv or .npz, got {path!r}")
+        res.to_npz(path)
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -103,51 +140,83 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ismpc-edu", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
 
-    b = sub.add_parser("bounds", help="Prop. 1/2 bounds on the restriction slope r")
-    b.add_argument("--preset", default="paper", choices=sorted(PRESETS))
-    b.add_argument("--delta-max", type=float, default=0.08, help="Delta^max (m/s^2)")
+    b = sub.add_parser("bounds", help="Prop. 1/2 bounds on the restriction slope r",
+                       epilog=parameters_epilog(defaults={
+                           "delta_max": "--delta-max",
+                           "proposition": "1; 2 with --constant-midrange"}))
+    b.add_argument("--preset", default="paper", choices=sorted(PRESETS), help="gait preset")
+    b.add_argument("--delta-max", type=bounded_float(0.0, 20.0, "m/s^2"), default=0.08,
+                   help="disturbance range amplitude Delta^max, Eq. (11) (m/s^2)")
     b.add_argument("--constant-midrange", action="store_true",
                    help="constant mid-range disturbance: Prop. 2 / Eq. (23)")
     b.add_argument("--form", default="paper", choices=["paper", "exact"],
                    help="paper: Eqs. (22)-(23) as printed; exact: corrected beta "
                         "(see docs/paper_check.md)")
-    b.add_argument("--set", action="append", metavar="NAME=VALUE")
-    b.add_argument("--json", action="store_true")
+    b.add_argument("--set", action="append", metavar="NAME=VALUE", type=assignment,
+                   help="change a parameter (repeatable; names below)")
+    b.add_argument("--json", action="store_true", help="print JSON")
     b.set_defaults(func=cmd_bounds)
 
-    s = sub.add_parser("simulate", help="closed-loop simulation of a scenario")
-    s.add_argument("--plant", default="lip", choices=["lip", "dart"])
-    s.add_argument("--scenario", default="push", choices=SCENARIOS)
-    s.add_argument("--controller", default="robust", choices=CONTROLLERS)
+    s = sub.add_parser("simulate", help="closed-loop simulation of a scenario",
+                       epilog=parameters_epilog(scenario_knobs=True))
+    s.add_argument("--plant", default="lip", choices=["lip", "dart"],
+                   help="lip: linear inverted pendulum; dart: full-body NAO in DART")
+    s.add_argument("--scenario", default="push", choices=SCENARIOS,
+                   help="push (Sim. 1), ramps (Sim. 2), random class member, none")
+    s.add_argument("--controller", default="robust", choices=CONTROLLERS,
+                   help="nominal IS-MPC or robust IS-MPC (Eqs. 15, 18)")
     s.add_argument("--preset", default="paper", choices=sorted(PRESETS),
                    help="gait preset (with --plant dart, 'paper' means 'nao_dart')")
-    s.add_argument("--duration", type=float, default=10.0)
-    s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--solver", default="daqp", choices=["daqp", "cvxpy"])
-    s.add_argument("--set", action="append", metavar="NAME=VALUE")
-    s.add_argument("--html", metavar="FILE", help="write a MeshCat page of the run")
+    s.add_argument("--duration", type=bounded_float(0.01, 600.0, "s"), default=10.0,
+                   help="simulated time (s)")
+    s.add_argument("--seed", type=bounded_int(0, SEED_MAX), default=0,
+                   help="seed of the random scenario parts (ramps, random)")
+    s.add_argument("--solver", default="daqp", choices=["daqp", "cvxpy"],
+                   help="QP solver: daqp (fast) or cvxpy + Clarabel (reference)")
+    s.add_argument("--set", action="append", metavar="NAME=VALUE", type=assignment,
+                   help="change a parameter (repeatable; names below)")
+    s.add_argument("--html", metavar="FILE", type=output_file(".html"),
+                   help="write a MeshCat page of the run (--plant dart)")
     s.add_argument("--events", action="store_true", help="list the first infeasibilities")
-    s.add_argument("--save", metavar="FILE",
+    s.add_argument("--save", metavar="FILE", type=output_file(".json", ".csv", ".npz"),
                    help="write the time series to FILE (.json with events, .csv or .npz)")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="print JSON")
     s.set_defaults(func=cmd_simulate)
 
     c = sub.add_parser("bench", help="benchmarks (medians side by side)")
-    c.add_argument("--duration", type=float, default=10.0)
+    c.add_argument("--duration", type=bounded_float(0.1, 600.0, "s"), default=10.0,
+                   help="simulated time of the recorded and timed closed loops (s)")
     c.add_argument("--dart", action="store_true", help="include the DART benchmark")
-    c.add_argument("--json", action="store_true")
+    c.add_argument("--json", action="store_true", help="print JSON")
     c.set_defaults(func=cmd_bench)
-    return p
+    return finish_parser(p)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a rejected option (2, message printed)
+        return int(exc.code or 0)
     try:
         return args.func(args)
     except ParameterError as exc:
-        print(f"ismpc-edu: error: {exc}", file=sys.stderr)
+        print(f"ismpc-edu: error: {_with_aliases(str(exc), args)}", file=sys.stderr)
         return 2
+
+
+def _with_aliases(message: str, args: argparse.Namespace) -> str:
+    """Add which field a ``--set`` alias stands for when the message names the field
+    but not what the user typed (e.g. ``z_c`` -> ``com_height``)."""
+    from .params import canonical_name
+
+    notes = []
+    for item in getattr(args, "set", None) or []:
+        key = item.split("=", 1)[0].strip()
+        name = canonical_name(key)
+        if name and name != key and key not in message and name in message:
+            notes.append(f"--set {item} sets {name}")
+    return message + (f" ({'; '.join(notes)})" if notes else "")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import argparse
+
 
 class ParameterError(ValueError):
     """A parameter is outside its allowed range.
 
     The message always names the parameter, the allowed range and the value given.
     """
+
+
+class OptionError(ParameterError, argparse.ArgumentTypeError):
+    """A command-line option's value is invalid (raised by the argparse types of
+    :mod:`ismpc_edu.cli_args`): argparse reports its message after the option's name and
+    exits with code 2."""
 
 
 def check_range(
@@ -35,6 +43,8 @@ def check_range(
     unit : str
         Unit appended to the message.
     """
+    if isinstance(value, bool):
+        raise ParameterError(f"{name} must be a number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError) as exc:

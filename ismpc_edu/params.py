@@ -20,12 +20,21 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any
+
+import numpy as np
 
 from .exceptions import ParameterError, check_range
 
 GRAVITY = 9.81
+
+
+def _relation(ok: bool, message: str) -> None:
+    """Raise :class:`ParameterError` with ``message`` (naming both fields) unless ``ok``."""
+    if not ok:
+        raise ParameterError(message)
 
 
 @dataclass(frozen=True)
@@ -86,6 +95,7 @@ class GaitParams:
     divergence_threshold: float = 0.25
 
     def __post_init__(self) -> None:
+        # each field alone: its own range ...
         check_range("com_height", self.com_height, 0.05, 3.0, unit="m")
         check_range("gravity", self.gravity, 0.0, 30.0, low_open=True, unit="m/s^2")
         check_range("zmp_box", self.zmp_box, 0.0, 0.5, low_open=True, unit="m")
@@ -94,32 +104,45 @@ class GaitParams:
         check_range("initial_double_support", self.initial_double_support, 0.05, 10.0, unit="s")
         check_range("final_double_support", self.final_double_support, 0.05, 10.0, unit="s")
         check_range("delta", self.delta, 0.001, 0.5, unit="s")
-        check_range("control_horizon", self.control_horizon, self.delta, 10.0, unit="s")
-        check_range(
-            "preview_horizon", self.preview_horizon, self.control_horizon, 20.0, unit="s"
-        )
-        check_range("control_dt", self.control_dt, 0.0005, self.delta, unit="s")
+        check_range("control_horizon", self.control_horizon, 0.0, 10.0, low_open=True,
+                    unit="s")
+        check_range("preview_horizon", self.preview_horizon, 0.0, 20.0, low_open=True,
+                    unit="s")
+        check_range("control_dt", self.control_dt, 0.0005, 0.5, unit="s")
         check_range("step_length", self.step_length, -0.3, 0.3, unit="m")
         check_range("step_width", self.step_width, 0.0, 0.5, unit="m")
         check_range("n_steps", self.n_steps, 0, 1000)
         if int(self.n_steps) != self.n_steps:
             raise ParameterError(f"n_steps must be an integer in [0, 1000], got {self.n_steps!r}")
-        check_range("sole_length", self.sole_length, self.zmp_box, 1.0, unit="m")
-        check_range("sole_width", self.sole_width, self.zmp_box, 1.0, unit="m")
+        check_range("sole_length", self.sole_length, 0.0, 1.0, low_open=True, unit="m")
+        check_range("sole_width", self.sole_width, 0.0, 1.0, low_open=True, unit="m")
         check_range("divergence_threshold", self.divergence_threshold, 0.0, 100.0,
                     low_open=True, unit="m")
+        # ... then the relations between fields: each message names both sides
+        _relation(self.delta <= self.control_horizon,
+                  f"control_horizon (T_c) = {self.control_horizon:g} s must be >= delta = "
+                  f"{self.delta:g} s (at least one prediction sample)")
+        _relation(self.control_horizon <= self.preview_horizon,
+                  f"preview_horizon (T_p) = {self.preview_horizon:g} s must be >= "
+                  f"control_horizon (T_c) = {self.control_horizon:g} s")
+        _relation(self.control_dt <= self.delta,
+                  f"control_dt = {self.control_dt:g} s must be <= delta = {self.delta:g} s "
+                  "(the controller runs at least once per prediction sample)")
+        for side, value in (("sole_length", self.sole_length),
+                            ("sole_width", self.sole_width)):
+            _relation(self.zmp_box <= value,
+                      f"zmp_box (d) = {self.zmp_box:g} m must be <= {side} = {value:g} m "
+                      "(the ZMP constraint box lies inside the real sole)")
         for name, value in (("control_horizon", self.control_horizon),
                             ("preview_horizon", self.preview_horizon)):
             n = value / self.delta
-            if abs(n - round(n)) > 1e-6:
-                raise ParameterError(
-                    f"{name} must be an integer multiple of delta={self.delta:g} s, got {value!r}"
-                )
+            _relation(abs(n - round(n)) <= 1e-6,
+                      f"{name} must be an integer multiple of delta: {name} = {value:g} s, "
+                      f"delta = {self.delta:g} s (ratio {n:.6g})")
         n = self.delta / self.control_dt
-        if abs(n - round(n)) > 1e-6:
-            raise ParameterError(
-                f"control_dt must divide delta={self.delta:g} s exactly, got {self.control_dt!r}"
-            )
+        _relation(abs(n - round(n)) <= 1e-6,
+                  f"control_dt must divide delta exactly: control_dt = {self.control_dt:g} s, "
+                  f"delta = {self.delta:g} s (ratio {n:.6g})")
 
     # Derived quantities -------------------------------------------------------------
     @property
@@ -189,11 +212,11 @@ class RobustParams:
     bound_form: str = "paper"
 
     def __post_init__(self) -> None:
-        if self.bound_form not in ("paper", "exact"):
+        if not isinstance(self.bound_form, str) or self.bound_form not in ("paper", "exact"):
             raise ParameterError(
                 f"bound_form must be 'paper' or 'exact', got {self.bound_form!r}")
         check_range("delta_max", self.delta_max, 0.0, 20.0, unit="m/s^2")
-        if self.restriction not in RESTRICTION_KINDS:
+        if not isinstance(self.restriction, str) or self.restriction not in RESTRICTION_KINDS:
             raise ParameterError(
                 f"restriction must be one of {RESTRICTION_KINDS}, got {self.restriction!r}"
             )
@@ -202,8 +225,12 @@ class RobustParams:
         if self.saturation is not None:
             check_range("saturation", self.saturation, 0.0, 0.25, unit="m")
         check_range("time_constant", self.time_constant, 0.0, 10.0, low_open=True, unit="s")
-        if self.proposition not in (1, 2):
+        if isinstance(self.proposition, bool) or self.proposition not in (1, 2):
             raise ParameterError(f"proposition must be 1 or 2, got {self.proposition!r}")
+        if not isinstance(self.robust_stability, (bool, np.bool_)):
+            raise ParameterError(
+                f"robust_stability must be a boolean (True or False), got "
+                f"{self.robust_stability!r}")
 
     def replace(self, **changes: Any) -> RobustParams:
         """Return a copy with fields changed (validated again)."""
@@ -243,24 +270,123 @@ def preset(name: str) -> GaitParams:
     return PRESETS[name].gait
 
 
-def _coerce(field_type: Any, value: str) -> Any:
+#: The paper's symbols (and the spellings of the notebooks) accepted for the fields, e.g.
+#: ``--set T_c=0.5``. Keys are matched exactly, then ignoring case.
+ALIASES: dict[str, str] = {
+    "z_c": "com_height", "zbar_c": "com_height",
+    "g": "gravity",
+    "d": "zmp_box",
+    "T_c": "control_horizon",
+    "T_p": "preview_horizon",
+    "Delta_max": "delta_max", "Delta^max": "delta_max", "delta^max": "delta_max",
+    "Δmax": "delta_max", "Δ^max": "delta_max", "Δ_max": "delta_max",
+}
+
+#: Symbols of the paper that are derived, not set: what to set instead.
+DERIVED: dict[str, str] = {
+    "eta": "eta = sqrt(g / z_c) is derived: set z_c (com_height) or g (gravity)",
+    "C": "C = T_c / delta is derived: set T_c (control_horizon) or delta",
+    "P": "P = T_p / delta is derived: set T_p (preview_horizon) or delta",
+    "beta": "beta is derived from r, delta, eta and T_c (Eq. 21): set r",
+    "mu_max": "mu_max is derived from T_p and the plan (proof of Prop. 1): set T_p",
+}
+
+#: Unit and one-line meaning of every field of :class:`GaitParams` and
+#: :class:`RobustParams` (shown by ``ismpc-edu simulate --help``).
+PARAMETER_HELP: dict[str, tuple[str, str]] = {
+    "com_height": ("m", "CoM height of the LIP, Eq. (1)"),
+    "gravity": ("m/s^2", "gravity acceleration"),
+    "zmp_box": ("m", "side of the square ZMP constraint, Eq. (5)"),
+    "single_support": ("s", "single support duration"),
+    "double_support": ("s", "double support duration"),
+    "initial_double_support": ("s", "first double support (CoM starts between the feet)"),
+    "final_double_support": ("s", "last double support"),
+    "delta": ("s", "sampling interval of the prediction grid"),
+    "control_horizon": ("s", "T_c = C delta, integer multiple of delta"),
+    "preview_horizon": ("s", "T_p = P delta, >= T_c, integer multiple of delta"),
+    "control_dt": ("s", "controller period (100 Hz in the paper), divides delta"),
+    "step_length": ("m", "forward displacement per step of the generated plan"),
+    "step_width": ("m", "lateral distance between the feet centres"),
+    "n_steps": ("", "number of steps of the generated plan (integer)"),
+    "sole_length": ("m", "real sole length (>= d)"),
+    "sole_width": ("m", "real sole width (>= d)"),
+    "divergence_threshold": ("m", "internal stability: max |x_u - x_z| allowed"),
+    "delta_max": ("m/s^2", "disturbance range amplitude, Eq. (11)"),
+    "restriction": ("", "none | linear (Eq. 19) | saturated | exponential"),
+    "r": ("m/s", "restriction slope; none: the bound of Prop. 1/2"),
+    "saturation": ("m", "saturated/exponential restriction level; none: d/2"),
+    "time_constant": ("s", "time constant of the exponential restriction"),
+    "proposition": ("", "1 (Eq. 22) or 2 (Eq. 23): which bound sets r when r is none"),
+    "robust_stability": ("", "true: robust stability constraint (15); false: (7)"),
+    "bound_form": ("", "paper (Eqs. 22-23 as printed) | exact"),
+}
+
+
+def canonical_name(name: str) -> str | None:
+    """The field called ``name`` (a field name or one of :data:`ALIASES`), or None."""
+    fields = {f.name for f in dataclasses.fields(GaitParams)} | {
+        f.name for f in dataclasses.fields(RobustParams)}
+    if name in fields:
+        return name
+    if name in ALIASES:
+        return ALIASES[name]
+    folded = {k.lower(): v for k, v in ALIASES.items()}
+    if name.lower() in folded and name.lower() not in fields:
+        return folded[name.lower()]
+    return None
+
+
+def aliases_of(name: str) -> list[str]:
+    """The aliases of field ``name``."""
+    return [a for a, n in ALIASES.items() if n == name]
+
+
+def _spelled(key: str, name: str) -> str:
+    """How an error names a field the user gave as ``key``: ``"T_c (control_horizon)"``."""
+    return name if key == name else f"{key} ({name})"
+
+
+def _coerce(key: str, name: str, field_type: Any, value: str) -> Any:
+    """Parse the text of ``--set key=value`` for field ``name`` (a ParameterError names
+    ``key``, as the user spelled it, and what is expected)."""
     text = str(value).strip()
-    if field_type in (int, "int"):
-        return int(float(text))
-    if field_type in (bool, "bool"):
+    label = _spelled(key, name)
+    kind = str(field_type)
+    if kind in ("int", str(int)):
+        try:
+            number = float(text)
+        except ValueError:
+            raise ParameterError(f"{label} must be an integer, got {value!r}") from None
+        if not math.isfinite(number) or number != int(number):
+            raise ParameterError(f"{label} must be an integer, got {value!r}")
+        return int(number)
+    if kind in ("bool", str(bool)):
         if text.lower() in ("1", "true", "yes", "on"):
             return True
         if text.lower() in ("0", "false", "no", "off"):
             return False
-        raise ParameterError(f"expected a boolean, got {value!r}")
-    if "None" in str(field_type) and text.lower() == "none":
+        raise ParameterError(
+            f"{label} must be a boolean (true/false, yes/no, on/off, 1/0), got {value!r}")
+    if "None" in kind and text.lower() == "none":
         return None
-    if "str" in str(field_type) and "float" not in str(field_type):
+    if "str" in kind:
         return text
     try:
         return float(text)
     except ValueError:
-        return text
+        extra = " or none" if "None" in kind else ""
+        raise ParameterError(f"{label} must be a number{extra}, got {value!r}") from None
+
+
+def parse_assignments(items: list[str]) -> dict[str, str]:
+    """Split ``["name=value", ...]`` (as given to ``--set``) into a dict, in order."""
+    pairs: dict[str, str] = {}
+    for item in items:
+        if "=" not in item or not item.split("=", 1)[0].strip():
+            raise ParameterError(f"--set expects NAME=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        pairs[k.strip()] = v
+    return pairs
 
 
 def apply_overrides(
@@ -268,30 +394,50 @@ def apply_overrides(
 ) -> tuple[GaitParams, RobustParams]:
     """Apply ``name=value`` overrides (as given to ``--set``) to gait or robust params.
 
+    Names are field names or the paper's symbols of :data:`ALIASES` (``T_c``, ``z_c``,
+    ``d``, ``Delta_max``, ...). A rejected value raises an error that names the key as the
+    user spelled it; a failed relation between fields (e.g. ``delta`` against
+    ``control_dt``) names both fields.
+
     Raises
     ------
     ParameterError
         For an unknown name or a value out of range.
     """
     if isinstance(overrides, list):
-        pairs: dict[str, str] = {}
-        for item in overrides:
-            if "=" not in item:
-                raise ParameterError(f"--set expects name=value, got {item!r}")
-            k, v = item.split("=", 1)
-            pairs[k.strip()] = v
-        overrides = pairs
+        overrides = parse_assignments(overrides)
     g_fields = {f.name: f.type for f in dataclasses.fields(GaitParams)}
     r_fields = {f.name: f.type for f in dataclasses.fields(RobustParams)}
     g_changes: dict[str, Any] = {}
     r_changes: dict[str, Any] = {}
+    given: dict[str, str] = {}
     for key, value in overrides.items():
-        if key in g_fields:
-            g_changes[key] = _coerce(g_fields[key], value)
-        elif key in r_fields:
-            r_changes[key] = _coerce(r_fields[key], value)
-        else:
+        name = canonical_name(key)
+        if name is None:
+            if key in DERIVED:
+                raise ParameterError(f"{key}: {DERIVED[key]}")
             raise ParameterError(
-                f"unknown parameter {key!r}; known: {sorted(g_fields) + sorted(r_fields)}"
-            )
-    return gait.replace(**g_changes), robust.replace(**r_changes)
+                f"unknown parameter {key!r}; known: {sorted(g_fields) + sorted(r_fields)}, "
+                f"or the paper's symbols {sorted(ALIASES)}")
+        if name in given:
+            raise ParameterError(f"{given[name]} and {key} both set {name}")
+        given[name] = key
+        if name in g_fields:
+            g_changes[name] = _coerce(key, name, g_fields[name], value)
+        else:
+            r_changes[name] = _coerce(key, name, r_fields[name], value)
+    try:
+        return gait.replace(**g_changes), robust.replace(**r_changes)
+    except ParameterError as exc:
+        raise ParameterError(_name_what_was_set(str(exc), given, overrides)) from None
+
+
+def _name_what_was_set(message: str, given: dict[str, str], overrides: dict[str, str]) -> str:
+    """Prefix an error with the ``--set`` items it concerns (those whose field it names;
+    all of them if it names none), as the user spelled them."""
+    named = [n for n in given if re.search(rf"\b{re.escape(n)}\b", message)]
+    keys = [given[n] for n in (named or given)]
+    items = ", ".join(f"{k}={overrides[k]}" for k in keys)
+    aliases = [f"{given[n]} is {n}" for n in (named or given) if given[n] != n]
+    note = f" ({'; '.join(aliases)})" if aliases else ""
+    return f"--set {items}{note}: {message}"

@@ -71,4 +71,4 @@ def test_simulate_saves_plain_data(capsys, tmp_path, ext):
         with np.load(path) as z:
             assert z["com"].shape == (300, 2)
     code, _, err = run(capsys, "simulate", "--duration", "1", "--save", str(tmp_path / "x.txt"))
-    assert code == 2 and "--save must end in" in err
+    assert code == 2 and "argument --save: must end in" in err
