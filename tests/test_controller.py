@@ -70,6 +70,12 @@ def test_robust_with_admissible_r_leans_and_stays_feasible_longer():
     s = r.summary()
     assert s["internally_stable"] and not s["zmp_left_foot"]
     assert s["mean_lateral_com_offset"] < -0.015
+    # feasible: every QP before the push (with the paper's r = 0.071, none from t = 0),
+    # and infeasible on under 5 % of the ticks after it (the paper's r: all 1000)
+    paper = run_scenario("push", "robust", duration=10.0).summary()
+    assert paper["first_infeasible_time"] == 0.0 and paper["infeasible_steps"] == 1000
+    assert s["first_infeasible_time"] >= r.extra["push_start"] == 2.5
+    assert 0 < s["infeasible_steps"] < 0.05 * paper["infeasible_steps"]
 
 
 def test_infeasible_qp_never_passes_garbage():

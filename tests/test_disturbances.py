@@ -12,6 +12,8 @@ from ismpc_edu.disturbances import (
     check_membership,
 )
 from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.params import preset
+from ismpc_edu.scenarios import make_scenario
 
 DT = 0.01
 
@@ -63,8 +65,15 @@ def test_push_and_ramps():
     w = np.array([terrain.value(0.0, np.array([x, 0.0]))[0] for x in xs])
     assert np.max(np.abs(w)) <= 9.81 * math.sin(math.radians(1.6)) + 1e-12
     assert np.max(np.abs(w)) > 0.1  # not all flat
-    assert 9.81 * math.sin(math.radians(1.6)) == pytest.approx(0.274, abs=1e-3)
     uphill = RampTerrain(edges=np.array([-1.0, 1.0]), slopes_deg=np.array([1.6]))
-    assert uphill.value(0, np.array([0.0, 0]))[0] < 0  # uphill decelerates
+    w_up = uphill.value(0, np.array([0.0, 0]))[0]
+    # uphill decelerates: w = -g sin(theta), Sect. IV; the paper's 0.28 is 0.274 rounded up
+    assert w_up == pytest.approx(-0.274, abs=1e-3)
+    assert RampTerrain(edges=np.array([-1.0, 1.0]), slopes_deg=np.array([-1.6])).value(
+        0, np.array([0.0, 0]))[0] == pytest.approx(-w_up, rel=1e-12)
+    assert uphill.value(0, np.array([2.0, 0]))[0] == pytest.approx(w_up)  # last ramp extends
+    # the ramps scenario's Delta^max covers the steepest ramp of its terrain
+    sc = make_scenario("ramps", preset("paper"))
+    assert sc.robust.delta_max >= abs(w_up) and sc.robust.proposition == 2
     with pytest.raises(ParameterError, match="edges"):
         RampTerrain(edges=np.array([0.0, 1.0, 2.0]), slopes_deg=np.array([1.0]))

@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 
 import comm
@@ -59,34 +60,96 @@ def test_packed_commands_decode_to_the_same_dicts():
             assert back["object"]["object"]["matrix"] == cmd["object"]["object"]["matrix"]
 
 
+class FakeClock:
+    """A clock the test moves by hand (the throttle's ``clock`` is injectable)."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
 def test_throttle_coalesces_a_burst_latest_wins():
     out: list[list[dict]] = []
-    th = CommandThrottle(out.append, max_rate=30.0)
+    clock = FakeClock()
+    # one message per 1000 s of the fake clock: the trailing timer (real time) cannot fire
+    # during the test; flush() cancels it
+    th = CommandThrottle(out.append, max_rate=1e-3, clock=clock)
     for i in range(1000):
         th.push(_transform(f"/meshcat/n{i % 10}", float(i)))
-    time.sleep(0.1)  # the trailing flush fires within 1/30 s
     assert th.commands_in == 1000
-    assert 1 <= len(out) <= 3, len(out)
-    assert th.pending == 0
-    last = {c["path"]: c["matrix"][12] for msg in out for c in msg}
-    assert last == {f"/meshcat/n{j}": float(990 + j) for j in range(10)}
-    assert sum(len(m) for m in out) <= 11
-
-
-def test_throttle_rate_over_time():
-    out: list = []
-    th = CommandThrottle(out.append, max_rate=30.0)
-    t0 = time.monotonic()
-    n = 0
-    while time.monotonic() - t0 < 0.5:
-        th.push(_transform("/meshcat/a", float(n)))
-        n += 1
-        time.sleep(0.001)
+    assert len(out) == 1 and out[0][0]["matrix"][12] == 0.0  # the first goes out at once
+    assert th.pending == 10  # the other 999 coalesced by path: latest wins
     th.flush()
-    rate = len(out) / (time.monotonic() - t0)
-    print(f"{n} updates in 0.5 s -> {len(out)} messages ({rate:.0f}/s)")
-    assert n > 200 and 5 <= len(out) <= 0.5 * 30 + 3
-    assert out[-1][-1]["matrix"][12] == float(n - 1)
+    assert len(out) == 2 and th.pending == 0
+    assert {c["path"]: c["matrix"][12] for c in out[1]} == {
+        f"/meshcat/n{j}": float(990 + j) for j in range(10)}
+
+
+def test_throttle_trailing_flush_happens_without_another_push():
+    out: list[list[dict]] = []
+    sent = threading.Event()
+
+    def transmit(cmds):
+        out.append(cmds)
+        if len(out) == 2:
+            sent.set()
+
+    th = CommandThrottle(transmit, max_rate=30.0)
+    th.push(_transform("/meshcat/a", 1.0))
+    th.push(_transform("/meshcat/a", 2.0))  # within 1/30 s: waits for the timer
+    assert sent.wait(timeout=30.0)  # a hang guard, not a speed bound
+    assert [m[-1]["matrix"][12] for m in out] == [1.0, 2.0] and th.pending == 0
+
+
+def test_throttle_rate_never_exceeded():
+    out: list[tuple[float, list]] = []
+    clock = FakeClock()
+    # 1/30 s scaled by 1000: the fake clock moves 1 s per push (the real timer's delay is
+    # then up to 33 s: it cannot fire during the test)
+    th = CommandThrottle(lambda cmds: out.append((clock.now, cmds)), max_rate=0.03,
+                         clock=clock)
+    for n in range(500):
+        clock.now = float(n)
+        th.push(_transform("/meshcat/a", float(n)))
+    th.flush()
+    times = [t for t, _ in out]
+    # a push goes out when >= 1/max_rate = 33.3 s passed since the last message: at
+    # t = 0, 34, 68, ..., 476, then the final flush at 499
+    assert times == [float(t) for t in range(0, 500, 34)] + [499.0]
+    assert np.all(np.diff(times[:-1]) >= 1 / 0.03)
+    assert out[-1][1][-1]["matrix"][12] == 499.0  # nothing lost: the last value arrives
+    assert th.commands_in == 500 and th.messages_out == len(out)
+
+
+def test_throttle_error_in_the_timer_thread_reaches_the_caller():
+    """A failed trailing flush (e.g. the meshcat server has gone) is re-raised by the next
+    push or flush, not left as an unhandled exception in the timer thread."""
+    calls: list[int] = []
+    failed = threading.Event()
+
+    def transmit(cmds):
+        calls.append(len(cmds))
+        if len(calls) == 2:
+            failed.set()
+            raise RuntimeError("meshcat server did not answer")
+
+    unhandled: list = []
+    old_hook = threading.excepthook
+    threading.excepthook = lambda args: unhandled.append(args.exc_value)
+    try:
+        th = CommandThrottle(transmit, max_rate=30.0)
+        th.push(_transform("/meshcat/a", 1.0))
+        th.push(_transform("/meshcat/a", 2.0))  # the timer sends it, and fails
+        assert failed.wait(timeout=30.0)  # a hang guard
+        # flush() takes the throttle's lock, which the timer holds until it recorded the error
+        with pytest.raises(RuntimeError, match="did not answer"):
+            th.flush()
+        th.flush()  # reported once
+    finally:
+        threading.excepthook = old_hook
+    assert unhandled == []
 
 
 def test_throttle_keeps_delete_semantics():

@@ -78,6 +78,20 @@ def test_linear_restriction_checks_eq17():
                                                                              abs=1e-3)
 
 
+@pytest.mark.parametrize("peak", [0.0251, 0.03, 0.04, 0.0499])
+def test_eq17_threshold_is_half_the_box(peak):
+    """Peaks between d/2 and d violate (17) (a threshold of d instead of d/2 would pass
+    them); just below d/2 does not."""
+    with pytest.raises(ParameterError, match="Eq. \\(17\\)"):
+        LinearRestriction(peak / TC).check(D, TC, strict=True)
+    with pytest.raises(ParameterError, match="Eq. \\(17\\)"):
+        SaturatedLinearRestriction(0.2, peak).check(D, TC, strict=True)
+    below = D / 2 - (peak - D / 2)  # mirrored below d/2
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert LinearRestriction(below / TC).check(D, TC, strict=True) == pytest.approx(below)
+
+
 def test_beta_numeric_vs_closed_forms():
     lin = LinearRestriction(0.03)
     exact = lin.beta_exact(ETA, DELTA, TC)

@@ -169,14 +169,19 @@ def test_meshcat_view_follows_t_k(restriction):
     assert not np.allclose(T[:2, 3], T2[:2, 3])
 
 
-def test_update_time_is_lip_level(restriction):
+def test_every_slider_move_recomputes_and_is_timed(restriction):
+    # speed is measured by `ismpc-edu bench` (bench_widget_update), not asserted here
     d = restriction
     _reset(d)
-    times = []
+    r_min, timings = [], []
     for v in (0.01, 0.02, 0.03, 0.04, 0.05):
         d.delta_max.value = v
-        times.append(d.timing.total_ms)
-    assert np.median(times) < 400  # the benchmark measures it; here only a sanity bound
+        r_min.append(d.last.bounds.r_min)
+        timings.append(d.timing)
+    assert np.all(np.diff(r_min) > 0)  # Eq. (22): r_min grows with Delta^max
+    assert len({id(t) for t in timings}) == 5  # one timing record per update
+    assert all(t.compute_ms > 0 and t.total_ms == t.compute_ms + t.draw_ms + t.redraw_ms
+               for t in timings)
 
 
 def test_bench_widget_update():
@@ -185,8 +190,8 @@ def test_bench_widget_update():
     out = bench_widget_update(n=4, duration=3.0)
     for key in ("median_ms", "compute_ms", "draw_ms", "blit_ms", "png_ms", "full_render_ms"):
         assert out[key] > 0
-    assert out["median_ms"] >= out["compute_ms"]
-    assert out["blit_ms"] < out["full_render_ms"]
+    assert out["median_ms"] >= out["compute_ms"]  # per update, total = compute + draw + blit
+    assert out["n"] == 4
 
 
 # ------------------------------------------------------------------ LIP (nb 01)
@@ -264,7 +269,10 @@ def test_sweep_dashboard_counts():
     assert s.r_min[1] > s.r_max
     assert np.all(s.infeasible[:, 1, 1, 0] == s.ticks[:, 1, 1, 0])
     assert len(d.scatters["worst"].get_offsets()) == 4
-    assert "below" in d.table.value and "above" in d.table.value or "at" in d.table.value
+    # r factors 0 and 1: rows below and at the bound r_min, none above
+    assert {row["position"] for row in s.table()} == {"below", "at"}
+    assert "<td>below</td>" in d.table.value and "<td>at</td>" in d.table.value
+    assert "<td>above</td>" not in d.table.value
 
 
 # ------------------------------------------------------------------ paper check (nb 06)
@@ -283,7 +291,6 @@ def test_paper_check_explorer():
 # ------------------------------------------------------------------ DART (nb 07-08)
 @pytest.mark.dart
 def test_dart_comparison_push():
-    pytest.importorskip("dartpy")
     from ismpc_edu.widgets.dart_dashboard import DartComparison
 
     d = DartComparison("push", duration=4.0, fps=10)

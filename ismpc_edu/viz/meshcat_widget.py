@@ -59,7 +59,9 @@ class CommandThrottle:
     MeshCat's object, transform and property of a node are independent state. A
     ``delete`` first drops every pending command inside the deleted subtree, so
     nothing can resurrect it. When a command arrives less than ``1 / max_rate`` after
-    the last message, a timer thread flushes at the end of the interval.
+    the last message, a timer thread flushes at the end of the interval; if that flush
+    raises (e.g. the server has gone), the next :meth:`push` or :meth:`flush` re-raises it
+    in the caller's thread.
     """
 
     def __init__(
@@ -75,6 +77,7 @@ class CommandThrottle:
         self._lock = threading.RLock()
         self._last = -math.inf
         self._timer: threading.Timer | None = None
+        self._error: Exception | None = None
         self.commands_in = 0
         self.commands_out = 0
         self.messages_out = 0
@@ -82,6 +85,7 @@ class CommandThrottle:
     def push(self, cmd: Json) -> None:
         """Queue one command; send now if the rate allows, else schedule a flush."""
         with self._lock:
+            self._raise_error()
             self.commands_in += 1
             kind, path = cmd["type"], cmd.get("path", "")
             if kind == "delete":
@@ -106,6 +110,7 @@ class CommandThrottle:
     def flush(self) -> None:
         """Send everything pending now."""
         with self._lock:
+            self._raise_error()
             self._flush_locked(self.clock())
 
     @property
@@ -120,7 +125,16 @@ class CommandThrottle:
     def _on_timer(self) -> None:
         with self._lock:
             self._timer = None
-            self._flush_locked(self.clock())
+            try:
+                self._flush_locked(self.clock())
+            except Exception as exc:  # no caller in this thread: the next push/flush raises
+                self._error = exc
+
+    def _raise_error(self) -> None:
+        """Re-raise (once) what a trailing flush in the timer thread raised."""
+        if self._error is not None:
+            exc, self._error = self._error, None
+            raise exc
 
     def _flush_locked(self, now: float) -> None:
         if self._timer is not None:
@@ -324,6 +338,8 @@ class ServerSink:
         self.throttle.flush()
 
     def _transmit(self, cmds: list[Json]) -> None:
+        if not self.server.alive:  # fail at once (not after the timeout): it has gone
+            raise RuntimeError("the meshcat server has exited (create the scene again)")
         for cmd in cmds:
             self._socket.send_multipart(
                 [cmd["type"].encode(), cmd.get("path", "").encode(), pack(cmd)]
