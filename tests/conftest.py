@@ -3,11 +3,15 @@
 import pytest
 from browser_support import CHROMIUM, FLAGS
 
+# a skip is a failure unless /usr/bin/chromium is missing (tests/skip_guard.py)
+pytest_plugins = ["skip_guard"]
+
 
 @pytest.fixture(scope="module")
 def browser():
     """Debian chromium driven by playwright (system binary: nothing is downloaded)."""
-    sync_api = pytest.importorskip("playwright.sync_api")
+    from playwright import sync_api  # required (test extra): a missing one fails
+
     with sync_api.sync_playwright() as p:
         b = p.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
         yield b

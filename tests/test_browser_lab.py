@@ -139,6 +139,6 @@ def test_notebook_04_in_jupyterlab(lab, browser):
         timeout=30_000)
     shot = meshcat.screenshot()
     assert len(shot) > 5_000
-    assert not [e for e in errors if "meshcat" in e.lower() or "matplotlib" in e.lower()], errors
+    assert not errors, errors  # any uncaught page error fails the test
     page.close()
     print(f"browser test: {time.perf_counter() - t0:.1f} s")

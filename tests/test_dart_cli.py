@@ -2,8 +2,11 @@
 
 import json
 
+import pytest
+
 from ismpc_edu.cli import main
 from ismpc_edu.dart.compare import compare_dart
+from ismpc_edu.exceptions import ParameterError
 
 DART_KEYS = {"feasible", "infeasible_steps", "first_infeasible_time", "internally_stable",
              "max_zmp_violation", "zmp_left_foot", "steps_completed", "wall_s",
@@ -35,13 +38,32 @@ def test_html_needs_dart(capsys, tmp_path):
     assert code == 2 and "--html needs --plant dart" in capsys.readouterr().err
 
 
-def test_compare_push_side_by_side():
+def test_compare_push_side_by_side(tmp_path):
     c = compare_dart("push", duration=4.5)
     nominal, robust = c.table()
     assert nominal["fell"] and not robust["fell"]
     assert robust["steps_completed"] > nominal["steps_completed"]
     assert robust["mean_lateral_com_offset_mm"] < -5  # leans against the push
     assert c.html.count("nominal") >= 1 and c.html.count("robust") >= 1
+    # readable: an aligned text table and an HTML table; the page is saved or shown
+    text = str(c.table()).splitlines()
+    assert text[0].split("  ")[0] == "controller" and "fall at [s]" in text[0]
+    assert text[2].startswith("nominal") and text[3].startswith("robust")
+    assert "<th>mean lateral CoM offset [mm]</th>" in c.table()._repr_html_()
+    assert "<table" in c._repr_html_() and c.html not in repr(c)
+    path = c.save(tmp_path / "compare.html")
+    assert path.read_text(encoding="utf-8") == c.html
+    assert "srcdoc=" in c.show().data
+    with pytest.raises(ParameterError, match="must end in .html"):
+        c.save(tmp_path / "compare.txt")
+
+
+def test_compare_validates_before_running():
+    for kwargs, match in (({"scenario": "slope"}, "scenario must be one of"),
+                          ({"duration": -1.0}, "duration must be in"),
+                          ({"record_every": 0}, "record_every must be an integer")):
+        with pytest.raises(ParameterError, match=match):
+            compare_dart(**kwargs)
 
 
 def test_progress_callback_reports_ticks():

@@ -5,12 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("dartpy")
-
-from ismpc_edu.dart.geometry import Pose, rot_z  # noqa: E402
-from ismpc_edu.dart.plan import Footstep, WalkPlan  # noqa: E402
-from ismpc_edu.dart.swing import SwingTrajectory  # noqa: E402
-from ismpc_edu.dart.walker import DartWalker  # noqa: E402
+from ismpc_edu.dart.geometry import Pose, rot_z
+from ismpc_edu.dart.plan import Footstep, WalkPlan
+from ismpc_edu.dart.swing import SwingTrajectory
+from ismpc_edu.dart.walker import DartWalker
 
 pytestmark = pytest.mark.dart
 

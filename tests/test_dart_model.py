@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
+
 import numpy as np
 import pytest
 
-dart = pytest.importorskip("dartpy")
-
-from ismpc_edu.dart import NAO_URDF, load_nao  # noqa: E402
-from ismpc_edu.dart.measure import ContactSensor, FallDetector  # noqa: E402
-from ismpc_edu.dart.model import (  # noqa: E402
+from ismpc_edu.dart import NAO_URDF, load_nao
+from ismpc_edu.dart.measure import ContactSensor, FallDetector
+from ismpc_edu.dart.model import (
     StandingPosture,
     set_leg_actuators,
     set_standing_posture,
 )
-from ismpc_edu.dart.nao_description import SOLE_SIZE, nao_urdf  # noqa: E402
-from ismpc_edu.dart.world import make_world  # noqa: E402
+from ismpc_edu.dart.nao_description import SOLE_SIZE, nao_urdf
+from ismpc_edu.dart.world import make_world
 
 pytestmark = pytest.mark.dart
 
@@ -29,14 +29,69 @@ def test_committed_urdf_matches_generator():
     assert NAO_URDF.read_text() == nao_urdf()
 
 
+def _urdf_links() -> dict[str, tuple[float, np.ndarray, np.ndarray]]:
+    """From the URDF text, without DART: per link, mass, CoM offset and inertia matrix
+    (links without ``<inertial>`` are left out)."""
+    out = {}
+    for link in ET.fromstring(NAO_URDF.read_text()).iter("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        i = inertial.find("inertia").attrib
+        inertia = np.array([[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]],
+                            [i["ixz"], i["iyz"], i["izz"]]], dtype=float)
+        xyz = np.array(inertial.find("origin").attrib["xyz"].split(), dtype=float)
+        out[link.get("name")] = (float(inertial.find("mass").get("value")), xyz, inertia)
+    return out
+
+
+def _rpy(r: float, p: float, y: float) -> np.ndarray:
+    """URDF's fixed-axis roll-pitch-yaw: R = Rz(y) Ry(p) Rx(r)."""
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def _urdf_fk_zero() -> dict[str, np.ndarray]:
+    """Link frames (4x4, torso = identity) with every joint at zero, from the URDF text."""
+    joints = {}
+    for j in ET.fromstring(NAO_URDF.read_text()).iter("joint"):
+        o = j.find("origin").attrib
+        T = np.eye(4)
+        T[:3, :3] = _rpy(*np.array(o.get("rpy", "0 0 0").split(), dtype=float))
+        T[:3, 3] = np.array(o.get("xyz", "0 0 0").split(), dtype=float)
+        joints[j.find("child").get("link")] = (j.find("parent").get("link"), T)
+    frames = {"torso": np.eye(4)}
+
+    def frame(name):
+        if name not in frames:
+            parent, T = joints[name]
+            frames[name] = frame(parent) @ T
+        return frames[name]
+
+    for name in joints:
+        frame(name)
+    return frames
+
+
 def test_total_mass_and_dofs():
     skel = load_nao()
+    links = _urdf_links()
+    assert skel.getMass() == pytest.approx(sum(m for m, _, _ in links.values()), abs=1e-9)
     assert skel.getMass() == pytest.approx(5.1954, abs=1e-3)
     assert skel.getNumDofs() == 18
     assert skel.getRootJoint().getType() == "FreeJoint"
-    # every link has its own inertial: nothing got DART's 1 kg default
-    masses = [skel.getBodyNode(i).getMass() for i in range(skel.getNumBodyNodes())]
-    assert max(masses) == pytest.approx(1.04956)  # the torso
+    # every body has the URDF's own inertial: a link DART gave its default (1 kg, unit
+    # inertia) would differ in mass or inertia from the URDF text
+    assert len(links) == skel.getNumBodyNodes()
+    for i in range(skel.getNumBodyNodes()):
+        bn = skel.getBodyNode(i)
+        mass, com, inertia = links[bn.getName()]
+        assert bn.getMass() == pytest.approx(mass, rel=1e-12), bn.getName()
+        np.testing.assert_allclose(bn.getLocalCOM(), com, atol=1e-12)
+        np.testing.assert_allclose(bn.getInertia().getMoment(), inertia, atol=1e-15)
 
 
 def test_generated_text_loads_like_the_file(tmp_path):
@@ -67,7 +122,13 @@ def test_leg_segment_lengths(bent):
 def test_straight_leg_com_height():
     skel = load_nao()
     h = skel.getCOM()[2] - _origin(skel, "l_sole")[2]
-    assert h == pytest.approx(0.278, abs=2e-3)  # arms down; 0.298 m with the arms forward
+    # the oracle: URDF masses and CoM offsets through the URDF's own forward kinematics
+    frames, links = _urdf_fk_zero(), _urdf_links()
+    total = sum(m for m, _, _ in links.values())
+    com = sum(m * (frames[n] @ np.append(c, 1.0))[:3] for n, (m, c, _) in links.items())
+    expected = com[2] / total - frames["l_sole"][2, 3]
+    assert h == pytest.approx(expected, abs=1e-9)
+    assert expected == pytest.approx(0.278, abs=2e-3)  # robots/README.md: arms down
 
 
 def test_sole_frames_and_contact_box():

@@ -13,18 +13,16 @@ from contextlib import redirect_stdout
 import numpy as np
 import pytest
 
-pytest.importorskip("dartpy")
-
-from ismpc_edu.dart.simulate_dart import (  # noqa: E402
+from ismpc_edu.dart.simulate_dart import (
     DartOptions,
     run_dart_scenario,
     terrain_from_disturbance,
     walk_plan_from_footsteps,
 )
-from ismpc_edu.footsteps import FootstepPlan  # noqa: E402
-from ismpc_edu.params import preset  # noqa: E402
-from ismpc_edu.result import SimulationResult  # noqa: E402
-from ismpc_edu.scenarios import make_scenario  # noqa: E402
+from ismpc_edu.footsteps import FootstepPlan
+from ismpc_edu.params import preset
+from ismpc_edu.result import SimulationResult
+from ismpc_edu.scenarios import make_scenario
 
 pytestmark = pytest.mark.dart
 

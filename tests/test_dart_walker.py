@@ -5,11 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("dartpy")
-
-from ismpc_edu.dart.plan import Footstep, WalkPlan  # noqa: E402
-from ismpc_edu.dart.walker import DartWalker, lip_com_reference  # noqa: E402
-from ismpc_edu.dart.world import RampTerrain  # noqa: E402
+from ismpc_edu.dart.plan import Footstep, WalkPlan
+from ismpc_edu.dart.walker import DartWalker, lip_com_reference
+from ismpc_edu.dart.world import RampTerrain
 
 pytestmark = pytest.mark.dart
 

@@ -1,6 +1,10 @@
 """The feasibility region is exact: the QP is feasible iff x_u lies inside (21).
 
-Checked against an independent solver (cvxpy + Clarabel on the paper's formulation)."""
+Checked against an independent solver (cvxpy + Clarabel) on a QP built in this file from
+the paper's equations (15), (18), (19): not from the implementation's gain, weights, tail
+or bounds."""
+
+import math
 
 import cvxpy as cp
 import numpy as np
@@ -13,24 +17,37 @@ from ismpc_edu.qp import HorizonBuilder
 from ismpc_edu.restriction import LinearRestriction, NoRestriction
 
 
-def qp_feasible(builder, hz, x_u, z0, w_m, axis):
-    m = builder.mats
-    u = cp.Variable(m.C)
-    disp = m.delta * cp.cumsum(u)
-    rhs = -hz.tail[axis] + m.gain * (x_u - z0 + w_m / m.eta**2)
+def qp_feasible(g, plan, r, t, x_u, z0, w_m, axis):
+    """Is the QP at t_k = t feasible? Built here from the paper, not from ``qp.py``:
+    decision variables u_i = xdot_z^{k+i}, i = 0..C-1; robust stability constraint (15)
+    with the anticipative tail from the plan's ZMP box centres up to T_p; restricted ZMP
+    constraint (18) with R(t) = r t (19) at the prediction samples t_k + i delta,
+    i = 1..C (the current ZMP z0 is a state, footnote 3); solved by cvxpy + Clarabel."""
+    eta, delta = math.sqrt(g.gravity / g.com_height), g.delta
+    C = int(round(g.control_horizon / delta))
+    P = int(round(g.preview_horizon / delta))
+    i = np.arange(P)
+    e = np.exp(-i * eta * delta)
+    centres = plan.zmp_centre(t + delta * np.arange(P + 1))[:, axis]
+    tail = np.sum(e[C:] * np.diff(centres[C:]) / delta)  # sum_{i=C}^{P-1} e^{-i eta delta} v_i
+    rhs = -tail + eta / (1 - math.exp(-eta * delta)) * (x_u - z0 + w_m / eta**2)
+    samples = t + delta * np.arange(1, C + 1)
+    lo, hi = plan.zmp_bounds(samples)  # Eq. (5) from the footstep plan
+    R = r * (samples - t)
+    u = cp.Variable(C)
+    z = z0 + delta * cp.cumsum(u)
     prob = cp.Problem(cp.Minimize(cp.sum_squares(u)),
-                      [m.weights @ u == rhs, disp >= hz.lower[:, axis] - z0,
-                       disp <= hz.upper[:, axis] - z0])
+                      [e[:C] @ u == rhs, z >= lo[:, axis] + R, z <= hi[:, axis] - R])
     prob.solve(solver=cp.CLARABEL)
     return prob.status == cp.OPTIMAL
 
 
-@pytest.mark.parametrize("restriction", [NoRestriction(), LinearRestriction(0.02)])
+@pytest.mark.parametrize("r", [0.0, 0.02])
 @pytest.mark.parametrize("t", [0.4, 1.73, 2.95])
-def test_region_limits_are_the_qp_feasibility_limits(restriction, t):
+def test_region_limits_are_the_qp_feasibility_limits(r, t):
     g = preset("paper")
     plan = FootstepPlan.generate(g)
-    builder = HorizonBuilder(g, plan, restriction)
+    builder = HorizonBuilder(g, plan, LinearRestriction(r) if r else NoRestriction())
     hz = builder.at(t)
     z0 = plan.zmp_centre(t)
     w_m = np.array([0.1, -0.3])
@@ -39,10 +56,11 @@ def test_region_limits_are_the_qp_feasibility_limits(restriction, t):
         lo, hi = reg.lower[axis], reg.upper[axis]
         assert lo < hi
         eps = 1e-4
-        assert qp_feasible(builder, hz, lo + eps, z0[axis], w_m[axis], axis)
-        assert qp_feasible(builder, hz, hi - eps, z0[axis], w_m[axis], axis)
-        assert not qp_feasible(builder, hz, lo - eps, z0[axis], w_m[axis], axis)
-        assert not qp_feasible(builder, hz, hi + eps, z0[axis], w_m[axis], axis)
+        args = (z0[axis], w_m[axis], axis)
+        assert qp_feasible(g, plan, r, t, lo + eps, *args)
+        assert qp_feasible(g, plan, r, t, hi - eps, *args)
+        assert not qp_feasible(g, plan, r, t, lo - eps, *args)
+        assert not qp_feasible(g, plan, r, t, hi + eps, *args)
 
 
 def test_robust_region_shrinks_by_restriction_and_shifts_by_midrange():

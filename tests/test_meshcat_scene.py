@@ -228,7 +228,8 @@ def test_static_html_is_self_contained(scene_and_bot):
 
 
 def test_nao_model_maps_completely():
-    model = pytest.importorskip("ismpc_edu.dart.model")
+    from ismpc_edu.dart import model
+
     sk = model.load_nao()
     model.set_standing_posture(sk)
     scene = MeshcatScene()

@@ -7,22 +7,79 @@ and returns the two results and a self-contained page with both robots in one sc
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
+from ..exceptions import ParameterError, check_range
 from ..params import GaitParams, RobustParams
 from ..result import SimulationResult
+from ..scenarios import SCENARIOS
 from .simulate_dart import DartOptions, run_dart_scenario
+
+#: columns of :meth:`ComparedRuns.table`, with their headings (units in brackets)
+TABLE_COLUMNS = {
+    "controller": "controller", "steps_completed": "steps", "distance_m": "distance [m]",
+    "infeasible_steps": "infeasible QPs", "fell": "fell", "fall_time": "fall at [s]",
+    "mean_lateral_com_offset_mm": "mean lateral CoM offset [mm]",
+}
+
+
+class ComparisonTable(Sequence[dict]):
+    """The rows of :meth:`ComparedRuns.table` (one dict per controller): a sequence of
+    dicts that prints as an aligned text table and shows as an HTML table in a
+    notebook."""
+
+    def __init__(self, rows: list[dict]) -> None:
+        self.rows = rows
+
+    def __getitem__(self, i):  # type: ignore[override]
+        return self.rows[i]
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    @staticmethod
+    def _cell(v: Any) -> str:
+        if v is None:
+            return "-"
+        if isinstance(v, float):
+            return f"{v:.4g}"
+        return str(v)
+
+    def __str__(self) -> str:
+        heads = list(TABLE_COLUMNS.values())
+        cells = [[self._cell(r.get(k)) for k in TABLE_COLUMNS] for r in self.rows]
+        widths = [max(len(h), *(len(c[j]) for c in cells)) for j, h in enumerate(heads)]
+        lines = ["  ".join(h.ljust(w) for h, w in zip(heads, widths, strict=True))]
+        lines.append("  ".join("-" * w for w in widths))
+        lines += ["  ".join(c.rjust(w) if j else c.ljust(w) for j, (c, w)
+                            in enumerate(zip(row, widths, strict=True))) for row in cells]
+        return "\n".join(lines)
+
+    __repr__ = __str__
+
+    def _repr_html_(self) -> str:
+        from ..experiments import rows_html
+
+        return rows_html([{TABLE_COLUMNS[k]: r.get(k) for k in TABLE_COLUMNS}
+                          for r in self.rows])
 
 
 @dataclass
 class ComparedRuns:
-    """Results of :func:`compare_dart` and the side-by-side MeshCat page."""
+    """Results of :func:`compare_dart` and the side-by-side MeshCat page.
+
+    In a notebook the object shows its table; :meth:`show` displays the 3D page,
+    :meth:`save` writes it to a file (``html`` holds it as a string, a few MB).
+    """
 
     nominal: SimulationResult
     robust: SimulationResult
-    html: str
+    html: str = field(repr=False)
 
-    def table(self) -> list[dict]:
+    def table(self) -> ComparisonTable:
         """Per run: steps completed, distance, infeasible QPs, fall, lateral CoM offset."""
         rows = []
         for res in (self.nominal, self.robust):
@@ -35,15 +92,52 @@ class ComparedRuns:
                 "fell": res.extra["fell"], "fall_time": res.extra["fall_time"],
                 "mean_lateral_com_offset_mm": round(1000 * s["mean_lateral_com_offset"], 1),
             })
-        return rows
+        return ComparisonTable(rows)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the side-by-side page (self-contained, works offline) to ``path``."""
+        path = Path(path)
+        if path.suffix.lower() not in (".html", ".htm"):
+            raise ParameterError(f"path must end in .html, got {str(path)!r}")
+        if not path.parent.is_dir():
+            raise ParameterError(f"path: directory {str(path.parent)!r} does not exist")
+        path.write_text(self.html, encoding="utf-8")
+        return path
+
+    def show(self, height: int = 480) -> Any:
+        """The side-by-side page as a notebook display (an iframe with the page inline)."""
+        from IPython.display import HTML
+
+        from ..viz.meshcat_scene import iframe_srcdoc
+
+        return HTML(iframe_srcdoc(self.html, height))
+
+    def _repr_html_(self) -> str:
+        size = len(self.html.encode("utf-8")) / 1e6
+        return (self.table()._repr_html_()
+                + f"<p>3D page: {size:.1f} MB; <code>.show()</code> displays it, "
+                  "<code>.save('compare.html')</code> writes it.</p>")
 
 
 def compare_dart(scenario: str = "push", duration: float = 10.0,
                  gait: GaitParams | None = None, robust: RobustParams | None = None,
                  seed: int = 0, record_every: int = 3, separation: float = 0.35,
                  progress: bool = False) -> ComparedRuns:
-    """Run nominal and robust IS-MPC on the DART NAO and build the side-by-side page."""
+    """Run nominal and robust IS-MPC on the DART NAO and build the side-by-side page.
+
+    Raises
+    ------
+    ParameterError
+        Before any run, for an unknown scenario or a value out of range.
+    """
     from ..viz.recording import animation_html
+
+    if scenario not in SCENARIOS:
+        raise ParameterError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+    check_range("duration", duration, 0.01, 600.0, unit="s")
+    check_range("separation", separation, 0.0, 10.0, unit="m")
+    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
+        raise ParameterError(f"record_every must be an integer >= 1, got {record_every!r}")
 
     opts = DartOptions(record_every=record_every)
     runs = {}
