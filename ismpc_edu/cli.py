@@ -92,6 +92,10 @@ def _save_result(res, path: str) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    if getattr(args, "sweep", False):
+        from .sweep.cli import cmd_bench_sweep
+
+        return cmd_bench_sweep(args)
     from .bench import run_bench
 
     data = run_bench(duration=args.duration, include_dart=args.dart)
@@ -137,6 +141,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--dart", action="store_true", help="include the DART benchmark")
     c.add_argument("--json", action="store_true")
     c.set_defaults(func=cmd_bench)
+
+    from .sweep.cli import add_sweep_commands
+
+    add_sweep_commands(sub, c)  # sweep, map, bench --sweep
     return p
 
 

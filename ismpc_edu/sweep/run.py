@@ -1,0 +1,121 @@
+"""One run of a sweep, as a row of the results table (what a Dask task executes).
+
+:func:`run_one` builds the closed loop of a :class:`~ismpc_edu.sweep.spec.RunConfig`
+(:func:`~ismpc_edu.simulate.run_scenario` on the LIP,
+:func:`~ismpc_edu.dart.simulate_dart.run_dart_scenario` on DART), and returns one flat
+row: the run's hash and status, every parameter, every key of
+``SimulationResult.summary()`` (the keys of ``simulate --json``), the package version and
+timing. Any exception is caught and recorded in the row (``status="error"``, ``error``):
+a failing run never stops a sweep. :func:`run_batch` runs several (one Dask task).
+
+Columns
+-------
+``params_hash``, ``status`` (``ok`` / ``error`` / ``crashed``), ``error``
+    Key of resume; outcome; ``"Type: message"`` of a failure.
+parameters
+    ``plant``, ``scenario``, ``controller``, ``preset``, ``seed``, ``duration``, every
+    GaitParams, RobustParams and ScenarioOptions field, and any axis named by an alias.
+metrics
+    The summary's keys (``infeasible_steps``, ``internally_stable``, ``fell`` on DART,
+    ...). Summary keys that only echo what the controller applied and would clash with a
+    parameter column are prefixed: ``applied_delta_max`` (0 for the nominal controller),
+    ``applied_r`` (the slope in use, e.g. Prop. 1's r_min when ``r`` is None),
+    ``applied_restriction``, ``applied_push_start``.
+``version``, ``worker``, ``elapsed_s``
+    ``ismpc_edu`` version; who ran it; wall time of the whole run (build + loop + summary).
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+import traceback
+from collections.abc import Sequence
+from typing import Any
+
+from .spec import RunConfig
+
+#: Metadata columns, first in the table.
+META = ("params_hash", "status", "error")
+#: Summary keys equal to a parameter column, with the same value: dropped.
+SAME_AS_PARAMETER = ("plant", "scenario", "controller")
+
+
+def package_version() -> str:
+    """Installed version of ismpc_edu (the ``version`` column)."""
+    try:
+        from importlib.metadata import version
+
+        return version("ismpc_edu")
+    except Exception:  # noqa: BLE001 - not installed: a source checkout
+        return "unknown"
+
+
+_VERSION = package_version()
+
+
+def worker_name() -> str:
+    """``host:pid`` of the process running the run."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _simulate(cfg: RunConfig):
+    if cfg.plant == "lip":
+        from ..simulate import run_scenario
+
+        return run_scenario(cfg.scenario, cfg.controller, gait=cfg.gait, robust=cfg.robust,
+                            duration=cfg.duration, seed=cfg.seed,
+                            scenario_options=cfg.options)
+    from ..dart.simulate_dart import run_dart_scenario
+
+    return run_dart_scenario(cfg.scenario, cfg.controller, gait=cfg.gait, robust=cfg.robust,
+                             duration=cfg.duration, seed=cfg.seed, progress=False,
+                             scenario_options=cfg.options)
+
+
+def metric_columns(summary: dict[str, Any], params: dict[str, Any],
+                   keep: Sequence[str] | None = None) -> dict[str, Any]:
+    """The summary's keys as metric columns (see the module docstring for clashes)."""
+    out: dict[str, Any] = {}
+    for k, v in summary.items():
+        if keep is not None and k not in keep:
+            continue
+        if k in SAME_AS_PARAMETER:
+            continue
+        out[f"applied_{k}" if k in params else k] = v
+    return out
+
+
+def run_one(cfg: RunConfig, metrics: Sequence[str] | None = None) -> dict[str, Any]:
+    """Run one configuration; return its row (never raises for a failing run)."""
+    t0 = time.perf_counter()
+    params = cfg.full_parameters()
+    row: dict[str, Any] = {"params_hash": cfg.params_hash, "status": "ok", "error": None}
+    row.update(params)
+    try:
+        res = _simulate(cfg)
+        row.update(metric_columns(res.summary(), params, metrics))
+    except Exception as exc:  # noqa: BLE001 - recorded in the row, the sweep goes on
+        tb = traceback.extract_tb(exc.__traceback__)
+        where = f" (at {tb[-1].name}, {os.path.basename(tb[-1].filename)}:{tb[-1].lineno})" \
+            if tb else ""
+        row.update(status="error", error=f"{type(exc).__name__}: {exc}{where}")
+    row.update(version=_VERSION, worker=worker_name(), elapsed_s=time.perf_counter() - t0)
+    return row
+
+
+def run_batch(cfgs: Sequence[RunConfig], metrics: Sequence[str] | None = None
+              ) -> list[dict[str, Any]]:
+    """Run several configurations one after the other (one Dask task)."""
+    return [run_one(c, metrics) for c in cfgs]
+
+
+def crashed_row(cfg: RunConfig, error: str) -> dict[str, Any]:
+    """The row of a run whose task was lost (its worker died, or the task failed outside
+    the run): parameters and the error, no metrics; resume runs it again."""
+    row: dict[str, Any] = {"params_hash": cfg.params_hash, "status": "crashed",
+                           "error": error}
+    row.update(cfg.full_parameters())
+    row.update(version=_VERSION, worker=None, elapsed_s=None)
+    return row
