@@ -28,7 +28,10 @@ def tiny_spec(**kw) -> SweepSpec:
 
 
 def comparable(df: pd.DataFrame) -> pd.DataFrame:
-    return df.drop(columns=[c for c in TIMING if c in df.columns]).reset_index(drop=True)
+    """Without the timing columns; holes as None whatever the column's dtype."""
+    out = df.drop(columns=[c for c in TIMING if c in df.columns]).reset_index(drop=True)
+    out = out.astype(object)
+    return out.where(out.notna(), None)
 
 
 @pytest.fixture(scope="module")
