@@ -433,11 +433,17 @@ def apply_overrides(
 
 
 def _name_what_was_set(message: str, given: dict[str, str], overrides: dict[str, str]) -> str:
-    """Prefix an error with the ``--set`` items it concerns (those whose field it names;
-    all of them if it names none), as the user spelled them."""
-    named = [n for n in given if re.search(rf"\b{re.escape(n)}\b", message)]
-    keys = [given[n] for n in (named or given)]
-    items = ", ".join(f"{k}={overrides[k]}" for k in keys)
-    aliases = [f"{given[n]} is {n}" for n in (named or given) if given[n] != n]
+    """Make an error name the overrides it concerns (those whose field it names; all of
+    them if it names none) as the user spelled them: unchanged if it already does, else
+    prefixed with ``key=value`` and what an alias stands for."""
+
+    def names(word: str) -> bool:
+        return re.search(rf"(?<![\w^]){re.escape(word)}(?![\w^])", message) is not None
+
+    concerned = [n for n in given if names(n)] or list(given)
+    if all(names(given[n]) for n in concerned):
+        return message
+    items = ", ".join(f"{given[n]}={overrides[given[n]]}" for n in concerned)
+    aliases = [f"{given[n]} is {n}" for n in concerned if given[n] != n]
     note = f" ({'; '.join(aliases)})" if aliases else ""
-    return f"--set {items}{note}: {message}"
+    return f"{items}{note}: {message}"

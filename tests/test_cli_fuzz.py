@@ -83,11 +83,12 @@ def _value_for(draw, sub: str, action: argparse.Action) -> list[str]:
         return [flag]
     if flag == "--set":
         return [x for _ in range(draw(st.integers(1, 3))) for x in (flag, draw(set_item()))]
+    mostly_valid = draw(st.integers(0, 4)) > 0  # 4 in 5 values of choices/durations valid
     if action.choices is not None:
-        return [flag, draw(st.one_of(st.sampled_from(sorted(action.choices)), junk))]
+        return [flag, draw(st.sampled_from(sorted(action.choices)) if mostly_valid else junk)]
     if flag == "--duration":
-        return [flag, draw(st.one_of(st.sampled_from(SHORT_DURATIONS), junk)
-                           if sub in RUNS_FOR_REAL else junk)]
+        return [flag, draw(st.sampled_from(SHORT_DURATIONS)
+                           if mostly_valid and sub in RUNS_FOR_REAL else junk)]
     if action.metavar == "FILE":
         ext = draw(st.sampled_from([".npz", ".csv", ".json", ".html", ".txt", ""]))
         folder = draw(st.sampled_from([OUT, os.path.join(OUT, "missing")]))
@@ -96,36 +97,52 @@ def _value_for(draw, sub: str, action: argparse.Action) -> list[str]:
 
 
 @st.composite
-def command_line(draw) -> tuple[list[str], bool]:
-    """(argv, must_fail): argv of a random subcommand with a random subset of options."""
-    sub = draw(st.sampled_from(sorted(SUBCOMMANDS)))
-    actions = [a for a in SUBCOMMANDS[sub]._actions
+def command_line(draw) -> tuple[list[str], bool, list[str]]:
+    """(argv, must_fail, required): a random subcommand with a random subset of its
+    options (and its positionals); ``required`` names its required arguments."""
+    # half of the examples on the subcommands that really run, half on the others
+    real = sorted(RUNS_FOR_REAL & set(SUBCOMMANDS))
+    sub = draw(st.sampled_from(real if draw(st.booleans()) else sorted(SUBCOMMANDS)))
+    parser = SUBCOMMANDS[sub]
+    actions = [a for a in parser._actions
                if a.option_strings and not isinstance(a, argparse._HelpAction)]
+    positionals = [a for a in parser._actions if not a.option_strings]
+    required = [a.option_strings[-1] for a in actions if a.required] + [
+        a.metavar or a.dest for a in positionals]
     chosen = draw(st.lists(st.sampled_from(actions), max_size=5, unique_by=id)) if actions \
         else []
+    must_fail = sub not in RUNS_FOR_REAL
     argv = [sub]
+    # positionals (input files of sweep/map, ...): missing paths, so that such a command
+    # always fails, at its validation, before any work
+    for _ in positionals:
+        if draw(st.integers(0, 9)):
+            argv.append(os.path.join(OUT, "missing", f"in{draw(st.integers(0, 9))}.toml"))
     for action in chosen:
         argv += _value_for(draw, sub, action)
     if sub == "simulate" and "--duration" not in argv:
         argv += ["--duration", draw(st.sampled_from(SHORT_DURATIONS))]
-    must_fail = sub not in RUNS_FOR_REAL
-    if must_fail:
+    if must_fail and not positionals:
         argv += [f"--zz-not-an-option-{draw(st.integers(0, 99))}"]
     if draw(st.integers(0, 20)) == 0:
         argv += draw(st.sampled_from([["--help"], ["stray"], ["--set"]]))
-    return argv, must_fail
+    return argv, must_fail, required
 
 
-def names_something_given(message: str, argv: list[str]) -> bool:
-    """Whether ``message`` names a parameter the user gave: an option, a ``--set`` name, or
-    the stray word (as typed, or escaped as in a repr)."""
-    tokens = {a for a in argv if a.startswith("-") or a == "stray"}
+def names_something_given(message: str, argv: list[str], required: list[str]) -> bool:
+    """Whether ``message`` names a parameter the user gave: an option, a ``--set`` name, a
+    positional value or the stray word (as typed, or escaped as in a repr); or, for a
+    missing required argument, that argument."""
+    if "the following arguments are required:" in message:
+        missing = message.split("required:", 1)[1].split(",")
+        return all(m.strip() in required for m in missing)
+    tokens = {a for a in argv[1:] if a.startswith("-") or a == "stray" or os.sep in a}
     tokens |= {b.split("=", 1)[0].strip() for a, b in zip(argv[:-1], argv[1:], strict=True)
-                if a == "--set"}
+               if a == "--set"}
     return any(t and (t in message or repr(t)[1:-1] in message) for t in tokens)
 
 
-def check_one(argv: list[str], must_fail: bool) -> int:
+def check_one(argv: list[str], must_fail: bool, required: list[str]) -> int:
     """Run ``main(argv)`` with captured output and check the properties; the exit code."""
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
@@ -136,7 +153,7 @@ def check_one(argv: list[str], must_fail: bool) -> int:
     if code == 2:
         error = [line for line in text.splitlines() if "error:" in line]
         assert error, (argv, text)
-        assert names_something_given(error[-1], argv), (argv, error[-1])
+        assert names_something_given(error[-1], argv, required), (argv, error[-1])
     elif must_fail:
         assert "--help" in argv, (argv, text)
     return code
@@ -149,8 +166,8 @@ def test_cli_fuzz_never_a_traceback_and_errors_name_the_input():
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
     @given(command_line())
     def fuzz(case):
-        argv, must_fail = case
-        seen.append((argv[0], check_one(argv, must_fail)))
+        argv, must_fail, required = case
+        seen.append((argv[0], check_one(argv, must_fail, required)))
 
     fuzz()
     counts = {(s, c): seen.count((s, c)) for s, c in set(seen)}

@@ -41,6 +41,7 @@ from ismpc_edu.dart.model import StandingPosture, load_nao, set_standing_posture
 from ismpc_edu.dart.plan import Footstep, WalkPlan
 from ismpc_edu.dart.swing import SwingTrajectory
 from ismpc_edu.dart.world import PhysicsOptions, RampTerrain, make_world
+from ismpc_edu.exceptions import ParameterError
 
 __all__ = ["DEFAULT_WALKING_HEIGHT", "WalkerTick", "DartWalker", "lip_com_reference"]
 
@@ -123,7 +124,9 @@ class DartWalker:
         self.control_dt = control_dt
         self.substeps = int(round(control_dt / self.physics.time_step))
         if self.substeps < 1 or abs(self.substeps * self.physics.time_step - control_dt) > 1e-9:
-            raise ValueError("control_dt must be a multiple of the physics time step")
+            raise ParameterError(
+                f"control_dt = {control_dt:g} s must be a multiple of the DART physics time "
+                f"step {self.physics.time_step:g} s")
         self.world = make_world(terrain, self.physics)
         self.skel = load_nao()
         lz, rz = plan.left_start.position[2], plan.right_start.position[2]
@@ -132,7 +135,9 @@ class DartWalker:
         err = set_standing_posture(self.skel, StandingPosture(walking_height, sep, com_x_offset),
                                    ground_height=ground0)
         if err > 1e-5:
-            raise ValueError(f"walking height {walking_height} m is not reachable (IK {err:.2g})")
+            raise ParameterError(
+                f"com_height (walking height) {walking_height:g} m is not reachable by the "
+                f"NAO legs (IK residual {err:.2g} m)")
         self._shift_to(plan)
         self.world.addSkeleton(self.skel)
         self.controller = KinematicController(self.skel, control_dt, gains, mode)
