@@ -18,8 +18,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 from .disturbances import ConstantPush, Disturbance, RampTerrain, RandomClassDisturbance
-from .exceptions import ParameterError
+from .exceptions import ParameterError, check_range
 from .params import GaitParams, RobustParams
 
 SCENARIOS = ("none", "push", "ramps", "random")
@@ -77,6 +79,10 @@ def make_scenario(name: str, gait: GaitParams, seed: int = 0, duration: float = 
     ``options`` holds the scenario's own knobs (:class:`ScenarioOptions`, defaults: the
     paper's values).
     """
+    check_range("duration", duration, 0.01, 600.0, unit="s")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) \
+            or not 0 <= seed <= 2**32 - 1:
+        raise ParameterError(f"seed must be an integer in [0, 4294967295], got {seed!r}")
     opts = options or ScenarioOptions()
     push_acceleration, push_start = opts.push_acceleration, opts.push_start
     max_slope_deg = opts.max_slope_deg

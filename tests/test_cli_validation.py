@@ -146,3 +146,18 @@ def test_save_confirms_what_it_wrote(capsys, tmp_path, ext):
     assert ("infeasibility events" in out) == (ext == "json")
     code, out, err = run(capsys, "simulate", "--duration", "0.5", "--save", str(path), "--json")
     assert code == 0 and json.loads(out) and f"wrote {path}" in err
+
+
+def test_library_entry_points_validate_before_running():
+    from ismpc_edu.dart.simulate_dart import DartOptions, run_dart_scenario
+    from ismpc_edu.scenarios import make_scenario
+    from ismpc_edu.simulate import run_scenario
+
+    with pytest.raises(ParameterError, match=r"seed must be an integer in \[0, 4294967295\]"):
+        run_scenario("ramps", "robust", seed=-1, duration=0.1)
+    with pytest.raises(ParameterError, match="seed must be an integer"):
+        make_scenario("random", preset("paper"), seed=2.5)
+    with pytest.raises(ParameterError, match=r"duration must be in \[0.01, 600\] s"):
+        run_dart_scenario("push", "robust", duration=-1)
+    with pytest.raises(ParameterError, match="record_every must be an integer >= 0"):
+        DartOptions(record_every=-1)

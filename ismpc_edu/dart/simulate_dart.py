@@ -48,7 +48,7 @@ from ismpc_edu.dart.world import PhysicsOptions
 from ismpc_edu.dart.world import RampTerrain as DartRamps
 from ismpc_edu.disturbances import Disturbance
 from ismpc_edu.disturbances import RampTerrain as LipRamps
-from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.exceptions import ParameterError, check_range
 from ismpc_edu.footsteps import FootstepPlan
 from ismpc_edu.ismpc import ISMPC
 from ismpc_edu.observer import DisturbanceObserver, ObserverParams
@@ -118,6 +118,11 @@ class DartOptions:
         if self.model_disturbance not in ("controller", "estimate", "observer"):
             raise ParameterError(
                 "model_disturbance must be 'controller', 'estimate' or 'observer'")
+        if isinstance(self.record_every, bool) or not isinstance(self.record_every, int) \
+                or self.record_every < 0:
+            raise ParameterError(
+                f"record_every must be an integer >= 0, got {self.record_every!r}")
+        check_range("swing_height", self.swing_height, 0.0, 0.2, unit="m")
 
 
 def terrain_from_disturbance(disturbance: Disturbance) -> DartRamps | None:
