@@ -22,6 +22,7 @@ from .cli_args import (
     output_file,
     parameters_epilog,
     resolve_sets,
+    warn,
     warn_unused,
 )
 from .exceptions import ParameterError
@@ -52,7 +53,14 @@ def cmd_bounds(args: argparse.Namespace) -> int:
                           proposition=2 if args.constant_midrange else 1)
     sets = resolve_sets(args.set, gait, robust)
     gait, robust = sets.gait, sets.robust
-    b = restriction_slope_bounds(gait, robust.delta_max, robust.proposition, form=args.form)
+    # --set bound_form=... is --form; the restriction's own fields do not enter Eqs. (22)-(23)
+    form = robust.bound_form if "bound_form" in sets.given else args.form
+    unused = [item for name, item in sets.given.items()
+              if name in ("restriction", "r", "saturation", "time_constant", "robust_stability")]
+    if unused:
+        warn(f"--set {', '.join(unused)} has no effect on bounds (Eqs. (20), (22)-(23) "
+             "depend on the gait, delta_max, proposition and the form only)")
+    b = restriction_slope_bounds(gait, robust.delta_max, robust.proposition, form=form)
     data = b.as_dict()
     _print(data, args.json, f"Bounds on r (Prop. {b.proposition}, Eq. "
                             f"{22 if b.proposition == 1 else 23}), preset {args.preset}:")
@@ -104,7 +112,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             + (f" and {len(res.events)} infeasibility events" if args.save.endswith(".json")
                else ""))
     data = res.summary()
-    if args.events and not args.json:
+    if args.events and args.json:
+        data["events"] = [{"t": ev.t, "axis": ev.axis, "reason": ev.reason}
+                          for ev in res.events[:20]]
+    elif args.events:
         for ev in res.events[:20]:
             print(f"  infeasible t={ev.t:.2f} {ev.axis}: {ev.reason}")
     _print(data, args.json, f"{args.controller} IS-MPC, scenario {args.scenario}, "
@@ -181,7 +192,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="change a parameter (repeatable; names below)")
     s.add_argument("--html", metavar="FILE", type=output_file(".html"),
                    help="write a MeshCat page of the run (--plant dart)")
-    s.add_argument("--events", action="store_true", help="list the first infeasibilities")
+    s.add_argument("--events", action="store_true",
+                   help="list the first 20 infeasibilities (with --json: an 'events' key)")
     s.add_argument("--save", metavar="FILE", type=output_file(".json", ".csv", ".npz"),
                    help="write the time series to FILE (.json with events, .csv or .npz)")
     s.add_argument("--json", action="store_true", help="print JSON")

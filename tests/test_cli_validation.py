@@ -161,3 +161,21 @@ def test_library_entry_points_validate_before_running():
         run_dart_scenario("push", "robust", duration=-1)
     with pytest.raises(ParameterError, match="record_every must be an integer >= 0"):
         DartOptions(record_every=-1)
+
+
+def test_bounds_takes_bound_form_and_warns_about_unused_sets(capsys):
+    code, out, err = run(capsys, "bounds", "--set", "bound_form=exact", "--json")
+    exact = json.loads(out)["r_min"]
+    code2, out2, _ = run(capsys, "bounds", "--form", "exact", "--json")
+    assert code == code2 == 0 and exact == json.loads(out2)["r_min"]
+    assert exact == pytest.approx(0.0710026 * 1.144, rel=1e-3)  # README: larger by 1.144
+    code, out, err = run(capsys, "bounds", "--set", "r=0.1", "--json")
+    assert code == 0 and "--set r=0.1 has no effect on bounds" in err
+
+
+def test_events_in_json(capsys):
+    code, out, _ = run(capsys, "simulate", "--duration", "0.1", "--events", "--json")
+    events = json.loads(out)["events"]
+    assert code == 0 and len(events) == 20  # 10 ticks, both axes: the first 20 events
+    assert {e["axis"] for e in events} == {"x", "y"}
+    assert "restricted box empty" in events[0]["reason"]
