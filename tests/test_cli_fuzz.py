@@ -122,6 +122,8 @@ def names_something_given(message: str, argv: list[str]) -> bool:
     tokens = {a for a in argv if a.startswith("-") or a == "stray"}
     tokens |= {b.split("=", 1)[0].strip() for a, b in zip(argv[:-1], argv[1:], strict=True)
                 if a == "--set"}
+    if "the following arguments are required:" in message:
+        return True  # argparse names the missing ones, which is what the user must give
     return any(t and (t in message or repr(t)[1:-1] in message) for t in tokens)
 
 
