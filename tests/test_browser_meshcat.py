@@ -110,8 +110,10 @@ def test_recorded_animation_plays_and_moves_the_robot(browser):
     t2 = page.evaluate("viewer.animator.time")
     print(f"animation time {t1:.3f} s -> {t2:.3f} s")
     assert page.evaluate("viewer.animator.playing") is True
-    assert t2 > t1 + 0.2  # it advances in real time
-    assert page.evaluate("viewer.animator.duration") == pytest.approx(2.0, abs=0.04)
+    duration = page.evaluate("viewer.animator.duration")
+    assert duration == pytest.approx(2.0, abs=0.04)
+    # it advances (the 2 s animation loops: a loaded machine may wrap between the reads)
+    assert (t2 - t1) % duration > 0.2
     # the controls MeshCat draws for animations are there (play / pause / time scrubber)
     labels = page.evaluate(
         "Array.from(document.querySelectorAll('.dg .property-name')).map(e => e.textContent)"
