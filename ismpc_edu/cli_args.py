@@ -105,7 +105,7 @@ def assignment(text: str) -> str:
 
 # --------------------------------------------------------------------------- --set
 SCENARIO_FIELDS = tuple(f.name for f in dataclasses.fields(ScenarioOptions))
-#: which scenario each knob of ScenarioOptions acts on
+#: which scenario each knob of ScenarioOptions acts on (a knob not listed: any scenario)
 SCENARIO_FIELD_USE = {"push_acceleration": ("push",), "push_start": ("push",),
                       "max_slope_deg": ("ramps",)}
 _ROBUST_FIELDS = tuple(f.name for f in dataclasses.fields(RobustParams))
@@ -216,7 +216,7 @@ def parameters_epilog(scenario_knobs: bool = False,
              "unit, meaning:"]
     for cls in (GaitParams, RobustParams):
         for f in dataclasses.fields(cls):
-            unit, text = PARAMETER_HELP[f.name]
+            unit, text = PARAMETER_HELP.get(f.name, ("", "(no help text yet)"))
             alias = aliases_of(f.name)
             sym = f" [{', '.join(alias)}]" if alias else ""
             default = "none" if f.default is None else f"{f.default}"
@@ -226,8 +226,9 @@ def parameters_epilog(scenario_knobs: bool = False,
     if scenario_knobs:
         for f in dataclasses.fields(ScenarioOptions):
             lo, hi = ScenarioOptions.RANGES[f.name]
+            uses = "/".join(SCENARIO_FIELD_USE.get(f.name, ("any",)))
             lines.append(f"  {f.name} = {f.default}, in [{lo:g}, {hi:g}] "
-                         f"(acts on --scenario {'/'.join(SCENARIO_FIELD_USE[f.name])})")
+                         f"(acts on --scenario {uses})")
         lines.append(f"  w_m = (per --scenario): where the mid-range w_m of Eq. (15) comes "
                      f"from, one of {', '.join(MIDRANGE_SOURCES)}")
         lines.append("Robust-only names (delta_max, r, ...) have no effect with --controller "

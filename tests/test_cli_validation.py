@@ -1,6 +1,7 @@
 """Every bad input of issue 13 is a clear error (exit code 2) naming what the user gave,
 before any work; aliases, help texts and the --save confirmation."""
 
+import dataclasses
 import json
 
 import pytest
@@ -130,7 +131,9 @@ def test_help_lists_defaults_units_aliases_and_no_rst(capsys):
     assert "(default: 0)" in sim  # --seed
     assert "control_horizon [T_c] = 1.0 s" in sim and "com_height [z_c, zbar_c] = 0.33 m" in sim
     assert "delta_max [Delta_max" in sim and "push 0.08, ramps 0.28" in sim
-    for field in PARAMETER_HELP:
+    fields = [f.name for cls in (GaitParams, RobustParams) for f in dataclasses.fields(cls)]
+    assert set(PARAMETER_HELP) == set(fields)  # a new field needs its unit and meaning
+    for field in fields:
         assert f"  {field}" in sim
     assert "``" not in parser.format_help()
     code, out, _ = run(capsys, "simulate", "--help")
