@@ -1,7 +1,11 @@
 """Gait and controller parameters, their validation, and presets.
 
 Every field is checked in ``__post_init__``; a bad value raises
-:class:`~ismpc_edu.exceptions.ParameterError` naming the field and its allowed range.
+:class:`~ismpc_edu.exceptions.ParameterError` naming the field and its allowed range, or
+the relation between two fields that failed, naming both (``control_dt <= delta``,
+``delta <= T_c <= T_p``, ``d <= sole_length``, horizons integer multiples of ``delta``).
+:func:`apply_overrides` (``--set``) also takes the paper's symbols (:data:`ALIASES`:
+``T_c``, ``T_p``, ``z_c``, ``d``, ``g``, ``Delta_max``) and names the key as it was typed.
 
 Presets
 -------
