@@ -36,7 +36,8 @@ PROBES = {
 def test_skips_fail_unless_chromium_is_missing(tmp_path):
     for name, code in PROBES.items():
         (tmp_path / name).write_text(textwrap.dedent(code))
-    env = dict(os.environ, PYTHONPATH=str(HERE))
+    # no third-party plugins in the probe run (faster; the guard is loaded with -p)
+    env = dict(os.environ, PYTHONPATH=str(HERE), PYTEST_DISABLE_PLUGIN_AUTOLOAD="1")
     proc = subprocess.run([sys.executable, "-m", "pytest", "-p", "skip_guard",
                            "-p", "no:cacheprovider", "--continue-on-collection-errors",
                            "-rA", str(tmp_path)],
