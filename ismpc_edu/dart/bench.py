@@ -108,7 +108,29 @@ def bench_dart(duration: float = 10.0, repeats: int = 1) -> dict[str, Any]:
         }
     ph = PhysicsOptions()
     out["physics"] = {"time_step": ph.time_step, "collision_detector": ph.collision_detector}
+    out["recorded_page"] = bench_recorded_page(duration)
     return out
+
+
+def bench_recorded_page(duration: float = 10.0, repeats: int = 3) -> dict[str, Any]:
+    """Build time (median of ``repeats``) and size of the self-contained MeshCat page of a
+    recorded DART run (robust push, a frame every 3 ticks), what ``simulate --html`` and
+    :func:`~ismpc_edu.dart.compare.compare_dart` write."""
+    import statistics
+
+    from ismpc_edu.dart.simulate_dart import DartOptions, run_dart_scenario
+    from ismpc_edu.viz.recording import animation_html
+
+    res = run_dart_scenario("push", "robust", duration=duration,
+                            options=DartOptions(record_every=3))
+    rec = res.extra["recording"]
+    times, page = [], ""
+    for _ in range(max(1, repeats)):
+        t0 = time.perf_counter()
+        page = animation_html([rec])
+        times.append(time.perf_counter() - t0)
+    return {"build_s": statistics.median(times), "mb": len(page.encode("utf-8")) / 1e6,
+            "frames": rec.n_frames, "nodes": len(rec.node_names), "repeats": len(times)}
 
 
 def _main() -> None:  # pragma: no cover - manual benchmark
