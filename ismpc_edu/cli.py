@@ -90,10 +90,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     else:
         from .dart.simulate_dart import DartOptions, run_dart_scenario
 
-        if sets.midrange_source is not None:
-            raise ParameterError("--set w_m=... applies to --plant lip only (the DART "
-                                 "scenarios use their own mid-range source)")
-        opts = DartOptions(record_every=3 if args.html else 0)
+        opts = DartOptions(record_every=3 if args.html else 0,
+                           midrange_source=sets.midrange_source)
         res = run_dart_scenario(args.scenario, args.controller, gait=gait, robust=robust,
                                 duration=args.duration, seed=args.seed, solver=args.solver,
                                 progress=not args.json, options=opts,

@@ -182,3 +182,13 @@ def test_events_in_json(capsys):
     assert code == 0 and len(events) == 20  # 10 ticks, both axes: the first 20 events
     assert {e["axis"] for e in events} == {"x", "y"}
     assert "restricted box empty" in events[0]["reason"]
+
+
+def test_midrange_source_alias_reaches_both_plants(capsys):
+    from ismpc_edu.cli_args import resolve_sets
+
+    sets = resolve_sets(["w_m=zero"], preset("paper"), RobustParams(), scenario_knobs=True)
+    assert sets.midrange_source == "zero" and sets.robust_items() == ["w_m=zero"]
+    code, out, _ = run(capsys, "simulate", "--plant", "dart", "--set", "w_m=oracle",
+                       "--duration", "0.05", "--json")
+    assert code == 0 and json.loads(out)["midrange_source"] == "oracle"
