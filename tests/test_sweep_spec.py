@@ -75,7 +75,7 @@ def test_ranges_scenario_options_and_fixed_values():
     ({"axes": {"delta_max": []}}, r"axis delta_max is empty"),
     # a combination: each value is valid alone, not together (T_p >= T_c)
     ({"axes": {"control_horizon": [1.0, 2.5]}},
-     r"run with control_horizon=2\.5: preview_horizon must be in \[2\.5, 20\] s, got 2"),
+     r"run with control_horizon=2\.5: .*preview_horizon \(T_p\) = 2 s must be >= control_horizon"),
 ])
 def test_spec_errors_name_the_field_and_range(doc, message):
     with pytest.raises(ParameterError, match=message):

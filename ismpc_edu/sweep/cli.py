@@ -93,14 +93,16 @@ def add_sweep_commands(sub: Any, bench: argparse.ArgumentParser) -> None:
     s.set_defaults(func=cmd_sweep)
 
     m = sub.add_parser("map", help="draw a map of a metric from a sweep table")
-    m.add_argument("table", metavar="TABLE.parquet")
+    m.add_argument("table", metavar="TABLE.parquet",
+                   help="sweep table written by 'ismpc-edu sweep'")
     m.add_argument("--x", required=True, help="column on the x axis (e.g. delta_max)")
     m.add_argument("--y", required=True, help="column on the y axis (e.g. r)")
     m.add_argument("--metric", required=True,
                    help="metric column (a key of simulate --json, e.g. infeasible_steps)")
     m.add_argument("--facet", default="controller",
                    help="one panel per value of this column ('none': one panel)")
-    m.add_argument("--agg", default="mean", choices=["mean", "max", "min", "median", "sum"])
+    m.add_argument("--agg", default="mean", choices=["mean", "max", "min", "median", "sum"],
+                   help="how the runs of one map cell (seeds, other axes) are combined")
     m.add_argument("--figure", metavar="FILE.png", help="write the figure")
     m.add_argument("--json", action="store_true", help="print the grids as JSON")
     m.set_defaults(func=cmd_map)
