@@ -40,6 +40,14 @@ def test_first_hour_figures_are_what_the_commands_print(capsys, argv, quoted):
         assert "only 15 of the 1000 QPs" in FIRST_HOUR and data["infeasible_steps"] == 15
 
 
+def test_first_hour_save_confirmation(capsys, tmp_path):
+    path = tmp_path / "run.npz"
+    assert main(["simulate", "--scenario", "push", "--save", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert f"wrote {path}: 1000 samples (t = 0 .. 9.99 s)" in out
+    assert "`wrote run.npz: 1000 samples (t = 0 .. 9.99 s)`" in FIRST_HOUR
+
+
 @pytest.mark.dart
 def test_first_hour_dart_fall(capsys):
     data = _run(capsys, "simulate", "--plant", "dart", "--scenario", "push",
