@@ -274,3 +274,18 @@ def test_server_exits_when_its_kernel_is_killed():
     else:
         os.kill(pid, 9)
         pytest.fail("meshcat server outlived its killed parent")
+
+
+def test_server_sink_reports_a_server_that_has_exited():
+    from ismpc_edu.viz import meshcat_widget as mw
+
+    mw.shutdown_server()
+    sink = mw.ServerSink(max_rate=float("inf"))  # every push is sent in this thread
+    try:
+        sink.push(_transform("/meshcat/a", 1.0))  # answered
+        assert sink.throttle.messages_out == 1
+        mw.shutdown_server()
+        with pytest.raises(RuntimeError, match="has exited"):  # not "did not answer"
+            sink.push(_transform("/meshcat/a", 2.0))
+    finally:
+        mw.shutdown_server()

@@ -338,15 +338,21 @@ class ServerSink:
         self.throttle.flush()
 
     def _transmit(self, cmds: list[Json]) -> None:
-        if not self.server.alive:  # fail at once (not after the timeout): it has gone
-            raise RuntimeError("the meshcat server has exited (create the scene again)")
         for cmd in cmds:
+            self._require_server()
             self._socket.send_multipart(
                 [cmd["type"].encode(), cmd.get("path", "").encode(), pack(cmd)]
             )
-            if not self._socket.poll(self._timeout_ms):
-                raise RuntimeError("meshcat server did not answer")
+            deadline = time.monotonic() + self._timeout_ms / 1000.0
+            while not self._socket.poll(100):  # a server that exits fails at once
+                self._require_server()
+                if time.monotonic() > deadline:
+                    raise RuntimeError("meshcat server did not answer")
             self._socket.recv()
+
+    def _require_server(self) -> None:
+        if not self.server.alive:
+            raise RuntimeError("the meshcat server has exited (create the scene again)")
 
     def iframe_html(self, height: int = 420) -> str:
         """An iframe showing the server's viewer page (only reachable on this machine)."""
