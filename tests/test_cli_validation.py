@@ -59,7 +59,10 @@ def run(capsys, *args):
     (["simulate", "--plant", "dart", "--set", "control_dt=0.005"],
      ["control_dt = 0.005 s must be a multiple of the DART physics time step 0.002 s"]),
     (["simulate", "--plant", "dart", "--set", "com_height=0.165"],
-     ["com_height (walking height) 0.165 m is not reachable"]),
+     ["com_height (walking height) 0.165 m with the feet 0.1 m apart (step_width) is not "
+      "reachable"]),
+    (["simulate", "--plant", "dart", "--set", "step_width=0.5"],
+     ["with the feet 0.5 m apart (step_width) is not reachable"]),
     (["sweep", "spec.toml", "--out", "x.txt"], ["--out", "must end in .parquet"]),
     (["sweep", "spec.toml", "--out", "x.parquet", "--workers", "0"],
      ["--workers", "[1, 1024]"]),

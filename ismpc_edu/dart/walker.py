@@ -136,8 +136,9 @@ class DartWalker:
                                    ground_height=ground0)
         if err > 1e-5:
             raise ParameterError(
-                f"com_height (walking height) {walking_height:g} m is not reachable by the "
-                f"NAO legs (IK residual {err:.2g} m)")
+                f"com_height (walking height) {walking_height:g} m with the feet {sep:g} m "
+                f"apart (step_width) is not reachable by the NAO legs (IK residual "
+                f"{err:.2g} m)")
         self._shift_to(plan)
         self.world.addSkeleton(self.skel)
         self.controller = KinematicController(self.skel, control_dt, gains, mode)
