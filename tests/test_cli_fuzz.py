@@ -18,10 +18,12 @@ are fuzzed up to their validation (which must come before any work).
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import dataclasses
 import io
 import os
+import shutil
 import tempfile
 
 from hypothesis import HealthCheck, given, settings
@@ -40,7 +42,8 @@ SHORT_DURATIONS = ["0.01", "0.02", "0.05", "0.1"]
 FIELDS = [f for cls in (GaitParams, RobustParams) for f in dataclasses.fields(cls)]
 DEFAULTS = {f.name: f.default for f in FIELDS}
 NAMES = sorted(DEFAULTS) + sorted(ALIASES) + sorted(DERIVED) + list(SCENARIO_FIELDS) + ["w_m"]
-OUT = tempfile.mkdtemp(prefix="ismpc_fuzz_")
+OUT = tempfile.mkdtemp(prefix="ismpc_fuzz_")  # --save/--html files land here
+atexit.register(shutil.rmtree, OUT, ignore_errors=True)
 
 PARSER = build_parser()
 SUBCOMMANDS = subparsers(PARSER)
