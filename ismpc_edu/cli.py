@@ -1,4 +1,4 @@
-"""Command line: ``ismpc-edu {bounds, simulate, bench}`` (``--json`` for plain data)."""
+"""Command line: ``ismpc-edu {bounds, simulate, bench, theorem}`` (``--json`` for plain data)."""
 
 from __future__ import annotations
 
@@ -137,6 +137,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--dart", action="store_true", help="include the DART benchmark")
     c.add_argument("--json", action="store_true")
     c.set_defaults(func=cmd_bench)
+
+    from .theorem import add_parser as add_theorem_parser
+
+    add_theorem_parser(sub)
     return p
 
 

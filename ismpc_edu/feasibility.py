@@ -97,11 +97,31 @@ def feasibility_region_paper(
 
 
 # ---------------------------------------------------------------------- Props. 1 and 2
-def mu_max(gait: GaitParams, v_max: float) -> float:
-    """Bound on the tail mismatch (proof of Prop. 1):
-    ``mu^max = e^{-eta T_p} (1 - e^{-eta delta}) / eta * v_z^max``."""
-    eta = gait.eta
-    return math.exp(-eta * gait.preview_horizon) * (1 - math.exp(-eta * gait.delta)) / eta * v_max
+#: ``"paper"``: Eqs. (22)-(23) as printed; ``"exact"``: the sufficient condition for the
+#: QP as posed (``docs/theorem_derivation.md``, Eq. (A12)).
+BOUND_FORMS = ("paper", "exact")
+
+
+def mu_max(gait: GaitParams, v_max: float, form: str = "paper") -> float:
+    """Bound on the tail mismatch mu (proof of Prop. 1).
+
+    ``"paper"``: ``mu^max = e^{-eta T_p} (1 - e^{-eta delta}) / eta * v_z^max`` as printed.
+
+    ``"exact"``: for the tail as the QP poses it (box-centre velocities of the samples
+    ``C .. P-1``, zero after ``T_p``) the shifted tail of t_k and the tail of t_{k+1}
+    differ only in the one velocity that enters the preview at t_{k+1}, at sample
+    ``P - 1``: ``mu = e^{-(P-1) eta delta} (1 - e^{-eta delta}) / eta * v``, so
+    ``mu^max = e^{-eta (T_p - delta)} (1 - e^{-eta delta}) / eta * v_z^max``: the printed
+    bound times ``e^{eta delta}`` (1.313 with the paper's values). Eq. (A9) of
+    ``docs/theorem_derivation.md``.
+    """
+    eta, d = gait.eta, gait.delta
+    if form == "paper":
+        return math.exp(-eta * gait.preview_horizon) * (1 - math.exp(-eta * d)) / eta * v_max
+    if form == "exact":
+        return (math.exp(-eta * (gait.preview_horizon - d)) * (1 - math.exp(-eta * d)) / eta
+                * v_max)
+    raise ParameterError(f"form must be one of {BOUND_FORMS}, got {form!r}")
 
 
 def gamma_max(gait: GaitParams, delta_max: float, proposition: int) -> float:
@@ -140,6 +160,12 @@ class RestrictionBounds:
         Tail-mismatch bound used.
     proposition : int
         1 or 2.
+    gamma_max : float
+        Bound on gamma used (m).
+    beta_per_r : float
+        beta / r (s), :func:`beta_per_unit_slope`.
+    form : str
+        ``"paper"`` or ``"exact"`` (:data:`BOUND_FORMS`).
     """
 
     r_min: float
@@ -150,6 +176,7 @@ class RestrictionBounds:
     proposition: int
     gamma_max: float
     beta_per_r: float
+    form: str = "paper"
 
     def as_dict(self) -> dict[str, float | bool | int]:
         return {
@@ -162,23 +189,20 @@ class RestrictionBounds:
         }
 
 
-BOUND_FORMS = ("paper", "exact")
-
-
 def beta_per_unit_slope(gait: GaitParams, form: str = "paper") -> float:
-    """beta / r for the linear restriction.
+    """beta / r for the linear restriction (19).
 
     ``"paper"``: ``delta (1 - e^{-eta T_c})`` as printed in the proof of Prop. 1.
 
-    ``"exact"``: what the recursion gives for the QP as posed, where the ZMP at t_k is a
+    ``"exact"``: what the recursion gives for the QP as posed, where the ZMP is
+    constrained at the samples ``t_k + i delta`` (i = 1..C) and the ZMP at t_k is a
     *state* of the extended model (4)/(16), not a free point of the box:
-    ``delta (1 - e^{-eta (T_c - delta)}) * (1 - e^{-eta delta}) / (eta delta)``. The first
-    factor is the proof's own integral over ``[t_{k+1}, t_{k+C}]`` (the printed closed
-    form integrates over ``[t_k, t_{k+C}]``); the second is the share of x_u that the
-    samples after t_{k+1} can still move once ``x_z^{k+1}`` is fixed (0.874 with the
-    paper's values). Measured in closed loop (``docs/paper_check.md``): with r from the
-    paper's form, QPs become infeasible under class disturbances at the MPC rate delta;
-    with the exact form they do not (after an initially feasible state).
+    ``delta (1 - e^{-eta (T_c - delta)}) * (1 - e^{-eta delta}) / (eta delta)``
+    (Eq. (A8) of ``docs/theorem_derivation.md``). The first factor is the proof's own
+    integral over ``[t_{k+1}, t_{k+C}]`` (the printed closed form integrates over
+    ``[t_k, t_{k+C}]``); the second is the share of x_u that the samples after t_{k+1}
+    can still move once ``x_z^{k+1}`` is fixed (0.874 with the paper's values). It is
+    :func:`beta_sampled` of ``R(t) = t``.
     """
     eta, d, Tc = gait.eta, gait.delta, gait.control_horizon
     if form == "paper":
@@ -186,6 +210,25 @@ def beta_per_unit_slope(gait: GaitParams, form: str = "paper") -> float:
     if form == "exact":
         return d * (1 - math.exp(-eta * (Tc - d))) * (1 - math.exp(-eta * d)) / (eta * d)
     raise ParameterError(f"form must be one of {BOUND_FORMS}, got {form!r}")
+
+
+def beta_sampled(gait: GaitParams, restriction: Restriction) -> float:
+    """beta of the proof for the sampled QP and any restriction R, Eq. (A7) of
+    ``docs/theorem_derivation.md``:
+
+    ``beta = sum_{i=1}^{C-1} (1 - e^{-eta delta})^2 / (eta delta) e^{-(i-1) eta delta}
+    (R((i+1) delta) - R(i delta))``,
+
+    the gain of the region's edge at t_{k+1} over the shifted plan of t_k when every
+    sample sits on its restricted bound. For ``R(t) = r t`` it is
+    ``r * beta_per_unit_slope(gait, "exact")``.
+    """
+    eta, d, C = gait.eta, gait.delta, gait.C
+    a = math.exp(-eta * d)
+    i = np.arange(1, C)
+    R = np.asarray(restriction(d * np.arange(1, C + 1)), dtype=float)
+    weights = (1 - a) ** 2 / (eta * d) * a ** (i - 1)
+    return float(weights @ np.diff(R))
 
 
 def restriction_slope_bounds(
@@ -196,23 +239,26 @@ def restriction_slope_bounds(
 
     ``r_min = (gamma^max + mu^max) / (delta (1 - e^{-eta T_c}))``, ``r_max = d / (2 T_c)``.
     ``v_max`` is the largest ZMP velocity of the anticipative tail; by default the
-    largest box-centre speed of the generated plan. ``form="exact"`` replaces the
-    denominator by :func:`beta_per_unit_slope` ``(gait, "exact")``.
+    largest box-centre speed of the generated plan. ``form="exact"`` is the sufficient
+    condition for the QP as posed (Eq. (A12) of ``docs/theorem_derivation.md``): the
+    denominator is :func:`beta_per_unit_slope` ``(gait, "exact")`` and mu^max is
+    :func:`mu_max` ``(..., "exact")``; gamma^max is the same in both forms (it is exact).
     """
     if v_max is None:
         from .footsteps import FootstepPlan
 
         v_max = float(FootstepPlan.generate(gait).max_centre_speed().max())
-    mu = mu_max(gait, v_max)
-    g = gamma_max(gait, delta_max, proposition)
     beta_per_r = beta_per_unit_slope(gait, form)
-    r_min = (g + mu) / beta_per_r
+    mu = mu_max(gait, v_max, form)
+    g = gamma_max(gait, delta_max, proposition)
+    # C = 1 with the exact form: no sample after t_{k+1}, a restriction gains nothing
+    r_min = (g + mu) / beta_per_r if beta_per_r > 0 else math.inf
     r_max = gait.zmp_box / (2 * gait.control_horizon)
     per_delta = g / delta_max if delta_max > 0 else gamma_max(gait, 1.0, proposition)
     tol = max((r_max * beta_per_r - mu) / per_delta, 0.0)
     return RestrictionBounds(r_min=r_min, r_max=r_max, satisfiable=r_min <= r_max,
                              delta_max_tolerable=tol, mu_max=mu, proposition=proposition,
-                             gamma_max=g, beta_per_r=beta_per_r)
+                             gamma_max=g, beta_per_r=beta_per_r, form=form)
 
 
 @dataclass(frozen=True)
@@ -229,20 +275,27 @@ class RestrictionMargin:
 
 def restriction_margin(
     gait: GaitParams, restriction: Restriction, delta_max: float, proposition: int = 1,
-    v_max: float | None = None,
+    v_max: float | None = None, form: str = "paper",
 ) -> RestrictionMargin:
     """Check the proof's inequality (24) numerically for a general restriction R(t).
 
-    beta is integrated numerically (:meth:`Restriction.beta`); the tolerable Delta^max is
-    the one with ``beta = gamma^max + mu^max``. Eq. (17) is checked separately
+    ``form="paper"``: beta is the proof's integral (:meth:`Restriction.beta`) and mu^max
+    as printed; ``form="exact"``: beta for the sampled QP (:func:`beta_sampled`) and the
+    exact mu^max (Eq. (A12) of ``docs/theorem_derivation.md``). The tolerable Delta^max
+    is the one with ``beta = gamma^max + mu^max``. Eq. (17) is checked separately
     (``respects_17``).
     """
     if v_max is None:
         from .footsteps import FootstepPlan
 
         v_max = float(FootstepPlan.generate(gait).max_centre_speed().max())
-    beta = restriction.beta(gait.eta, gait.delta, gait.control_horizon)
-    mu = mu_max(gait, v_max)
+    if form == "exact":
+        beta = beta_sampled(gait, restriction)
+    elif form == "paper":
+        beta = restriction.beta(gait.eta, gait.delta, gait.control_horizon)
+    else:
+        raise ParameterError(f"form must be one of {BOUND_FORMS}, got {form!r}")
+    mu = mu_max(gait, v_max, form)
     g = gamma_max(gait, delta_max, proposition)
     per = gamma_max(gait, 1.0, proposition)
     return RestrictionMargin(
