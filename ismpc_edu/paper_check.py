@@ -11,7 +11,7 @@ import warnings
 from dataclasses import dataclass
 
 from .disturbances import check_membership
-from .feasibility import beta_per_unit_slope, gamma_max, restriction_slope_bounds
+from .feasibility import beta_per_unit_slope, gamma_max, mu_max, restriction_slope_bounds
 from .params import GaitParams, RobustParams, preset
 from .restriction import LinearRestriction
 
@@ -88,10 +88,23 @@ def section_iv_checks(gait: GaitParams | None = None) -> list[Check]:
                      f"without eta the term is {_f(w / eta)} m s, not a length: the eta "
                      "of Eq. (8) must multiply it"))
     ex = beta_per_unit_slope(g, "exact") / beta_per_unit_slope(g, "paper")
-    out.append(Check("sufficient condition (22)-(23) for the QP with x_z^k as a state",
-                     "as printed", f"needs r larger by {1 / ex:.4g}", False,
+    out.append(Check("beta / r for the sampled QP with x_z^k as a state (Eq. A8)",
+                     "delta (1 - e^{-eta T_c})", f"smaller by {1 / ex:.4g}", False,
                      "x_z^{k+1} is fixed by the extended model (4), so only the later "
-                     "samples absorb the disturbance (see `beta_per_unit_slope`)"))
+                     "samples absorb the disturbance (docs/theorem_derivation.md)"))
+    v = 0.5
+    mu_ratio = mu_max(g, v, "exact") / mu_max(g, v, "paper")
+    out.append(Check("mu^max for the sampled anticipative tail (Eq. A9)",
+                     "e^{-eta T_p} (1 - e^{-eta delta}) / eta v_z^max",
+                     f"e^(-eta (T_p - delta)) ...: larger by {mu_ratio:.4g}", False,
+                     "the velocity that enters the preview at t_{k+1} is weighted by "
+                     "e^{-(P-1) eta delta}; at T_p = 1 s this broke the bound by 0.12 mm"))
+    e1 = restriction_slope_bounds(g.replace(control_horizon=0.2), 0.05, 2, form="exact")
+    p1 = restriction_slope_bounds(g.replace(control_horizon=0.2), 0.05, 2, form="paper")
+    out.append(Check("sufficient condition (22)-(23) for the QP as posed (Eq. A12), "
+                     "T_c = 0.2 s, Delta^max = 0.05, Prop. 2",
+                     f"r >= {p1.r_min:.4f}", f"r >= {e1.r_min:.6f}", False,
+                     "tight: the adversaries break r_min (1 - 1e-6) and not r_min (1 + 1e-6)"))
     return out
 
 
@@ -152,42 +165,26 @@ def claim_study(duration: float = 10.0) -> list[ClaimRun]:
     return runs
 
 
-def worst_case_study(seeds: int = 12, duration: float = 8.0) -> list[dict]:
-    """Runs with infeasible QPs out of ``2 * seeds`` (random and worst-case members of the
-    class), r from the printed bound vs the exact one, MPC re-solved every delta,
-    T_c = 0.2 s, 2 s initial double support, mid-range known (oracle)."""
-    from .disturbances import RandomClassDisturbance
-    from .footsteps import FootstepPlan
-    from .ismpc import ISMPC
-    from .simulate import LoopOptions, simulate_lip
+def adversary_study(duration: float = 6.0) -> list[dict]:
+    """The three adversaries of :mod:`ismpc_edu.disturbances` against r from the printed
+    bound and from the exact one (Eq. (A12)), MPC re-solved every delta, in a few cells
+    of the theorem grid (:func:`ismpc_edu.theorem.theorem_cell`)."""
+    from .theorem import CellSpec, theorem_cell
 
-    g = preset("paper").replace(control_horizon=0.2, control_dt=0.05,
-                                initial_double_support=2.0)
+    cells = [CellSpec(0.2, 2.0, 0.05, 0.05, 2), CellSpec(0.2, 2.0, 0.05, 0.28, 2),
+             CellSpec(0.2, 2.0, 0.05, 0.05, 1), CellSpec(0.2, 1.0, 0.05, 0.05, 2),
+             CellSpec(0.4, 1.0, 0.1, 0.02, 1)]
     rows = []
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        for prop, dm in ((2, 0.05), (2, 0.28), (1, 0.05)):
-            for form in ("paper", "exact"):
-                b = restriction_slope_bounds(g, dm, prop, form=form)
-                bad = 0
-                ticks = 0
-                for seed in range(seeds):
-                    for worst in (False, True):
-                        d = RandomClassDisturbance(
-                            delta_max=dm, delta=g.delta, duration=duration, seed=seed,
-                            step_fraction=1.0 if prop == 1 else 0.0, worst_case=worst,
-                            midrange_bound=0.3)
-                        c = ISMPC(g, FootstepPlan.generate(g),
-                                  RobustParams(delta_max=dm, r=b.r_min, proposition=prop))
-                        r = simulate_lip(g, c, d, LoopOptions(duration=duration,
-                                                              midrange_source="oracle"))
-                        n = int((~r.feasible.all(axis=1)).sum())
-                        bad += n > 0
-                        ticks += n
-                rows.append({"proposition": prop, "delta_max": dm, "form": form,
-                             "r": b.r_min, "satisfiable": b.satisfiable,
-                             "runs_with_infeasible_qp": bad, "runs": 2 * seeds,
-                             "infeasible_ticks": ticks})
+    for c in cells:
+        res = theorem_cell(c, duration=duration)
+        for form, r in (("paper", res.r_paper), ("exact", res.r_exact)):
+            row = {"cell": f"T_c {c.control_horizon}, T_p {c.preview_horizon}, delta "
+                           f"{c.delta}, Prop. {c.proposition}, Delta^max {c.delta_max}",
+                   "form": form, "r": r}
+            for kind in ("greedy", "receding", "footstep"):
+                v = res.runs[f"{form}/{kind}"]
+                row[kind] = (v["min_margin"], v["infeasible"], v["member"])
+            rows.append(row)
     return rows
 
 
@@ -223,22 +220,24 @@ def markdown(duration: float = 10.0) -> str:
               "(a 0.71 m/s^2 step) is not a member of the class with Delta^max = 0.08: "
               "(12) allows the mid-range to change by 0.08 per delta, the step needs 0.71, "
               "so no proposition covers Sim. 1.", "",
-              "## Is the sufficient condition sufficient? Random and worst-case members",
-              "",
-              "MPC re-solved every delta = 0.05 s, T_c = 0.2 s (so that (22)-(23) can be "
-              "met), T_p = 2 s, initial double support 2 s, mid-range known to the "
-              "controller, 12 seeds x (random, worst-case bang-bang), 8 s each.", "",
-              "| Prop. | Delta^max | r from | r | runs with an infeasible QP | "
-              "infeasible ticks |", "|---|---|---|---|---|---|"]
-    for row in worst_case_study():
-        lines.append(f"| {row['proposition']} | {row['delta_max']} | {row['form']} | "
-                     f"{row['r']:.4f} | {row['runs_with_infeasible_qp']} / {row['runs']} | "
-                     f"{row['infeasible_ticks']} |")
-    lines += ["", "The printed bounds (22)-(23) are not sufficient for the QP as posed "
-              "(x_z^k a state of model (4)); with the exact form "
-              "(`ismpc_edu.feasibility.beta_per_unit_slope`) no run had an infeasible QP "
-              "(tested also by `tests/test_propositions_closed_loop.py`, property-based).",
-              ""]
+              "## Is the sufficient condition sufficient? The strongest adversaries", "",
+              "MPC re-solved every delta, initial double support 2 s, mid-range known to "
+              "the controller, adversaries from 0.5 s on, 6 s per run. Each entry: the "
+              "smallest margin of x_u to the edge of the region (21) over the run (m; "
+              "negative: outside) / QPs infeasible (beyond `FEAS_TOL_XU` = 1e-6 m) / "
+              "signal in the class (11)-(12). Derivation: `docs/theorem_derivation.md`; "
+              "whole grid: `ismpc-edu theorem`.", "",
+              "| cell | r from | r | greedy | receding (3 delta) | footstep bang-bang |",
+              "|---|---|---|---|---|---|"]
+    for row in adversary_study():
+        cells = " | ".join(f"{m:.2e} / {n} / {mem}" for m, n, mem in
+                           (row[k] for k in ("greedy", "receding", "footstep")))
+        lines.append(f"| {row['cell']} | {row['form']} | {row['r']:.6f} | {cells} |")
+    lines += ["", "With r from the printed (22)-(23) every adversary drives x_u out of the "
+              "region (QPs infeasible, the fallback takes over). With r from the exact "
+              "condition (A12) they hold x_u on the edge (margins of a few 1e-17 m, the "
+              "float64 rounding of the margin) and never outside: the condition is "
+              "sufficient for the QP as posed and, being reached, tight.", ""]
     return "\n".join(lines)
 
 
