@@ -28,6 +28,11 @@
 #   proposition for this implementation.
 #
 # The sweep is `ismpc_edu.experiments.infeasibility_sweep` (plain library code).
+#
+# Random and bang-bang members are weak tests of a *sufficient* condition. Sections 3-4
+# attack it with **adversaries** that choose the disturbance against the controller, and
+# show that only the condition re-derived for the QP as posed
+# (`docs/theorem_derivation.md`, Eq. (A12)) survives them.
 
 # %%
 import os
@@ -94,11 +99,104 @@ for form in ("paper", "exact"):
     print(f"r_min {form:5s}: {len(ce)} guaranteed runs lost feasibility "
           f"({results[form].n_runs} runs, {results[form].wall_s:.1f} s)")
 display(HTML(rows_html(results["paper"].counterexamples()[:8])))
+# the exact form survives these (weak) members; sections 3-4 try harder
+assert not results["exact"].counterexamples()
 
 # %% [markdown]
 # With $r_{min}$ as printed, some runs that the proposition covers do lose feasibility;
 # with the exact form none does. (Try the 100 Hz setting in the dropdown: the recursion
 # of the proof assumes the MPC is re-solved every $\delta$.)
+#
+# ## 3. The adversary at work
+#
+# The **greedy adversary** (`ismpc_edu.disturbances.GreedyAdversary`) knows the
+# controller: at every $t_k$ it computes the input the QP will apply, and picks
+# $\Delta w^k = \pm\Delta^{max}$ (and, under Prop. 1, the next mid-range step) that
+# brings $x_u^{k+1}$ closest to the edge of the region (21). Every signal it makes is a
+# member of the class (11)-(12) (checked below). The proof says (Eq. (A6) of the
+# derivation): the margin at $t_{k+1}$ is
+# $m_{k+1} = \beta + \sigma_k + \mu_k - \gamma_k$, with $\sigma_k \ge 0$ vanishing on the
+# edge. So an adversary that holds $x_u$ on the edge breaks any $r$ with
+# $\beta < \gamma^{max} + \mu^{max}$, and no $r$ that satisfies it.
+#
+# Cell: $T_c = 0.2$ s, $T_p = 1$ s, $\delta = 0.05$ s (MPC every $\delta$),
+# $\Delta^{max} = 0.05$ m/s², constant mid-range (Prop. 2). Lateral axis.
+
+# %%
+from ismpc_edu.disturbances import make_adversary
+from ismpc_edu.feasibility import restriction_slope_bounds
+from ismpc_edu.footsteps import FootstepPlan
+from ismpc_edu.theorem import MARGIN_TOL, run_adversary, theorem_gait
+
+cell_gait = theorem_gait(0.2, 1.0, 0.05)
+cell_plan = FootstepPlan.generate(cell_gait)
+bounds = {form: restriction_slope_bounds(cell_gait, 0.05, 2, form=form)
+          for form in ("paper", "exact")}
+duration = 4.0 if TEST_MODE else 8.0
+adv_runs = {form: run_adversary(cell_gait, b.r_min,
+                                make_adversary("greedy", cell_plan, 0.05, 0.05, 2),
+                                duration, plan=cell_plan, label=f"greedy vs r {form}")
+            for form, b in bounds.items()}
+for form, run in adv_runs.items():
+    s = run.summary()
+    print(f"r from the {form:5s} bound = {run.r:.5f} m/s: smallest margin "
+          f"{s['min_margin']:.2e} m, infeasible QPs {s['infeasible']}, violations "
+          f"{s['violations']}, noise allowance up to {s['max_allowance']:.1e} m, "
+          f"in the class: {s['member']}")
+
+# %%
+fig_paper = adv_runs["paper"].plot(axis=1)
+
+# %%
+fig_exact = adv_runs["exact"].plot(axis=1)
+
+# %% [markdown]
+# With the printed $r$ the adversary pushes $x_u$ out of the region at the first change
+# of support (the QP is infeasible; the fallback takes over). With the exact $r$ it holds
+# $x_u$ **on** the edge -- the margin stays within $10^{-16}$ m of zero -- and never
+# beyond: the condition is sufficient, and tight. The noise allowance is Eq. (A14): what
+# the solver's residuals (measured at every step) could explain; a violation is a margin
+# below $-(10^{-9}\,\mathrm{m} + \text{allowance})$.
+
+# %%
+exact_run, paper_run = adv_runs["exact"], adv_runs["paper"]
+assert exact_run.membership() and paper_run.membership()
+assert exact_run.infeasible == 0 and exact_run.violations == 0
+assert exact_run.min_margin >= -(MARGIN_TOL + exact_run.max_allowance)
+assert exact_run.min_margin < 1e-9  # the adversary does reach the edge
+assert paper_run.violations > 0 and paper_run.min_margin < -1e-6
+
+# %% [markdown]
+# ## 4. Three adversaries over a grid
+#
+# Greedy (one $\delta$ ahead), receding-horizon (three $\delta$ ahead, simulating the
+# controller's answers) and footstep-timed bang-bang (sign flipped at every change of
+# support), against $r$ from both forms, over cells of $(T_c, T_p, \delta,
+# \Delta^{max}, \text{Prop.})$. Cells where the exact $r_{min}$ exceeds $d/(2T_c)$ are
+# unsatisfiable: reported, not run. The whole grid (288 cells) is
+# `ismpc-edu theorem --save grid.json` (minutes); here a few cells.
+
+# %%
+from ismpc_edu.theorem import QUICK_CELLS, sweep_verdict, theorem_sweep
+
+grid = theorem_sweep(QUICK_CELLS[:3] if TEST_MODE else QUICK_CELLS,
+                     duration=3.0 if TEST_MODE else 6.0)
+rows = []
+for c in grid:
+    row = {"T_c": c.spec.control_horizon, "T_p": c.spec.preview_horizon,
+           "delta": c.spec.delta, "Delta^max": c.spec.delta_max, "Prop.": c.spec.proposition,
+           "r printed": c.r_paper, "r exact": c.r_exact, "satisfiable": c.satisfiable}
+    for key, v in c.runs.items():
+        row[key] = f"{v['min_margin']:.1e} ({v['infeasible']})"
+    rows.append(row)
+display(HTML(rows_html(rows)))
+verdict = sweep_verdict(grid)
+print(verdict)
+assert verdict["exact_runs_failing"] == 0
+assert verdict["paper_cells_broken"] == verdict["paper_cells"] > 0
+
+# %% [markdown]
+# Each entry: smallest margin over the run (m) and, in brackets, infeasible QPs.
 #
 # ## Exercise 5.1 — the tolerable $\Delta^{max}$
 #
@@ -108,7 +206,8 @@ display(HTML(rows_html(results["paper"].counterexamples()[:8])))
 
 # %%
 from ismpc_edu.exercises import check_tolerable_delta_max
-from ismpc_edu.footsteps import FootstepPlan  # noqa: F401 - for your solution
+
+# FootstepPlan (imported in section 3) is there for your solution
 
 
 def tolerable_delta_max(gait, proposition):
@@ -117,3 +216,23 @@ def tolerable_delta_max(gait, proposition):
 
 
 check_tolerable_delta_max(tolerable_delta_max)
+
+# %% [markdown]
+# ## Exercise 5.2 — $r_{min}$ by bisection against the adversary
+#
+# Find the smallest slope $r$ that the greedy adversary cannot break, by bisection:
+# start from $[0, 2\,r^{exact}_{min}]$, run
+# `run_adversary(gait, r, make_adversary("greedy", plan, delta_max, gait.delta,
+# proposition), 4.0, plan=plan)` and look at `.violations`; halve the interval about 12
+# times. Compare your number with the exact formula (A12) and with the printed (23).
+
+# %%
+from ismpc_edu.exercises import check_r_min_by_bisection
+
+
+def find_r_min(gait, delta_max, proposition):
+    # YOUR CODE HERE
+    raise NotImplementedError
+
+
+check_r_min_by_bisection(find_r_min)
