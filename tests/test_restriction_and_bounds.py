@@ -98,3 +98,27 @@ def test_saturated_and_exponential_margins():
     me = restriction_margin(g, ex, 0.08, 1)
     assert me.respects_17 and 0 < me.delta_max_tolerable
     np.testing.assert_allclose(ex(np.array([0.0])), [0.0])
+
+
+def test_exact_form_terms_for_the_sampled_qp():
+    """docs/theorem_derivation.md: mu^max (A9) is the printed one times e^{eta delta};
+    beta (A7) of R = r t is r beta_per_unit_slope("exact") (A8); (A12) puts them together."""
+    from ismpc_edu.feasibility import beta_per_unit_slope, beta_sampled, mu_max
+
+    g = preset("paper").replace(control_horizon=0.2, preview_horizon=1.0)
+    assert mu_max(g, 0.5, "exact") == pytest.approx(math.exp(ETA * DELTA) * mu_max(g, 0.5))
+    lin = LinearRestriction(0.03)
+    a = math.exp(-ETA * DELTA)
+    by_hand = 0.03 * (1 - a) / ETA * (1 - a ** (g.C - 1))
+    assert beta_sampled(g, lin) == pytest.approx(by_hand, rel=1e-12)
+    assert beta_per_unit_slope(g, "exact") * 0.03 == pytest.approx(by_hand, rel=1e-12)
+    b = restriction_slope_bounds(g, 0.05, 2, 0.5, form="exact")
+    assert b.r_min == pytest.approx((0.05 * (1 / a - 1) / ETA**2 + mu_max(g, 0.5, "exact"))
+                                    / ((1 - a) / ETA * (1 - a ** (g.C - 1))), rel=1e-12)
+    m = restriction_margin(g, LinearRestriction(b.r_min), 0.05, 2, v_max=0.5, form="exact")
+    assert m.beta == pytest.approx(m.gamma_max + m.mu_max, rel=1e-9)
+    # C = 1: nothing follows t_{k+1}, no restriction helps
+    one = restriction_slope_bounds(g.replace(control_horizon=0.05), 0.05, 2, form="exact")
+    assert one.r_min == math.inf and not one.satisfiable
+    with pytest.raises(ParameterError, match="form"):
+        mu_max(g, 0.5, "exakt")
