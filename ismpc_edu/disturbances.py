@@ -10,12 +10,19 @@ are mid-range values ``w_m^k`` with
 Generators return a :class:`Disturbance`: ``value(t, com)`` gives w on both axes (the
 ramp disturbance depends on where the CoM is), ``midrange(t)`` the mid-range w_m that a
 perfectly informed controller would use.
+
+Adversaries (class members chosen *against* the controller, for the theorem tests of
+:mod:`ismpc_edu.theorem`): :class:`GreedyAdversary` (one delta ahead),
+:class:`RecedingAdversary` (several delta ahead, simulating the controller's answers) and
+:class:`FootstepBangBang` (sign flipped at every change of support); see
+:func:`make_adversary`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -485,7 +492,7 @@ class FootstepBangBang(Adversary):
     ``lag`` None: drawn from the seed in ``[0, (T_ss + T_ds) / delta)``.
     """
 
-    plan: object = None
+    plan: Any = None  # a FootstepPlan (required)
     lag: int | None = None
     duration: float = 20.0
 

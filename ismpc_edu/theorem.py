@@ -330,20 +330,31 @@ class CellResult:
     r_paper: float
     r_max: float
     satisfiable: bool
+    beta_per_r: float = math.nan
     runs: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     @property
+    def deficit_per_step(self) -> float:
+        """What the printed r loses per delta on the edge against the exact one (A6):
+        ``(r_exact - r_paper) beta_per_r_exact`` (m)."""
+        return (self.r_exact - self.r_paper) * self.beta_per_r
+
+    @property
     def differs(self) -> bool:
-        """The printed r is below the exact one by more than the noise can matter:
-        ``(r_exact - r_paper) beta_per_r`` above 1e-9 m per step."""
-        return self.r_exact > self.r_paper
+        """The printed r is below the exact one by more than the threshold and the noise
+        can hide: the deficit per step exceeds ``MARGIN_TOL`` plus the largest noise
+        allowance measured in the cell."""
+        noise = max((v["max_allowance"] for v in self.runs.values()), default=0.0)
+        return self.deficit_per_step > MARGIN_TOL + noise
 
     def as_row(self) -> dict[str, Any]:
         row = asdict(self.spec)
         row.update({"r_exact": self.r_exact, "r_paper": self.r_paper, "r_max": self.r_max,
-                    "satisfiable": self.satisfiable})
+                    "satisfiable": self.satisfiable,
+                    "deficit_per_step": self.deficit_per_step if self.satisfiable else None})
         for key, v in self.runs.items():
-            for name in ("min_margin", "infeasible", "violations", "max_allowance", "member"):
+            for name in ("min_margin", "infeasible", "violations", "max_allowance", "member",
+                         "rounding"):
                 row[f"{key}:{name}"] = v[name]
         return row
 
@@ -361,7 +372,7 @@ def theorem_cell(spec: CellSpec, adversaries: Sequence[str] = ADVERSARIES,
     v = float(plan.max_centre_speed().max())
     be = restriction_slope_bounds(g, spec.delta_max, spec.proposition, v, form="exact")
     bp = restriction_slope_bounds(g, spec.delta_max, spec.proposition, v, form="paper")
-    res = CellResult(spec, be.r_min, bp.r_min, be.r_max, be.satisfiable)
+    res = CellResult(spec, be.r_min, bp.r_min, be.r_max, be.satisfiable, be.beta_per_r)
     if not be.satisfiable:
         return res
     r_of = {"exact": be.r_min, "paper": bp.r_min}
@@ -374,6 +385,7 @@ def theorem_cell(spec: CellSpec, adversaries: Sequence[str] = ADVERSARIES,
                                  seed=seed, start=start, **kw)
             run = run_adversary(g, r_of[form], adv, duration, plan=plan)
             res.runs[f"{form}/{kind}"] = run.summary()
+            res.runs[f"{form}/{kind}"]["rounding"] = margin_rounding(run)
     return res
 
 
@@ -420,10 +432,11 @@ def sweep_verdict(results: Sequence[CellResult]) -> dict[str, Any]:
     violation, printed-r cells broken by at least one adversary, smallest margins."""
     sat = [c for c in results if c.satisfiable]
     exact_bad, paper_broken, paper_cells = 0, 0, 0
-    worst_exact, worst_allow = math.inf, 0.0
+    worst_exact, worst_allow, worst_round, worst_paper = math.inf, 0.0, 0.0, -math.inf
     for c in sat:
         for key, v in c.runs.items():
             if key.startswith("exact/"):
+                worst_round = max(worst_round, v.get("rounding", 0.0))
                 exact_bad += int(v["infeasible"] > 0 or v["violations"] > 0)
                 worst_exact = min(worst_exact, v["min_margin"])
                 worst_allow = max(worst_allow, v["max_allowance"])
@@ -431,10 +444,13 @@ def sweep_verdict(results: Sequence[CellResult]) -> dict[str, Any]:
         if paper and c.differs:
             paper_cells += 1
             paper_broken += int(any(v["violations"] > 0 for v in paper))
+            # the least deep break of the printed r in the cell (by its best adversary)
+            worst_paper = max(worst_paper, min(v["min_margin"] for v in paper))
     return {"cells": len(results), "satisfiable": len(sat),
             "unsatisfiable": len(results) - len(sat), "exact_runs_failing": exact_bad,
             "exact_min_margin": worst_exact, "max_allowance": worst_allow,
-            "paper_cells": paper_cells, "paper_cells_broken": paper_broken}
+            "max_rounding": worst_round, "paper_cells": paper_cells,
+            "paper_cells_broken": paper_broken, "paper_shallowest_break": worst_paper}
 
 
 def bisect_r_min(gait: GaitParams, delta_max: float, proposition: int,

@@ -173,13 +173,13 @@ assert paper_run.violations > 0 and paper_run.min_margin < -1e-6
 # controller's answers) and footstep-timed bang-bang (sign flipped at every change of
 # support), against $r$ from both forms, over cells of $(T_c, T_p, \delta,
 # \Delta^{max}, \text{Prop.})$. Cells where the exact $r_{min}$ exceeds $d/(2T_c)$ are
-# unsatisfiable: reported, not run. The whole grid (288 cells) is
-# `ismpc-edu theorem --save grid.json` (minutes); here a few cells.
+# unsatisfiable: reported, not run. The whole grid (288 cells, 1.5 min here) runs below
+# outside of CI (the same as `ismpc-edu theorem --save grid.json`); CI runs 3 cells.
 
 # %%
-from ismpc_edu.theorem import QUICK_CELLS, sweep_verdict, theorem_sweep
+from ismpc_edu.theorem import QUICK_CELLS, grid_cells, sweep_verdict, theorem_sweep
 
-grid = theorem_sweep(QUICK_CELLS[:3] if TEST_MODE else QUICK_CELLS,
+grid = theorem_sweep(QUICK_CELLS[:3] if TEST_MODE else grid_cells(),
                      duration=3.0 if TEST_MODE else 6.0)
 rows = []
 for c in grid:
