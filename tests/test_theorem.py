@@ -153,3 +153,21 @@ def test_adversarial_run_needs_the_mpc_resolved_every_delta():
     with pytest.raises(ParameterError, match="adversary.delta"):
         run_adversary(theorem_gait(0.2, 2.0, 0.1), 0.1, adv)
     assert math.isfinite(beta_per_unit_slope(g, "exact"))
+
+
+def test_cli_theorem_quick(capsys, tmp_path):
+    import json
+
+    from ismpc_edu.cli import main
+
+    out = tmp_path / "grid.json"
+    assert main(["theorem", "--quick", "--duration", "2.5", "--lookahead", "1", "--json",
+                 "--save", str(out)]) == 0
+    verdict = json.loads(capsys.readouterr().out)
+    assert verdict["cells"] == len(QUICK_CELLS) and verdict["unsatisfiable"] == 1
+    assert verdict["exact_runs_failing"] == 0
+    assert verdict["paper_cells_broken"] == verdict["paper_cells"] == len(QUICK_CELLS) - 1
+    saved = json.loads(out.read_text())
+    assert len(saved["cells"]) == len(QUICK_CELLS)
+    assert main(["theorem", "--duration", "0.1"]) == 2
+    assert "--duration must be in (0.5, 60]" in capsys.readouterr().err
