@@ -378,7 +378,8 @@ def infeasibility_sweep(
     ----------
     form : {"paper", "exact"}
         Which form of the bound gives ``r_min``: as printed in (22)/(23), or the exact
-        one for the QP as posed (:func:`ismpc_edu.feasibility.beta_per_unit_slope`).
+        one for the QP as posed (Eq. (A12) of ``docs/theorem_derivation.md``; the
+        adversarial test of it is :mod:`ismpc_edu.theorem`).
     progress : callable, optional
         Called as ``progress(done, total)`` after each run (e.g. to move a progress bar).
     """

@@ -10,6 +10,11 @@ Two forms of the region are provided:
   by ``(1 - (1 - e^{-eta delta}) / (eta delta)) * (bound(t_k) - x_z^k)`` (12.6 % of that
   distance with the paper's values).
 
+The bounds of Props. 1-2 come in two forms (:data:`BOUND_FORMS`): ``"paper"``, Eqs.
+(22)-(23) as printed, and ``"exact"``, the sufficient condition re-derived for the QP as
+posed (sampled constraints, x_z^k a state, sampled anticipative tail), Eq. (A12) of
+``docs/theorem_derivation.md``; :mod:`ismpc_edu.theorem` puts it against adversaries.
+
 Note on Eq. (21): as printed, the restriction integral has no factor eta, but it comes
 from the eta-weighted integral of (8) and must carry it (R is in m, the region in m).
 We include eta; see ``docs/paper_check.md`` for the numbers.

@@ -69,7 +69,8 @@ def test_quick_grid_verdict_counts_unsatisfiable_cells():
     assert v["exact_runs_failing"] == 0
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=15, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(delta=st.sampled_from([0.02, 0.05, 0.1]), tc_steps=st.integers(1, 20),
        tp=st.sampled_from([1.0, 1.5, 2.0, 2.5, 3.0]), delta_max=st.floats(0.005, 0.3),
        proposition=st.sampled_from([1, 2]))
