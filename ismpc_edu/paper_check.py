@@ -165,6 +165,46 @@ def claim_study(duration: float = 10.0) -> list[ClaimRun]:
     return runs
 
 
+def worst_case_study(seeds: int = 12, duration: float = 8.0) -> list[dict]:
+    """Runs with infeasible QPs out of ``2 * seeds`` (random and worst-case members of the
+    class), r from the printed bound vs the exact one, MPC re-solved every delta,
+    T_c = 0.2 s, 2 s initial double support, mid-range known (oracle). Weak members: the
+    adversaries of :func:`adversary_study` are the real test (notebook 06 shows both)."""
+    from .disturbances import RandomClassDisturbance
+    from .footsteps import FootstepPlan
+    from .ismpc import ISMPC
+    from .simulate import LoopOptions, simulate_lip
+
+    g = preset("paper").replace(control_horizon=0.2, control_dt=0.05,
+                                initial_double_support=2.0)
+    rows = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for prop, dm in ((2, 0.05), (2, 0.28), (1, 0.05)):
+            for form in ("paper", "exact"):
+                b = restriction_slope_bounds(g, dm, prop, form=form)
+                bad = 0
+                ticks = 0
+                for seed in range(seeds):
+                    for worst in (False, True):
+                        d = RandomClassDisturbance(
+                            delta_max=dm, delta=g.delta, duration=duration, seed=seed,
+                            step_fraction=1.0 if prop == 1 else 0.0, worst_case=worst,
+                            midrange_bound=0.3)
+                        c = ISMPC(g, FootstepPlan.generate(g),
+                                  RobustParams(delta_max=dm, r=b.r_min, proposition=prop))
+                        r = simulate_lip(g, c, d, LoopOptions(duration=duration,
+                                                              midrange_source="oracle"))
+                        n = int((~r.feasible.all(axis=1)).sum())
+                        bad += n > 0
+                        ticks += n
+                rows.append({"proposition": prop, "delta_max": dm, "form": form,
+                             "r": b.r_min, "satisfiable": b.satisfiable,
+                             "runs_with_infeasible_qp": bad, "runs": 2 * seeds,
+                             "infeasible_ticks": ticks})
+    return rows
+
+
 def adversary_study(duration: float = 6.0) -> list[dict]:
     """The three adversaries of :mod:`ismpc_edu.disturbances` against r from the printed
     bound and from the exact one (Eq. (A12)), MPC re-solved every delta, in a few cells

@@ -115,6 +115,19 @@ class AdversaryRun:
         return int((~self.feasible.all(axis=1)).sum())
 
     @property
+    def initially_feasible(self) -> bool:
+        """The first QP (t = 0, before the adversary acts) was feasible: the premise of
+        Props. 1-2, which say nothing about a run that starts outside the region."""
+        return bool(self.feasible[0].all())
+
+    @property
+    def breaks(self) -> int:
+        """Feasible QP followed by an infeasible one: a failure of recursive feasibility
+        (what Props. 1-2 exclude), counted even if the run did not start feasible."""
+        ok = self.feasible.all(axis=1)
+        return int((ok[:-1] & ~ok[1:]).sum())
+
+    @property
     def violations(self) -> int:
         """Steps whose margin is below ``-(MARGIN_TOL + allowance)`` (any axis)."""
         return int((self.margin < -(MARGIN_TOL + self.allowance)).any(axis=1).sum())
@@ -159,6 +172,7 @@ class AdversaryRun:
     def summary(self) -> dict[str, Any]:
         return {"label": self.label, "r": self.r, "min_margin": self.min_margin,
                 "infeasible": self.infeasible, "violations": self.violations,
+                "initially_feasible": self.initially_feasible, "breaks": self.breaks,
                 "max_allowance": self.max_allowance, "steps": int(self.t.size),
                 "member": self.membership(), "wall_s": self.wall_s}
 
@@ -334,6 +348,12 @@ class CellResult:
     runs: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     @property
+    def initially_feasible(self) -> bool:
+        """Every run with the exact r started with a feasible QP (the premise)."""
+        return all(v["initially_feasible"] for k, v in self.runs.items()
+                   if k.startswith("exact/"))
+
+    @property
     def deficit_per_step(self) -> float:
         """What the printed r loses per delta on the edge against the exact one (A6):
         ``(r_exact - r_paper) beta_per_r_exact`` (m)."""
@@ -354,7 +374,7 @@ class CellResult:
                     "deficit_per_step": self.deficit_per_step if self.satisfiable else None})
         for key, v in self.runs.items():
             for name in ("min_margin", "infeasible", "violations", "max_allowance", "member",
-                         "rounding"):
+                         "rounding", "initially_feasible", "breaks"):
                 row[f"{key}:{name}"] = v[name]
         return row
 
@@ -428,10 +448,16 @@ def theorem_sweep(cells: Sequence[CellSpec] | None = None, progress: Any = None,
 
 
 def sweep_verdict(results: Sequence[CellResult]) -> dict[str, Any]:
-    """Counts over a sweep: satisfiable cells, exact-r runs with an infeasible QP or a
-    violation, printed-r cells broken by at least one adversary, smallest margins."""
-    sat = [c for c in results if c.satisfiable]
-    exact_bad, paper_broken, paper_cells = 0, 0, 0
+    """Counts over a sweep: satisfiable cells; among them those whose first QP is
+    infeasible with the exact r (``not_initially_feasible``: the premise fails, only
+    feasible -> infeasible transitions count against the theorem there); exact-r runs
+    that fail (an infeasible QP or a violation, or in those cells a transition);
+    printed-r cells broken by at least one adversary; smallest margins."""
+    sat = [c for c in results if c.satisfiable and c.initially_feasible]
+    premise = [c for c in results if c.satisfiable and not c.initially_feasible]
+    exact_bad = sum(v["breaks"] > 0 for c in premise for k, v in c.runs.items()
+                    if k.startswith("exact/"))
+    paper_broken, paper_cells = 0, 0
     worst_exact, worst_allow, worst_round, worst_paper = math.inf, 0.0, 0.0, -math.inf
     for c in sat:
         for key, v in c.runs.items():
@@ -446,8 +472,9 @@ def sweep_verdict(results: Sequence[CellResult]) -> dict[str, Any]:
             paper_broken += int(any(v["violations"] > 0 for v in paper))
             # the least deep break of the printed r in the cell (by its best adversary)
             worst_paper = max(worst_paper, min(v["min_margin"] for v in paper))
-    return {"cells": len(results), "satisfiable": len(sat),
-            "unsatisfiable": len(results) - len(sat), "exact_runs_failing": exact_bad,
+    return {"cells": len(results), "satisfiable": len(sat) + len(premise),
+            "unsatisfiable": len(results) - len(sat) - len(premise),
+            "not_initially_feasible": len(premise), "exact_runs_failing": exact_bad,
             "exact_min_margin": worst_exact, "max_allowance": worst_allow,
             "max_rounding": worst_round, "paper_cells": paper_cells,
             "paper_cells_broken": paper_broken, "paper_shallowest_break": worst_paper}

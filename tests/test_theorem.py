@@ -41,10 +41,17 @@ def _check_cell(cell: CellSpec, duration: float = DURATION):
         assert res.r_exact > res.r_max and not res.runs  # reported, not tested
         return res
     assert res.r_exact > res.r_paper  # the printed r is smaller everywhere on the grid
+    if not res.initially_feasible:
+        # the premise fails (the first QP, at t = 0 before any disturbance, is outside the
+        # region: e.g. T_c = 0.2 s, T_p = 1 s, delta = 0.1 s, r_min = 0.97 r_max); the
+        # propositions then only forbid feasible -> infeasible transitions
+        for kind in ADVERSARIES:
+            assert res.runs[f"exact/{kind}"]["breaks"] == 0, (cell, kind)
+        return res
     for kind in ADVERSARIES:
         run = res.runs[f"exact/{kind}"]
         assert run["member"], (cell, kind)
-        assert run["infeasible"] == 0, (cell, kind, run)
+        assert run["infeasible"] == 0 and run["breaks"] == 0, (cell, kind, run)
         assert run["violations"] == 0, (cell, kind, run)
         assert run["min_margin"] >= -(MARGIN_TOL + run["max_allowance"]), (cell, kind, run)
         assert res.runs[f"paper/{kind}"]["member"]
@@ -59,6 +66,19 @@ def _check_cell(cell: CellSpec, duration: float = DURATION):
                          f"Tp{c.preview_horizon}-d{c.delta}-D{c.delta_max}-P{c.proposition}")
 def test_exact_bound_holds_and_printed_bound_breaks(cell):
     _check_cell(cell)
+
+
+def test_a_cell_whose_first_qp_is_infeasible_is_reported_not_counted():
+    """Found by the property test: here (C = 2, r_min close to d/(2 T_c)) the region at
+    t = 0 is 0.1 mm narrower than the walk needs; after the first step x_u is inside and
+    stays inside, as the propositions say."""
+    cell = CellSpec(0.2, 1.0, 0.1, 0.15, 2)
+    res = _check_cell(cell, duration=3.0)
+    assert res.satisfiable and not res.initially_feasible
+    run = res.runs["exact/greedy"]
+    assert run["infeasible"] == 1 and run["breaks"] == 0
+    v = sweep_verdict([res])
+    assert v["not_initially_feasible"] == 1 and v["exact_runs_failing"] == 0
 
 
 def test_quick_grid_verdict_counts_unsatisfiable_cells():
