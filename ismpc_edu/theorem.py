@@ -45,7 +45,7 @@ from .footsteps import FootstepPlan
 from .ismpc import ISMPC
 from .lip import DiscreteLIP
 from .params import GaitParams, RobustParams, preset
-from .restriction import LinearRestriction
+from .restriction import LinearRestriction, Restriction
 
 #: The issue's threshold on the margin (m), on top of the measured noise allowance.
 MARGIN_TOL = 1e-9
@@ -196,11 +196,13 @@ def _residuals(ctrl: ISMPC, out, state: np.ndarray, w_m: np.ndarray
     return eps, np.abs(m.weights @ x - b)
 
 
-def run_adversary(gait: GaitParams, r: float, adversary: Adversary, duration: float = 6.0,
+def run_adversary(gait: GaitParams, r: float | Restriction, adversary: Adversary,
+                  duration: float = 6.0,
                   plan: FootstepPlan | None = None, proposition: int | None = None,
                   label: str = "") -> AdversaryRun:
     """LIP closed loop, MPC re-solved every delta, against ``adversary``.
 
+    ``r`` is the slope of the linear restriction (19), or any :class:`Restriction`.
     At each t_k: the controller gets the state and ``w_m^k`` (the oracle mid-range the
     propositions assume), the adversary then chooses ``Delta w^k`` and ``w_m^{k+1}``
     (knowing the input just computed), the plant integrates (9) exactly over delta.
@@ -221,9 +223,10 @@ def run_adversary(gait: GaitParams, r: float, adversary: Adversary, duration: fl
                              f"got {adversary.delta!r}")
     plan = plan or FootstepPlan.generate(gait)
     prop = proposition or adversary.proposition
-    ctrl = ISMPC(gait, plan, RobustParams(delta_max=adversary.delta_max, r=float(r),
-                                          proposition=prop),
-                 restriction=LinearRestriction(float(r)))
+    restriction = r if isinstance(r, Restriction) else LinearRestriction(float(r))
+    r = float(getattr(restriction, "r", math.nan))
+    ctrl = ISMPC(gait, plan, RobustParams(delta_max=adversary.delta_max, proposition=prop),
+                 restriction=restriction)
     model = DiscreteLIP.build(gait.eta, gait.delta)
     adversary.reset()
     n = int(round(duration / gait.delta))
@@ -268,7 +271,7 @@ def run_adversary(gait: GaitParams, r: float, adversary: Adversary, duration: fl
                         allowance=allowance, feasible=feasible, w=rec["w"], w_m=rec["w_m"],
                         eps=rec["eps"], eq_res=rec["eq_res"], wall_s=time.perf_counter() - t0,
                         extra={"delta_max": adversary.delta_max, "proposition": prop,
-                               "zmp": rec["zmp"]})
+                               "zmp": rec["zmp"], "restriction": restriction})
 
 
 def noise_allowance(margin: np.ndarray, eps: np.ndarray, eq_res: np.ndarray, rho: float,
@@ -299,7 +302,7 @@ def margin_rounding(run: AdversaryRun) -> float:
     region's inputs: the rounding of the margin itself (m)."""
     g = run.gait
     plan = FootstepPlan.generate(g)
-    ctrl = ISMPC(g, plan, None, restriction=LinearRestriction(run.r))
+    ctrl = ISMPC(g, plan, None, restriction=run.extra["restriction"])
     m = ctrl.mats
     ld = np.longdouble
     eta = ld(m.eta)

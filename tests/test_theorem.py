@@ -192,3 +192,24 @@ def test_cli_theorem_quick(capsys, tmp_path):
     assert len(saved["cells"]) == len(QUICK_CELLS)
     assert main(["theorem", "--duration", "0.1"]) == 2
     assert "--duration must be in (0.5, 60]" in capsys.readouterr().err
+
+
+def test_sampled_beta_is_tight_for_an_exponential_restriction():
+    """(A7) for a non-linear R: the saturation level of R = R_sat (1 - e^{-t/0.1}) that
+    makes beta = gamma^max + mu^max^exact holds against the adversary, 1e-6 less does not."""
+    from ismpc_edu.feasibility import restriction_margin
+    from ismpc_edu.restriction import ExponentialRestriction
+
+    g = theorem_gait(0.4, 1.0, 0.05)
+    plan = FootstepPlan.generate(g)
+    unit = restriction_margin(g, ExponentialRestriction(1.0, 0.1), 0.05, 2, form="exact")
+    level = (unit.gamma_max + unit.mu_max) / unit.beta
+    assert level < g.zmp_box / 2  # respects (17)
+
+    def run(f):
+        return run_adversary(g, ExponentialRestriction(level * f, 0.1),
+                             make_adversary("greedy", plan, 0.05, 0.05, 2), 6.0, plan=plan)
+
+    assert run(1 - 1e-6).violations > 0
+    above = run(1 + 1e-6)
+    assert above.violations == 0 and above.infeasible == 0 and above.min_margin > 0
