@@ -557,10 +557,15 @@ def add_parser(sub) -> None:
     """Register ``ismpc-edu theorem`` on the CLI's subparsers."""
     t = sub.add_parser("theorem", help="Props. 1-2 against the adversaries over a grid "
                                        "(docs/theorem_derivation.md)")
+    from .cli_args import bounded_float, bounded_int, output_file
+
     t.add_argument("--quick", action="store_true", help="only the CI cells (QUICK_CELLS)")
-    t.add_argument("--duration", type=float, default=6.0, help="seconds per run")
-    t.add_argument("--lookahead", type=int, default=3, help="receding adversary depth")
-    t.add_argument("--save", metavar="FILE.json", help="write every cell as JSON")
+    t.add_argument("--duration", type=bounded_float(0.5, 60.0, "s", low_open=True),
+                   default=6.0, help="seconds per run (s)")
+    t.add_argument("--lookahead", type=bounded_int(1, 6), default=3,
+                   help="how many delta the receding-horizon adversary looks ahead")
+    t.add_argument("--save", metavar="FILE", type=output_file(".json"),
+                   help="write the verdict and every cell to FILE (.json)")
     t.add_argument("--json", action="store_true", help="print the verdict as JSON")
     t.set_defaults(func=cmd_theorem)
 
@@ -569,8 +574,6 @@ def cmd_theorem(args) -> int:
     import json
     import sys
 
-    if args.duration <= 0.5 or args.duration > 60:
-        raise ParameterError(f"--duration must be in (0.5, 60] s, got {args.duration!r}")
     cells = list(QUICK_CELLS) if args.quick else grid_cells()
     t0 = time.perf_counter()
 

@@ -191,7 +191,8 @@ def test_cli_theorem_quick(capsys, tmp_path):
     saved = json.loads(out.read_text())
     assert len(saved["cells"]) == len(QUICK_CELLS)
     assert main(["theorem", "--duration", "0.1"]) == 2
-    assert "--duration must be in (0.5, 60]" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--duration" in err and "(0.5, 60]" in err
 
 
 def test_sampled_beta_is_tight_for_an_exponential_restriction():
