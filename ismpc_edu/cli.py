@@ -1,4 +1,5 @@
-"""Command line: ismpc-edu {bounds, simulate, bench} (--json for plain data).
+"""Command line: ismpc-edu {bounds, simulate, bench, sweep, map, theorem} (--json for plain
+data).
 
 Every value is checked before any work; a bad one is an error naming the option or the
 --set name you gave, with its allowed range (exit code 2). "ismpc-edu SUBCOMMAND --help"
@@ -205,8 +206,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_bench)
 
     from .sweep.cli import add_sweep_commands
+    from .theorem import add_parser as add_theorem_parser
 
     add_sweep_commands(sub, c)  # sweep, map, bench --sweep
+    add_theorem_parser(sub)
     return finish_parser(p)
 
 
