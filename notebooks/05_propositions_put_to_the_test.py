@@ -117,3 +117,73 @@ def tolerable_delta_max(gait, proposition):
 
 
 check_tolerable_delta_max(tolerable_delta_max)
+
+# %% [markdown]
+# ## Robustness maps from a sweep
+#
+# The sweeps above run in one process and live in memory. For maps over more parameters,
+# `ismpc_edu.sweep` runs the same closed loops on Dask (an embedded cluster with one
+# worker process per core, or a cluster you point it to), and keeps one row per run —
+# every parameter, every metric of `simulate --json` — in a Parquet table that a later
+# run resumes.
+#
+# The map below: the paper's push scenario (a constant lateral push from $t = 2.5$ s,
+# the mid-range estimated by the observer) with the push's magnitude and the restriction
+# slope $r$ as axes ($r_{max} = d/(2T_c) = 0.025$ m/s here), walked by the nominal and the
+# robust IS-MPC. The nominal controller has no restriction: its panel repeats the same
+# run along $r$. (Why not $\Delta^{max}$ on an axis? With $r$ given, $\Delta^{max}$ only
+# enters IS-MPC through $r_{min}$, Eq. (22), which is then unused: a
+# $\Delta^{max} \times r$ map is constant along $\Delta^{max}$.) The same sweep from a
+# terminal:
+#
+# ```toml
+# # maps.toml
+# scenario = "push"
+# controller = ["nominal", "robust"]   # a list at the top level is an axis too
+# duration = 8.0
+# [axes]
+# push_acceleration = [0.2, 0.4, 0.6, 0.8, 1.0, 1.2]
+# r = [0.005, 0.01, 0.015, 0.02, 0.025]
+# ```
+#
+# `ismpc-edu sweep maps.toml --out maps.parquet`, then
+# `ismpc-edu map maps.parquet --x push_acceleration --y r --metric internally_stable
+# --figure map.png`.
+#
+# `load_or_run` reads the table committed next to this notebook
+# (`sweeps/05_robustness_map.parquet`, made by the two commands above) and runs only the
+# runs it lacks; in test mode it runs a reduced sweep instead. The progress widget shows
+# the runs as they finish.
+
+# %%
+from ismpc_edu.sweep import SweepSpec, load_or_run, plot_map
+
+map_spec = SweepSpec(scenario="push", controller=["nominal", "robust"], duration=8.0,
+                     axes={"push_acceleration": [0.2, 0.4, 0.6, 0.8, 1.0, 1.2],
+                           "r": [0.005, 0.01, 0.015, 0.02, 0.025]})
+reduced = SweepSpec(scenario="push", controller=["nominal", "robust"], duration=4.0,
+                    axes={"push_acceleration": [0.4, 1.2], "r": [0.01, 0.025]})
+table = load_or_run(map_spec, "sweeps/05_robustness_map.parquet", test_spec=reduced)
+print(f"{len(table)} runs ({table.attrs['sweep']['source']}); statuses "
+      f"{table['status'].value_counts().to_dict()}")
+table[["controller", "push_acceleration", "r", "internally_stable", "infeasible_steps",
+       "zmp_left_foot", "max_divergence"]].head()
+
+# %% [markdown]
+# Internal stability (the fraction of runs in which $|x_u - x_z|$ stayed bounded; one run
+# per cell here, the push being deterministic) and the number of controller ticks with an
+# infeasible QP:
+
+# %%
+fig_stable = plot_map(table, x="push_acceleration", y="r", metric="internally_stable")
+
+# %%
+fig_ticks = plot_map(table, x="push_acceleration", y="r", metric="infeasible_steps")
+
+# %% [markdown]
+# With the committed table: the nominal controller diverges under every push of the
+# map (its count of infeasible ticks *falls* with the push only because the run stops
+# earlier); the robust one stays internally stable up to 1.0 m/s² for every $r$, with
+# infeasible QPs from 0.8 m/s² on (a push far outside the class
+# $\Delta^{max} = 0.08$ m/s² at its onset). Try `metric="zmp_left_foot"`, or another
+# axis: any `GaitParams`, `RobustParams` or `ScenarioOptions` field.

@@ -113,3 +113,22 @@ def test_map_table_aggregates_over_seeds_and_plots(tmp_path):
     assert len(fig.axes) == 3  # two panels and the colour bar
     assert [a.get_title() for a in fig.axes[:2]] == ["controller = nominal",
                                                      "controller = robust"]
+
+
+def test_progress_widget_follows_the_sweep(tmp_path):
+    from ismpc_edu.widgets.sweep_progress import SweepProgress
+
+    out = tmp_path / "maps.parquet"
+    spec = tiny_spec(axes={"delta_max": [0.02], "seed": [0]})  # 2 LIP ok, 2 DART errors
+    bar = SweepProgress()
+    seen: list[int] = []
+    update = bar.update
+    bar.update = lambda done, failed: (seen.append(done), update(done, failed))
+    run_sweep(spec, out=out, scheduler="serial", progress=bar)
+    assert seen == [1, 2, 3, 4]
+    assert bar.bar.max == 4 and bar.bar.value == 4
+    assert bar.bar.bar_style == "warning"  # two runs failed
+    assert "<b>4/4</b> runs" in bar.label.value and "2 failed" in bar.label.value
+    again = SweepProgress()
+    run_sweep(spec, out=out, scheduler="serial", progress=again)
+    assert again.bar.value == 4 and "4 from the table" in again.label.value

@@ -12,13 +12,15 @@ each writing its Parquet table, interleaved over ``repeats`` rounds (the order a
 so that the load of the machine hits all three alike; medians are reported. The clusters
 are started once (their start-up time is reported apart: it does not grow with the
 sweep). ``overhead`` is the 1-worker sweep's time over the bare loop's, minus 1 (target
-<= 10 %); ``ratio`` is runs/s with 2 workers over runs/s with 1 (target >= 1.7 on 2
-cores; a machine shared with other jobs gives less, see ``loadavg``).
+<= 10 %); ``time_outside_runs_1_worker`` is the 1-worker sweep's wall time over the sum
+of its runs' own times (``elapsed_s``), minus 1: the engine's share (scheduling,
+transfers, the table), less sensitive to other jobs than two separate timings;
+``ratio`` is runs/s with 2 workers over runs/s with 1 (target >= 1.7 on 2 cores; a
+machine shared with other jobs gives less, see ``loadavg``).
 """
 
 from __future__ import annotations
 
-import logging
 import os
 import tempfile
 import time
@@ -27,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from .engine import default_workers, run_sweep
+from .engine import default_workers, local_cluster, run_sweep
 from .spec import SweepSpec
 
 RATIO_TARGET = 1.7
@@ -55,7 +57,7 @@ def bare_loop(spec: SweepSpec) -> float:
 
 def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
     """Everything ``ismpc-edu bench --sweep`` prints (see the module docstring)."""
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     spec = bench_spec(duration)
     n = spec.n_runs
@@ -64,13 +66,12 @@ def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
     clusters = []
     start_s: dict[str, float] = {}
     walls: dict[str, list[float]] = {"bare": [], "1": [], "2": []}
+    in_runs: dict[str, list[float]] = {"1": [], "2": []}
     tasks: dict[str, int] = {}
     try:
         for k in ("1", "2"):
             t0 = time.perf_counter()
-            cl = LocalCluster(n_workers=int(k), threads_per_worker=1, processes=True,
-                              dashboard_address=":0", scheduler_kwargs={"dashboard": False},
-                              silence_logs=logging.ERROR)
+            cl = local_cluster(int(k))
             clusters.append(cl)
             clients[k] = Client(cl, set_as_default=False)
             start_s[k] = time.perf_counter() - t0
@@ -90,6 +91,7 @@ def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
                     t0 = time.perf_counter()
                     table = run_sweep(spec, out=out, scheduler=clients[k], progress=False)
                     walls[k].append(time.perf_counter() - t0)
+                    in_runs[k].append(float(table["elapsed_s"].sum()))
                     tasks[k] = int(table.attrs["sweep"]["tasks"])
                     if int((table["status"] != "ok").sum()):
                         raise RuntimeError(f"bench sweep had failed runs: "
@@ -103,6 +105,9 @@ def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
     rps = {k: n / med[k] for k in ("1", "2")}
     ratio = rps["2"] / rps["1"]
     overhead = med["1"] / med["bare"] - 1.0
+    # load-robust view of the same: 1 worker's wall time outside run_one, per run time
+    outside = float(np.median([w / r - 1.0 for w, r in zip(walls["1"], in_runs["1"],
+                                                             strict=True)]))
     return {
         "runs": n, "run_duration_s": duration, "repeats": repeats,
         "runs_per_s": rps, "bare_loop_runs_per_s": n / med["bare"],
@@ -110,6 +115,7 @@ def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
         "ratio_meets_target": bool(ratio >= RATIO_TARGET),
         "overhead_vs_bare_loop": overhead, "overhead_target": OVERHEAD_TARGET,
         "overhead_meets_target": bool(overhead <= OVERHEAD_TARGET),
+        "time_outside_runs_1_worker": outside,
         "median_wall_s": med, "wall_s": walls, "tasks": tasks,
         "cluster_start_s": start_s, "cores": default_workers(),
         "loadavg_1min_before_after": [load0[0], os.getloadavg()[0]],

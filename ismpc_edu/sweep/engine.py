@@ -189,7 +189,7 @@ def _dask_text_bar(futures: list, address: str) -> threading.Thread:
 def connect(scheduler: Any = None, workers: int | None = None) -> Iterator[Any]:
     """A :class:`distributed.Client`: to ``scheduler`` (an address or a Client), or to an
     embedded LocalCluster of ``workers`` processes that is closed afterwards."""
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler is not None and not isinstance(scheduler, str):
         if isinstance(scheduler, Client):
@@ -208,12 +208,22 @@ def connect(scheduler: Any = None, workers: int | None = None) -> Iterator[Any]:
     n = workers or default_workers()
     if n < 1 or n > 1024:
         raise ParameterError(f"workers must be in [1, 1024], got {n!r}")
-    # ":0": the scheduler's HTTP server (health, metrics) on a free port, never 8787
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                      dashboard_address=":0", scheduler_kwargs={"dashboard": False},
-                      silence_logs=logging.ERROR) as cluster, \
-            Client(cluster, set_as_default=False) as client:
+    with local_cluster(n) as cluster, Client(cluster, set_as_default=False) as client:
         yield client
+
+
+def local_cluster(n_workers: int) -> Any:
+    """The embedded cluster: ``n_workers`` single-threaded worker processes, no dashboard
+    (the scheduler's HTTP server, for health and metrics, on a free port: never 8787),
+    no statistical profiler in the workers (it samples every 10 ms under the GIL; the
+    profile is only shown by a dashboard)."""
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                            dashboard_address=":0", scheduler_kwargs={"dashboard": False},
+                            silence_logs=logging.ERROR)
 
 
 @dataclass
