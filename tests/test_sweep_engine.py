@@ -132,3 +132,31 @@ def test_progress_widget_follows_the_sweep(tmp_path):
     again = SweepProgress()
     run_sweep(spec, out=out, scheduler="serial", progress=again)
     assert again.bar.value == 4 and "4 from the table" in again.label.value
+
+
+def test_batches_dart_alone_lip_by_cost():
+    from ismpc_edu.sweep.engine import make_batches
+
+    runs = tiny_spec(duration=2.0).runs()  # 8 LIP runs, then 8 DART runs
+    batches = make_batches(runs, cost_per_sim_s=0.05, batch_seconds=0.5, n_workers=1)
+    lip = [b for b in batches if b[0].plant == "lip"]
+    dart = [b for b in batches if b[0].plant == "dart"]
+    assert [len(b) for b in dart] == [1] * 8
+    assert all(r.plant == "lip" for b in lip for r in b)
+    # each LIP task reaches the 0.5 s target: 0.05 s/s x 2 s = 0.1 s per run, 5 per task
+    assert [len(b) for b in lip] == [5, 3]
+    flat = [r.params_hash for b in batches for r in b]
+    assert sorted(flat) == sorted(r.params_hash for r in runs)  # each run once
+    assert [r.params_hash for b in lip for r in b] == [r.params_hash for r in runs[:8]]
+    # a sweep shorter than 0.5 s per worker is split evenly over the workers
+    small = make_batches(runs[:8], cost_per_sim_s=0.01, batch_seconds=0.5, n_workers=2)
+    assert [len(b) for b in small] == [4, 4]
+
+
+def test_metrics_keep_only_the_named_summary_keys():
+    spec = tiny_spec(plant="lip", controller="robust", axes={"seed": [0]},
+                     metrics=["infeasible_steps", "internally_stable"])
+    table = run_sweep(spec, scheduler="serial", progress=False)
+    assert {"infeasible_steps", "internally_stable"} <= set(table.columns)
+    assert "max_divergence" not in table.columns and "label" not in table.columns
+    assert table["delta_max"].tolist() == [0.08]  # the random scenario's base Delta^max

@@ -11,8 +11,9 @@ axis is any of
   :func:`dataclasses.fields`, so new scenario knobs are sweepable as soon as they exist).
 
 A list is an axis, a scalar a fixed value; ``{start, stop, num}`` is ``numpy.linspace``
-and ``{start, stop, step}`` an inclusive ``arange``. The runs are the product of all axes,
-in the order the axes are written (the last one varies fastest). Every value is checked
+and ``{start, stop, step}`` an inclusive ``arange``. The runs are the product of all axes:
+the base fields first (plant, scenario, controller, preset, seed, duration), then the
+other axes in the order they are written; the last one varies fastest. Every value is checked
 up front with the parameter's own validation, so a bad spec fails before any run with a
 :class:`~ismpc_edu.exceptions.ParameterError` naming the field and its range.
 
