@@ -62,7 +62,8 @@ def test_ranges_scenario_options_and_fixed_values():
 
 
 @pytest.mark.parametrize("doc, message", [
-    ({"axes": {"delta_max": [0.02, 50.0]}}, r"delta_max must be in \[0, 20\] m/s\^2, got 50"),
+    ({"axes": {"delta_max": [0.02, 50.0]}},
+     r"^axis delta_max=50\.0: delta_max must be in \[0, 20\] m/s\^2, got 50"),
     ({"axes": {"push_acceleration": [1.0, 12.0]}}, r"push_acceleration must be in \[0, 10\]"),
     ({"axes": {"r": [-0.1]}}, r"r must be in \[0, 10\] m/s"),
     ({"axes": {"com_height": [0.01]}}, r"com_height must be in \[0.05, 3\] m"),
@@ -75,7 +76,10 @@ def test_ranges_scenario_options_and_fixed_values():
     ({"axes": {"delta_max": []}}, r"axis delta_max is empty"),
     # a combination: each value is valid alone, not together (T_p >= T_c)
     ({"axes": {"control_horizon": [1.0, 2.5]}},
-     r"run with control_horizon=2\.5: preview_horizon must be in \[2\.5, 20\] s, got 2"),
+     r"run with control_horizon=2\.5: preview_horizon \(T_p\) = 2 s must be >= "
+     r"control_horizon \(T_c\) = 2\.5 s"),
+    # the paper's symbols of --set are axis names too
+    ({"axes": {"Delta_max": [0.1, 30.0]}}, r"Delta_max=30\.0: delta_max must be in \[0, 20\]"),
 ])
 def test_spec_errors_name_the_field_and_range(doc, message):
     with pytest.raises(ParameterError, match=message):

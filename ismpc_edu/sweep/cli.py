@@ -79,34 +79,40 @@ def cmd_bench_sweep(args: argparse.Namespace) -> int:
 
 def add_sweep_commands(sub: Any, bench: argparse.ArgumentParser) -> None:
     """Add ``sweep`` and ``map`` to the sub-commands, and ``--sweep`` to ``bench``."""
+    from ..cli_args import bounded_int, output_file
+
     s = sub.add_parser("sweep", help="run a sweep spec (TOML) on Dask into a Parquet table")
     s.add_argument("spec", metavar="SPEC.toml", help="sweep spec (see ismpc_edu.sweep.spec)")
     s.add_argument("--out", required=True, metavar="FILE.parquet",
+                   type=output_file(".parquet"),
                    help="results table; runs already in it are skipped (resume)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="tcp://host:8786 of a running Dask scheduler, or 'serial' (no "
                         "Dask); default: a local cluster sized to this machine")
-    s.add_argument("--workers", type=int, default=None,
+    s.add_argument("--workers", type=bounded_int(1, 1024), default=None,
                    help="worker processes of the local cluster (default: one per core)")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.add_argument("--json", action="store_true", help="print the summary as JSON")
     s.set_defaults(func=cmd_sweep)
 
     m = sub.add_parser("map", help="draw a map of a metric from a sweep table")
-    m.add_argument("table", metavar="TABLE.parquet")
+    m.add_argument("table", metavar="TABLE.parquet",
+                   help="a sweep table (written by ismpc-edu sweep --out)")
     m.add_argument("--x", required=True, help="column on the x axis (e.g. delta_max)")
     m.add_argument("--y", required=True, help="column on the y axis (e.g. r)")
     m.add_argument("--metric", required=True,
                    help="metric column (a key of simulate --json, e.g. infeasible_steps)")
     m.add_argument("--facet", default="controller",
                    help="one panel per value of this column ('none': one panel)")
-    m.add_argument("--agg", default="mean", choices=["mean", "max", "min", "median", "sum"])
-    m.add_argument("--figure", metavar="FILE.png", help="write the figure")
+    m.add_argument("--agg", default="mean", choices=["mean", "max", "min", "median", "sum"],
+                   help="how the runs of a cell (seeds, other axes) are combined")
+    m.add_argument("--figure", metavar="FILE.png", type=output_file(".png", ".pdf", ".svg"),
+                   help="write the figure")
     m.add_argument("--json", action="store_true", help="print the grids as JSON")
     m.set_defaults(func=cmd_map)
 
     bench.add_argument("--sweep", action="store_true",
                        help="only the sweep benchmark: a 200-run LIP sweep with 1 and 2 "
                             "Dask workers against a bare loop")
-    bench.add_argument("--sweep-repeats", type=int, default=3,
+    bench.add_argument("--sweep-repeats", type=bounded_int(1, 50), default=3,
                        help="repeats of the sweep benchmark (medians)")

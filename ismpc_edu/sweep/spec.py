@@ -302,20 +302,22 @@ class SweepSpec:
             if name in BASE_FIELDS:
                 continue
             for v in values:
-                if name in opt_names:
-                    _scenario_options({name: v})
-                    continue
                 try:
-                    apply_overrides(base_gait, base_robust, {name: _as_override(v)})
+                    if name in opt_names:
+                        _scenario_options({name: v})
+                    else:
+                        apply_overrides(base_gait, base_robust, {name: _as_override(v)})
                 except ParameterError as exc:
-                    if "unknown parameter" in str(exc):
+                    body = _body(exc)
+                    if body.startswith("unknown parameter"):
                         raise ParameterError(
                             f"unknown sweep axis {name!r}; known: base fields "
-                            f"{list(BASE_FIELDS)}, parameters {sorted(parameter_names())}, "
-                            f"scenario options {sorted(opt_names)}") from exc
-                    if _depends_on_others(exc, name):
-                        continue  # a range relative to another field: checked per run
-                    raise
+                            f"{list(BASE_FIELDS)}, parameters {sorted(parameter_names())} "
+                            f"(and the aliases of --set), scenario options "
+                            f"{sorted(opt_names)}") from None
+                    if not body.startswith(name):
+                        continue  # about another field (a relative range): checked per run
+                    raise ParameterError(f"axis {name}={v!r}: {body}") from None
 
     # ------------------------------------------------------------------ runs
     def runs(self) -> list[RunConfig]:
@@ -348,7 +350,8 @@ class SweepSpec:
                 options = _scenario_options(opts)
             except ParameterError as exc:
                 where = ", ".join(f"{k}={point[k]!r}" for k in names if k in varying)
-                raise ParameterError(f"run with {where or 'the base values'}: {exc}") from exc
+                raise ParameterError(f"run with {where or 'the base values'}: {_body(exc)}"
+                                     ) from None
             seed, duration = int(point["seed"]), float(point["duration"])
             h = params_hash(plant, point["scenario"], point["controller"], preset_name, seed,
                             duration, gait, robust, options)
@@ -384,7 +387,10 @@ def _scenario_options(values: Mapping[str, Any]) -> ScenarioOptions:
     return dataclasses.replace(base, **changes)
 
 
-def _depends_on_others(exc: ParameterError, name: str) -> bool:
-    """Whether the error is about another field than ``name`` (e.g. setting
-    control_horizon alone can violate preview_horizon's range, which depends on it)."""
-    return not str(exc).startswith(name)
+def _body(exc: ParameterError) -> str:
+    """The message without the ``--set NAME=VALUE: `` prefix of ``apply_overrides`` (the
+    sweep says which axis value or run it is about)."""
+    msg = str(exc)
+    if msg.startswith("--set ") and ": " in msg:
+        return msg.split(": ", 1)[1]
+    return msg
