@@ -10,6 +10,8 @@ module                 concept
 :mod:`.maps`           :func:`plot_map`: a metric over two parameters, faceted
 :mod:`.cache`          :func:`load_or_run` for the notebooks
 :mod:`.bench`          ``ismpc-edu bench --sweep``: scaling with workers, overhead
+:mod:`.workers`        the worker plugin (imports the package once per worker)
+:mod:`.cli`            ``ismpc-edu sweep``, ``ismpc-edu map``, ``bench --sweep``
 =====================  ==========================================================
 
 Example::

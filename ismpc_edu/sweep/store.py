@@ -3,7 +3,8 @@
 :class:`ResultStore` keeps the rows of a file (those of earlier sweeps too: a file can
 hold several specs) and rewrites the file **atomically** (a temporary file, then
 ``os.replace``) whenever new rows have arrived and ``flush_every`` seconds have passed,
-and at the end. A reader never sees a half-written file; a killed worker loses only its
+and at the end (a table whose rewrite takes ``w`` seconds is rewritten at most every
+``10 w``). A reader never sees a half-written file; a killed worker loses only its
 unfinished run (finished rows are in the driver, and on disk at the next flush); a killed
 driver loses at most the last ``flush_every`` seconds.
 
@@ -54,7 +55,8 @@ class ResultStore:
     path : str, Path or None
         The Parquet file; None keeps the rows in memory only.
     flush_every : float
-        Least time between two rewrites of the file (s); 0 writes at every new row batch.
+        Least time between two rewrites of the file (s), raised to 10x the time the last
+        rewrite took; 0 writes at every new row batch, however long it takes.
     """
 
     def __init__(self, path: str | Path | None = None, flush_every: float = 1.0) -> None:
@@ -66,6 +68,7 @@ class ResultStore:
         self._columns: list[str] = []
         self._dirty = False
         self._last_flush = 0.0
+        self._write_s = 0.0
         if self.path is not None and self.path.is_file():
             old = read_table(self.path)
             self._columns = list(old.columns)
@@ -116,11 +119,14 @@ class ResultStore:
         if self.path is None or not self._dirty:
             return
         now = time.monotonic()
-        if not force and now - self._last_flush < self.flush_every:
+        gap = max(self.flush_every, 10 * self._write_s) if self.flush_every > 0 else 0.0
+        if not force and now - self._last_flush < gap:
             return
         self.path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
         self.frame().to_parquet(tmp, engine="pyarrow", index=False)
         os.replace(tmp, self.path)
         self._dirty = False
-        self._last_flush = now
+        self._last_flush = time.monotonic()
+        # a big table is rewritten less often: writing stays under ~10 % of the time
+        self._write_s = self._last_flush - now
