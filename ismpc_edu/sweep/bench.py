@@ -12,7 +12,10 @@ each writing its Parquet table, interleaved over ``repeats`` rounds (the order a
 so that the load of the machine hits all three alike; medians are reported. The clusters
 are started once (their start-up time is reported apart: it does not grow with the
 sweep). ``overhead`` is the 1-worker sweep's time over the bare loop's, minus 1 (target
-<= 10 %); ``time_outside_runs_1_worker`` is the 1-worker sweep's wall time over the sum
+<= 10 %); ``cpu_overhead_vs_bare_loop`` the same with CPU time (all threads of the
+worker, its nanny and this process, which holds the scheduler and the client) instead of
+wall time: CPU time does not count the waits for a core that other jobs cause;
+``time_outside_runs_1_worker`` is the 1-worker sweep's wall time over the sum
 of its runs' own times (``elapsed_s``), minus 1: the engine's share (scheduling,
 transfers, the table), less sensitive to other jobs than two separate timings;
 ``ratio`` is runs/s with 2 workers over runs/s with 1 (target >= 1.7 on 2 cores; a
@@ -44,15 +47,31 @@ def bench_spec(duration: float = 10.0) -> SweepSpec:
                            "r": [0.01, 0.02, 0.03, 0.04]})
 
 
-def bare_loop(spec: SweepSpec) -> float:
-    """Wall time (s) of the spec's runs as a plain loop of ``run_scenario``."""
+def bare_loop(spec: SweepSpec) -> tuple[float, float]:
+    """Wall and CPU time (s) of the spec's runs as a plain loop of ``run_scenario``."""
     from ..simulate import run_scenario
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for c in spec.runs():
         run_scenario(c.scenario, c.controller, gait=c.gait, robust=c.robust,
                      duration=c.duration, seed=c.seed, scenario_options=c.options).summary()
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
+def process_cpu_seconds() -> float:
+    """CPU time (user + system, all threads) of the calling process so far (s)."""
+    import psutil
+
+    t = psutil.Process().cpu_times()
+    return float(t.user + t.system)
+
+
+def cluster_cpu_seconds(client: Any) -> float:
+    """CPU time of every worker and nanny process of a cluster plus this process (which
+    holds the LocalCluster's scheduler and the client) (s)."""
+    workers = client.run(process_cpu_seconds)
+    nannies = client.run(process_cpu_seconds, nanny=True)
+    return sum(workers.values()) + sum(nannies.values()) + process_cpu_seconds()
 
 
 def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
@@ -66,6 +85,7 @@ def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
     clusters = []
     start_s: dict[str, float] = {}
     walls: dict[str, list[float]] = {"bare": [], "1": [], "2": []}
+    cpus: dict[str, list[float]] = {"bare": [], "1": [], "2": []}
     in_runs: dict[str, list[float]] = {"1": [], "2": []}
     tasks: dict[str, int] = {}
     try:
@@ -85,12 +105,16 @@ def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
                 order = ["bare", "1", "2"] if rep % 2 == 0 else ["2", "1", "bare"]
                 for k in order:
                     if k == "bare":
-                        walls[k].append(bare_loop(spec))
+                        wall, cpu = bare_loop(spec)
+                        walls[k].append(wall)
+                        cpus[k].append(cpu)
                         continue
                     out = Path(tmp) / f"sweep_{k}_{rep}.parquet"
+                    c0 = cluster_cpu_seconds(clients[k])
                     t0 = time.perf_counter()
                     table = run_sweep(spec, out=out, scheduler=clients[k], progress=False)
                     walls[k].append(time.perf_counter() - t0)
+                    cpus[k].append(cluster_cpu_seconds(clients[k]) - c0)
                     in_runs[k].append(float(table["elapsed_s"].sum()))
                     tasks[k] = int(table.attrs["sweep"]["tasks"])
                     if int((table["status"] != "ok").sum()):
@@ -105,7 +129,9 @@ def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
     rps = {k: n / med[k] for k in ("1", "2")}
     ratio = rps["2"] / rps["1"]
     overhead = med["1"] / med["bare"] - 1.0
-    # load-robust view of the same: 1 worker's wall time outside run_one, per run time
+    # load-robust views of the same: CPU time of all processes, and wall time outside runs
+    cpu = {k: float(np.median(v)) for k, v in cpus.items()}
+    cpu_overhead = cpu["1"] / cpu["bare"] - 1.0
     outside = float(np.median([w / r - 1.0 for w, r in zip(walls["1"], in_runs["1"],
                                                              strict=True)]))
     return {
@@ -115,8 +141,9 @@ def bench_sweep(repeats: int = 3, duration: float = 10.0) -> dict[str, Any]:
         "ratio_meets_target": bool(ratio >= RATIO_TARGET),
         "overhead_vs_bare_loop": overhead, "overhead_target": OVERHEAD_TARGET,
         "overhead_meets_target": bool(overhead <= OVERHEAD_TARGET),
+        "cpu_overhead_vs_bare_loop": cpu_overhead, "median_cpu_s": cpu,
         "time_outside_runs_1_worker": outside,
-        "median_wall_s": med, "wall_s": walls, "tasks": tasks,
+        "median_wall_s": med, "wall_s": walls, "cpu_s": cpus, "tasks": tasks,
         "cluster_start_s": start_s, "cores": default_workers(),
         "loadavg_1min_before_after": [load0[0], os.getloadavg()[0]],
     }

@@ -238,8 +238,9 @@ class _Tally:
 
 
 def _run_dask(client: Any, todo: list[RunConfig], spec: SweepSpec, store: ResultStore,
-              tally: _Tally, bar: Any, text_bar: bool) -> int:
-    """Submit the batches, collect rows as tasks finish; returns the number of tasks."""
+              tally: _Tally, bar: Any, text_bar: bool) -> tuple[int, int]:
+    """Submit the batches, collect rows as tasks finish; returns the number of Dask tasks
+    and of pilot runs (run in this process to measure the cost of a run)."""
     from distributed import as_completed
 
     def on_rows(rows: list[dict[str, Any]]) -> None:
@@ -250,9 +251,11 @@ def _run_dask(client: Any, todo: list[RunConfig], spec: SweepSpec, store: Result
 
     client.register_plugin(ImportPackage(dart=any(r.plant == "dart" for r in todo)),
                            name=ImportPackage.name)
+    n_todo = len(todo)
     cost, todo = _pilot(todo, spec.metrics, store, on_rows)
+    pilot = n_todo - len(todo)
     if not todo:
-        return 0
+        return 0, pilot
     n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
     batches = make_batches(todo, cost, spec.batch_seconds, n_workers)
     token = uuid.uuid4().hex[:8]
@@ -280,7 +283,7 @@ def _run_dask(client: Any, todo: list[RunConfig], spec: SweepSpec, store: Result
         if th is not None:
             th.join(timeout=2.0)
             print()
-    return len(batches)
+    return len(batches), pilot
 
 
 def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = None,
@@ -308,19 +311,21 @@ def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = N
     -------
     pandas.DataFrame
         The rows of this spec's runs, in the spec's order; ``.attrs["sweep"]`` says how
-        many runs there were, were skipped, ran, failed, and the tasks and wall time.
+        many runs there were, were skipped, ran, failed, the Dask tasks, the pilot runs
+        (run here to measure a LIP run's cost) and the wall time.
     """
     if not isinstance(spec, SweepSpec):
         raise ParameterError(f"spec must be a SweepSpec, got {type(spec).__name__}")
     runs = spec.runs()
     store = ResultStore(out, flush_every=flush_every)
     finished = store.finished()
-    todo = [r for r in runs if r.params_hash not in finished]
+    # (a value given twice on an axis gives the same run twice: it runs once)
+    todo = list({r.params_hash: r for r in runs if r.params_hash not in finished}.values())
     serial = scheduler == "serial"
     bar, text_bar = _make_progress(progress, serial)
     tally = _Tally(total=len(runs), done=len(runs) - len(todo))
     t0 = time.perf_counter()
-    tasks = 0
+    tasks = pilot = 0
     bar.start(len(runs), tally.done)
     try:
         if todo and serial:
@@ -332,7 +337,7 @@ def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = N
             tasks = len(todo)
         elif todo:
             with connect(scheduler, workers) as client:
-                tasks = _run_dask(client, todo, spec, store, tally, bar, text_bar)
+                tasks, pilot = _run_dask(client, todo, spec, store, tally, bar, text_bar)
     finally:
         store.order(r.params_hash for r in runs)
         store.flush(force=True)
@@ -341,6 +346,6 @@ def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = N
     failed = int((table["status"] != "ok").sum()) if len(table) else 0
     table.attrs["sweep"] = {"runs": len(runs), "skipped": len(runs) - len(todo),
                             "ran": len(todo), "failed": failed, "tasks": tasks,
-                            "wall_s": time.perf_counter() - t0,
-                            "runs_per_task": (len(todo) / tasks) if tasks else None}
+                            "pilot_runs": pilot, "wall_s": time.perf_counter() - t0,
+                            "runs_per_task": ((len(todo) - pilot) / tasks) if tasks else None}
     return table
