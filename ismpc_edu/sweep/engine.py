@@ -212,15 +212,25 @@ def connect(scheduler: Any = None, workers: int | None = None) -> Iterator[Any]:
         yield client
 
 
+#: Dask settings of the embedded cluster: no statistical profiler in the workers (it
+#: samples every 10 ms under the GIL; only a dashboard shows it) and slower bookkeeping
+#: ticks (event-loop check 20 ms -> 200 ms, system monitor 0.5 s -> 2 s, the nanny's
+#: memory check 0.1 s -> 1 s): measured here, an idle 1-worker cluster then burns 0.3 s
+#: of CPU per 10 s instead of 1.0 s, CPU that a loaded machine takes from the runs.
+QUIET = {"distributed.worker.profile.enabled": False,
+         "distributed.admin.tick.interval": "200ms",
+         "distributed.admin.system-monitor.interval": "2s",
+         "distributed.worker.memory.monitor-interval": "1s"}
+
+
 def local_cluster(n_workers: int) -> Any:
     """The embedded cluster: ``n_workers`` single-threaded worker processes, no dashboard
     (the scheduler's HTTP server, for health and metrics, on a free port: never 8787),
-    no statistical profiler in the workers (it samples every 10 ms under the GIL; the
-    profile is only shown by a dashboard)."""
+    with the :data:`QUIET` settings."""
     import dask
     from distributed import LocalCluster
 
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    with dask.config.set(QUIET):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                             dashboard_address=":0", scheduler_kwargs={"dashboard": False},
                             silence_logs=logging.ERROR)
