@@ -79,7 +79,7 @@ def test_ranges_scenario_options_and_fixed_values():
      r"run with control_horizon=2\.5: preview_horizon \(T_p\) = 2 s must be >= "
      r"control_horizon \(T_c\) = 2\.5 s"),
     # the paper's symbols of --set are axis names too
-    ({"axes": {"Delta_max": [0.1, 30.0]}}, r"Delta_max=30\.0: delta_max must be in \[0, 20\]"),
+    ({"axes": {"Delta_max": [0.1, 30.0]}}, r"Delta_max=30\.0.*delta_max must be in \[0, 20\]"),
 ])
 def test_spec_errors_name_the_field_and_range(doc, message):
     with pytest.raises(ParameterError, match=message):

@@ -114,5 +114,5 @@ def add_sweep_commands(sub: Any, bench: argparse.ArgumentParser) -> None:
     bench.add_argument("--sweep", action="store_true",
                        help="only the sweep benchmark: a 200-run LIP sweep with 1 and 2 "
                             "Dask workers against a bare loop")
-    bench.add_argument("--sweep-repeats", type=bounded_int(1, 50), default=3,
+    bench.add_argument("--sweep-repeats", type=bounded_int(1, 100), default=3,
                        help="repeats of the sweep benchmark (medians)")
