@@ -57,12 +57,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         res = run_scenario(args.scenario, args.controller, gait=gait, robust=robust,
                            duration=args.duration, seed=args.seed, solver=args.solver)
     else:
-        from .dart.simulate_dart import DartOptions, run_dart_scenario
+        from .dart.simulate_dart import run_dart_scenario
 
-        opts = DartOptions(record_every=3 if args.html else 0)
-        res = run_dart_scenario(args.scenario, args.controller, gait=gait, robust=robust,
-                                duration=args.duration, seed=args.seed,
-                                progress=not args.json, options=opts)
+        kw = dict(gait=gait, robust=robust, duration=args.duration, seed=args.seed,
+                  progress=not args.json)
+        if args.html:
+            from .viz.dart_recording import record_dart_scenario
+
+            res = record_dart_scenario(args.scenario, args.controller, every=3, **kw)
+        else:
+            res = run_dart_scenario(args.scenario, args.controller, **kw)
     if args.html:
         from .viz.recording import write_html
 

@@ -3,7 +3,7 @@
 import json
 
 from ismpc_edu.cli import main
-from ismpc_edu.dart.compare import compare_dart
+from ismpc_edu.viz.dart_recording import compare_dart_page
 
 DART_KEYS = {"feasible", "infeasible_steps", "first_infeasible_time", "internally_stable",
              "max_zmp_violation", "zmp_left_foot", "steps_completed", "wall_s",
@@ -36,7 +36,7 @@ def test_html_needs_dart(capsys, tmp_path):
 
 
 def test_compare_push_side_by_side():
-    c = compare_dart("push", duration=4.5)
+    c = compare_dart_page("push", duration=4.5)
     nominal, robust = c.table()
     assert nominal["fell"] and not robust["fell"]
     assert robust["steps_completed"] > nominal["steps_completed"]

@@ -1,13 +1,16 @@
 """Nominal against robust IS-MPC on the DART NAO, side by side (the paper's video).
 
-:func:`compare_dart` runs both controllers on the same scenario with MeshCat recording on
-and returns the two results and a self-contained page with both robots in one scene
-(nominal on the left, +y; robust on the right, -y).
+:func:`compare_dart` runs both controllers on the same scenario and returns the two results
+and, when a view supplies one, a page with both robots in one scene.  ``dart/`` imports no
+view: :func:`ismpc_edu.viz.dart_recording.compare_dart_page` passes the MeshCat recorders
+and the page builder (nominal on the left, +y; robust on the right, -y).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 from ..params import GaitParams, RobustParams
 from ..result import SimulationResult
@@ -40,20 +43,21 @@ class ComparedRuns:
 
 def compare_dart(scenario: str = "push", duration: float = 10.0,
                  gait: GaitParams | None = None, robust: RobustParams | None = None,
-                 seed: int = 0, record_every: int = 3, separation: float = 0.35,
-                 progress: bool = False) -> ComparedRuns:
-    """Run nominal and robust IS-MPC on the DART NAO and build the side-by-side page."""
-    from ..viz.recording import animation_html
+                 seed: int = 0, progress: bool = False,
+                 callbacks: dict[str, Callable[[Any, Any], None]] | None = None,
+                 page: Callable[[dict[str, SimulationResult]], str] | None = None,
+                 options: DartOptions | None = None) -> ComparedRuns:
+    """Run nominal and robust IS-MPC on the DART NAO (same scenario, seed and options).
 
-    opts = DartOptions(record_every=record_every)
+    ``callbacks`` maps a controller to its per-tick callback (e.g. a MeshCat recorder);
+    ``page(runs)`` builds the side-by-side page from the two results (``html`` is ``""``
+    without it).
+    """
     runs = {}
     for controller in ("nominal", "robust"):
+        cb = (callbacks or {}).get(controller)
         runs[controller] = run_dart_scenario(scenario, controller, gait=gait, robust=robust,
-                                             duration=duration, seed=seed, options=opts,
-                                             progress=progress)
-    recs = [runs["nominal"].extra["recording"], runs["robust"].extra["recording"]]
-    recs[0].name, recs[1].name = "nominal", "robust"
-    html = animation_html(recs, offsets=[(0.0, separation / 2, 0.0),
-                                         (0.0, -separation / 2, 0.0)],
-                          title=f"nominal (left) vs robust (right) IS-MPC, {scenario}")
+                                             duration=duration, seed=seed, options=options,
+                                             progress=progress, callback=cb)
+    html = page(runs) if page is not None else ""
     return ComparedRuns(runs["nominal"], runs["robust"], html)

@@ -34,16 +34,16 @@ rectangle; the sole box of this model is 0.02 m in front of the ankle, so the so
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from ismpc_edu.dart.closed_loop import DartClosedLoop, DartTick, TickCallback
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.plan import Footstep as DartFootstep
 from ismpc_edu.dart.plan import WalkPlan
-from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT, DartWalker
+from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT, PUSH_POINTS
 from ismpc_edu.dart.world import PhysicsOptions
 from ismpc_edu.dart.world import RampTerrain as DartRamps
 from ismpc_edu.disturbances import Disturbance
@@ -53,17 +53,11 @@ from ismpc_edu.footsteps import FootstepPlan
 from ismpc_edu.ismpc import ISMPC
 from ismpc_edu.observer import DisturbanceObserver, ObserverParams
 from ismpc_edu.params import GaitParams, RobustParams
-from ismpc_edu.result import SERIES, SimulationResult, fill_derived_series, record_tick
-from ismpc_edu.scenarios import (
-    CONTROLLERS,
-    MIDRANGE_SOURCES,
-    Scenario,
-    ScenarioOptions,
-    make_scenario,
-)
+from ismpc_edu.result import SimulationResult
+from ismpc_edu.scenarios import MIDRANGE_SOURCES, Scenario, ScenarioOptions
 
 __all__ = ["DartOptions", "simulate_dart", "run_dart_scenario", "walk_plan_from_footsteps",
-           "terrain_from_disturbance"]
+           "terrain_from_disturbance", "check_dart_gait", "DartClosedLoop"]
 
 
 @dataclass(frozen=True)
@@ -95,11 +89,9 @@ class DartOptions:
         when w_m = 0 (ramps): the model then feels the slope as the robot does. Measured
         (10 s ramps, seed 0): nominal 378 infeasible QPs, falls at 8.03 s; robust 845,
         falls at 8.45 s; with the default both walk 18 steps.
-    record_every : int
-        Record a MeshCat frame every ``record_every`` ticks (0: no recording); the
-        :class:`~ismpc_edu.viz.recording.RecordedRun` lands in ``result.extra["recording"]``.
-    record_rgba : (4,) floats or None
-        Colour of the recorded robot (None: the model's own colours).
+    push_point : str
+        Where the scenario's push acts on the torso, one of
+        :data:`~ismpc_edu.dart.walker.PUSH_POINTS`.
     """
 
     physics: PhysicsOptions = PhysicsOptions()
@@ -109,8 +101,7 @@ class DartOptions:
     record_joints: bool = True
     stop_on_fall: bool = True
     model_disturbance: str = "estimate"
-    record_every: int = 0
-    record_rgba: tuple[float, float, float, float] | None = None
+    push_point: str = "com"
 
     def __post_init__(self) -> None:
         if self.midrange_source is not None and self.midrange_source not in MIDRANGE_SOURCES:
@@ -118,6 +109,9 @@ class DartOptions:
         if self.model_disturbance not in ("controller", "estimate", "observer"):
             raise ParameterError(
                 "model_disturbance must be 'controller', 'estimate' or 'observer'")
+        if self.push_point not in PUSH_POINTS:
+            raise ParameterError(f"push_point must be one of {PUSH_POINTS}, "
+                                 f"got {self.push_point!r}")
 
 
 def terrain_from_disturbance(disturbance: Disturbance) -> DartRamps | None:
@@ -176,13 +170,45 @@ def _progress(n: int, enabled: bool):
     return tqdm(total=n, unit="tick", desc="DART", leave=False)
 
 
+def check_dart_gait(gait: GaitParams) -> None:
+    """Raise :class:`ParameterError` if the gait's CoM height is out of the model's reach."""
+    if gait.com_height > 0.27:
+        raise ParameterError(
+            f"com_height {gait.com_height} m is not reachable by the NAO model "
+            f"(straight legs: 0.278 m); use about {DEFAULT_WALKING_HEIGHT} m")
+
+
+def _run_loop(loop: DartClosedLoop, progress: bool,
+              progress_callback: Callable[[int, int], None] | None,
+              callback: TickCallback | None) -> SimulationResult:
+    bar = _progress(loop.n_ticks, progress)
+
+    def moved(k: int, n: int) -> None:
+        if progress_callback is not None:
+            progress_callback(k, n)
+
+    def each(lp: DartClosedLoop, tick: DartTick) -> None:
+        if bar is not None:
+            bar.update(1)
+        if callback is not None:
+            callback(lp, tick)
+
+    try:
+        return loop.run(callback=each, progress=moved)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
 def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, duration: float,
                   options: DartOptions | None = None,
                   observer: DisturbanceObserver | None = None, progress: bool = False,
                   label: str = "",
                   progress_callback: Callable[[int, int], None] | None = None,
+                  callback: TickCallback | None = None,
                   ) -> SimulationResult:
-    """Run the full-body DART closed loop with ``controller`` (see the module docstring).
+    """Run the full-body DART closed loop with ``controller`` (see the module docstring):
+    a loop over :meth:`DartClosedLoop.step <ismpc_edu.dart.closed_loop.DartClosedLoop.step>`.
 
     Parameters
     ----------
@@ -205,6 +231,9 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
     progress_callback : callable or None
         Called as ``progress_callback(tick, n_ticks)`` every 25 ticks and at the end (e.g.
         to move a widget's progress bar).
+    callback : callable or None
+        Called as ``callback(loop, tick)`` after every tick (e.g. a MeshCat recorder,
+        :class:`ismpc_edu.viz.dart_recording.DartRecorder`).
 
     Returns
     -------
@@ -213,142 +242,9 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         ``steps_completed``, ``distance_m``, the model trajectory (``com_ref``,
         ``zmp_ref``), and ``q`` / ``dq`` / ``joint_names`` when recorded.
     """
-    opt = options or DartOptions()
-    dt = gait.control_dt
-    n = int(round(duration / dt))
-    disturbance = scenario.disturbance
-    terrain = terrain_from_disturbance(disturbance)
-    plan = controller.plan
-    wplan = walk_plan_from_footsteps(plan, terrain, opt.swing_height)
-    walker = DartWalker(wplan, walking_height=gait.com_height, terrain=terrain,
-                        physics=opt.physics, control_dt=dt, com_x_offset=SOLE_OFFSET_X)
-    mass = walker.total_mass
-    obs = observer or DisturbanceObserver(gait.eta, dt, opt.observer or ObserverParams())
-    source = opt.midrange_source or scenario.midrange_source
-    eta = gait.eta
-    c0 = plan.zmp_centre(0.0)
-    state = np.array([c0, [0.0, 0.0], c0])
-    com_meas = np.array(walker.skel.getCOM())
-    vel_meas = np.zeros(3)
-    zmp_meas = np.array([c0[0], c0[1], 0.0])
-    keys = (*SERIES, "com_ref", "zmp_ref")
-    rec = {k: np.full((n, 2), np.nan) for k in keys}
-    com_z = np.full(n, np.nan)
-    feas = np.ones((n, 2), dtype=bool)
-    ndof = walker.skel.getNumDofs()
-    q_rec = np.full((n, ndof), np.nan) if opt.record_joints else None
-    dq_rec = np.full((n, ndof), np.nan) if opt.record_joints else None
-    threshold = gait.divergence_threshold
-    diverged_at = None
-    fall = None
-    other_events: list[dict] = []
-    controller.reset()
-    recorder = None
-    if opt.record_every > 0:
-        from ..viz.recording import RunRecorder
-
-        recorder = RunRecorder(walker.skel, name="robot", every=opt.record_every,
-                               rgba=opt.record_rgba)
-    bar = _progress(n, progress)
-    wall0 = time.perf_counter()
-    last = n
-    for k in range(n):
-        t = k * dt
-        w_true = disturbance.value(t, com_meas[:2])
-        w_hat = obs.update(com_meas[:2], vel_meas[:2], zmp_meas[:2])
-        if source == "observer":
-            w_m = w_hat
-        elif source == "oracle":
-            w_m = disturbance.midrange(t, com_meas[:2])
-        else:
-            w_m = np.zeros(2)
-        out = controller.step(t, state, w_m)
-        if opt.model_disturbance == "estimate":
-            nxt = controller.model.step(state, out.zmp_velocity, np.asarray(w_m, dtype=float))
-        elif opt.model_disturbance == "observer":
-            nxt = controller.model.step(state, out.zmp_velocity, w_hat)
-        else:
-            nxt = controller.integrate_model(state, out.zmp_velocity, w_m)
-        force = None
-        if terrain is None and np.any(w_true != 0.0):
-            force = np.array([mass * w_true[0], mass * w_true[1], 0.0])
-        hz = out.horizon
-        record_tick(rec, k, com_meas[:2], vel_meas[:2], zmp_meas[:2], out, w_true, w_hat, w_m)
-        rec["com_ref"][k] = state[0]
-        rec["zmp_ref"][k] = state[2]
-        com_z[k] = com_meas[2]
-        feas[k] = out.feasible
-        if q_rec is not None:
-            q_rec[k] = walker.skel.getPositions()
-            dq_rec[k] = walker.skel.getVelocities()
-        if recorder is not None:
-            _record_frame(recorder, t, walker, com_meas, zmp_meas, hz, gait, force)
-        tick = walker.tick(nxt[0], nxt[1], external_force=force)
-        state = nxt
-        com_meas, vel_meas = tick.com, tick.com_velocity
-        if tick.zmp is not None:
-            zmp_meas = tick.zmp
-        # |x_u - x_z| of the recorded tick, Eq. (2)
-        div = float(np.max(np.abs(rec["com"][k] + rec["com_velocity"][k] / eta
-                                  - rec["zmp"][k])))
-        if diverged_at is None and div > threshold:
-            diverged_at = t
-        if bar is not None:
-            bar.update(1)
-        if progress_callback is not None and k % 25 == 0:
-            progress_callback(k, n)
-        if tick.fell and fall is None:
-            fall = tick.fall
-            other_events.append({"type": "fall", "t": round(float(fall.time), 6),
-                                 "reason": fall.reason,
-                                 "tilt_deg": float(np.degrees(fall.tilt)),
-                                 "com_height": fall.com_height})
-            if opt.stop_on_fall:
-                last = k + 1
-                break
-    wall = time.perf_counter() - wall0
-    if bar is not None:
-        bar.close()
-    if progress_callback is not None:
-        progress_callback(n, n)
-    sl = slice(0, last)
-    t_arr = dt * np.arange(n)[sl]
-    fill_derived_series(rec, eta, plan, gait.zmp_box, t_arr)
-    end = fall.time if fall is not None else walker.time
-    steps_done = int(np.sum(wplan.times[:, 1] <= end + 1e-9)) if len(wplan.steps) else 0
-    extra = {
-        "fell": fall is not None,
-        "fall_time": None if fall is None else round(float(fall.time), 6),
-        "steps_completed": steps_done,
-        "distance_m": float(com_meas[0] - rec["com"][0, 0]),
-        "push_start": scenario.push_start,
-        "push_force_n": (float(mass * np.max(np.abs(disturbance.value(1e9))))
-                         if terrain is None else 0.0),
-        "total_mass_kg": mass,
-        "walking_height_m": gait.com_height,
-        "physics_dt": opt.physics.time_step,
-        "collision_detector": opt.physics.collision_detector,
-        "midrange_source": source,
-        "model_disturbance": opt.model_disturbance,
-        "com_ref": rec["com_ref"][sl],
-        "zmp_ref": rec["zmp_ref"][sl],
-        "com_z": com_z[sl],
-    }
-    if recorder is not None:
-        extra["recording"] = recorder.finish(
-            footsteps=_footstep_rects(plan, gait, terrain),
-            terrain=_terrain_boxes(terrain), label=label or "run")
-    if q_rec is not None:
-        extra.update(q=q_rec[sl], dq=dq_rec[sl],
-                     joint_names=[walker.skel.getDof(i).getName() for i in range(ndof)])
-    keep = ("com_ref", "zmp_ref")
-    return SimulationResult(
-        label=label or ("robust" if controller.is_robust else "nominal"),
-        plant="dart", gait=gait, plan=plan, t=t_arr, feasible=feas[sl],
-        events=list(controller.events), other_events=other_events, wall_s=wall,
-        diverged_at=diverged_at, extra=extra,
-        **{k: v[sl] for k, v in rec.items() if k not in keep},
-    )
+    loop = DartClosedLoop.from_parts(gait, scenario, controller, duration, options=options,
+                                     observer=observer, label=label)
+    return _run_loop(loop, progress, progress_callback, callback)
 
 
 def run_dart_scenario(scenario: str = "push", controller: str = "robust",
@@ -358,80 +254,17 @@ def run_dart_scenario(scenario: str = "push", controller: str = "robust",
                       plan: FootstepPlan | None = None,
                       progress_callback: Callable[[int, int], None] | None = None,
                       scenario_options: ScenarioOptions | None = None,
+                      callback: TickCallback | None = None,
                       ) -> SimulationResult:
     """Run one of the paper's scenarios on the DART NAO with nominal or robust IS-MPC.
 
     ``gait`` defaults to the ``nao_dart`` preset (walking height 0.26 m); ``robust``
     overrides the scenario's robust parameters; ``scenario_options`` the scenario's own
-    knobs (push magnitude and onset, ramp slopes).
+    knobs (push magnitude and onset, ramp slopes).  ``callback(loop, tick)`` is called
+    after every tick.  The same as building a
+    :class:`~ismpc_edu.dart.closed_loop.DartClosedLoop` with these arguments and running it.
     """
-    from ismpc_edu.params import preset
-
-    if controller not in CONTROLLERS:
-        raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
-    gait = gait or preset("nao_dart")
-    if gait.com_height > 0.27:
-        raise ParameterError(
-            f"com_height {gait.com_height} m is not reachable by the NAO model "
-            f"(straight legs: 0.278 m); use about {DEFAULT_WALKING_HEIGHT} m")
-    sc = make_scenario(scenario, gait, seed=seed, duration=duration, options=scenario_options)
-    rp = robust or sc.robust
-    plan = plan or FootstepPlan.generate(gait)
-    ctrl = ISMPC(gait, plan, rp if controller == "robust" else None, solver=solver)
-    res = simulate_dart(gait, sc, ctrl, duration, options=options, progress=progress,
-                        label=f"{controller} / {scenario} (DART)",
-                        progress_callback=progress_callback)
-    res.extra.update({
-        "scenario": scenario, "controller": controller,
-        "delta_max": rp.delta_max if controller == "robust" else 0.0,
-        "restriction": ctrl.restriction.name,
-        "r": getattr(ctrl.restriction, "r", None),
-        "disturbance": sc.disturbance.label,
-    })
-    return res
-
-
-def _record_frame(recorder, t: float, walker, com, zmp, hz, gait: GaitParams, force) -> None:
-    """One MeshCat frame: robot, CoM, measured ZMP, the current ZMP box and the restricted
-    box at the middle of the control horizon, and the push arrow."""
-    from ..viz.meshcat_overlays import Rect
-
-    c0 = 0.5 * (hz.nominal_lower + hz.nominal_upper)
-    i = hz.lower.shape[0] // 2
-    lo, hi = hz.lower[i], hz.upper[i]
-    restricted = None
-    if np.all(hi > lo):
-        mid = 0.5 * (lo + hi)
-        restricted = Rect(float(mid[0]), float(mid[1]), float(hi[0] - lo[0]),
-                          float(hi[1] - lo[1]))
-    zmp3 = np.array([zmp[0], zmp[1], zmp[2] if len(zmp) > 2 else 0.0])
-    recorder.record(
-        t, walker.skel, com=np.asarray(com, dtype=float)[:3], zmp=zmp3,
-        zmp_bounds=Rect(float(c0[0]), float(c0[1]), gait.zmp_box, gait.zmp_box,
-                        z=float(zmp3[2])),
-        zmp_restricted=restricted,
-        push_point=np.asarray(com, dtype=float)[:3] if force is not None else None,
-        push_force=force if force is not None else np.zeros(3),
-    )
-
-
-def _footstep_rects(plan: FootstepPlan, gait: GaitParams, terrain) -> list:
-    from ..viz.meshcat_overlays import Rect
-
-    feet = [plan.initial_left, plan.initial_right, *plan.supports]
-    z = (lambda x: float(terrain.height(x))) if terrain is not None else (lambda x: 0.0)
-    return [Rect(f.x, f.y, gait.zmp_box, gait.zmp_box, z=z(f.x)) for f in feet]
-
-
-def _terrain_boxes(terrain) -> list:
-    if terrain is None:
-        return []
-    from ..viz.meshcat_overlays import TerrainBox
-
-    k = terrain.knots
-    boxes = []
-    for (x0, z0), (x1, z1) in zip(k[:-1], k[1:], strict=True):
-        length = float(np.hypot(x1 - x0, z1 - z0))
-        slope = float(np.degrees(np.arctan2(z1 - z0, x1 - x0)))
-        boxes.append(TerrainBox.ramp(float(x0), length, 0.4, slope, z_start=float(z0)))
-    return boxes
+    loop = DartClosedLoop(scenario, controller, gait=gait, robust=robust, duration=duration,
+                          seed=seed, solver=solver, options=options, plan=plan,
+                          scenario_options=scenario_options)
+    return _run_loop(loop, progress, progress_callback, callback)

@@ -38,13 +38,21 @@ from ismpc_edu.dart.kinematic import (
 )
 from ismpc_edu.dart.measure import ContactMeasurement, ContactSensor, FallDetector, FallEvent
 from ismpc_edu.dart.model import StandingPosture, load_nao, set_standing_posture
+from ismpc_edu.dart.nao_description import HIP_OFFSET_Z
 from ismpc_edu.dart.plan import Footstep, WalkPlan
 from ismpc_edu.dart.swing import SwingTrajectory
 from ismpc_edu.dart.world import PhysicsOptions, RampTerrain, make_world
 
-__all__ = ["DEFAULT_WALKING_HEIGHT", "WalkerTick", "DartWalker", "lip_com_reference"]
+__all__ = ["DEFAULT_WALKING_HEIGHT", "PUSH_POINTS", "WalkerTick", "DartWalker",
+           "lip_com_reference"]
 
 DEFAULT_WALKING_HEIGHT = 0.26
+
+#: Where a push can act (all on the torso body): ``"com"`` the torso point at the
+#: whole-body CoM, ``"torso_com"`` the torso's own CoM (about 9 cm higher), ``"pelvis"``
+#: the midpoint of the two hip joints (torso frame ``(0, 0, -0.085)``, about 2 cm below the
+#: whole-body CoM at the walking height).
+PUSH_POINTS = ("com", "torso_com", "pelvis")
 
 
 @dataclass(frozen=True)
@@ -104,8 +112,8 @@ class DartWalker:
         end-of-tick references, the default) or ``"hold"`` (zero-order hold), see
         :mod:`ismpc_edu.dart.kinematic`.
     push_point : str
-        Where an ``external_force`` acts on the torso: ``"com"`` (the torso point at the
-        whole-body CoM, default) or ``"torso_com"`` (see :meth:`_push_offset`).
+        Where an ``external_force`` acts on the torso: one of :data:`PUSH_POINTS` (see
+        :meth:`push_offset`).
     """
 
     def __init__(self, plan: WalkPlan, walking_height: float = DEFAULT_WALKING_HEIGHT,
@@ -113,8 +121,8 @@ class DartWalker:
                  gains: KinematicGains | None = None, control_dt: float = 0.01,
                  com_x_offset: float = 0.0, mode: str = "ramp",
                  push_point: str = "com") -> None:
-        if push_point not in ("com", "torso_com"):
-            raise ValueError("push_point must be 'com' or 'torso_com'")
+        if push_point not in PUSH_POINTS:
+            raise ValueError(f"push_point must be one of {PUSH_POINTS}, got {push_point!r}")
         self.push_point = push_point
         self.plan = plan
         self.height = walking_height
@@ -159,16 +167,21 @@ class DartWalker:
         """Simulation time, s."""
         return float(self.world.getTime())
 
-    def _push_offset(self) -> np.ndarray:
-        """Point of the torso (torso frame) where a push is applied.
+    def push_offset(self, point: str | None = None) -> np.ndarray:
+        """Point of the torso (torso frame) where a push at ``point`` (default
+        ``push_point``) is applied.
 
-        ``push_point="com"``: the point of the torso at the whole-body CoM, so a force ``F``
-        is exactly the paper's disturbance ``w = F / m`` of Eq. (9), with no extra moment
-        about the CoM.  ``"torso_com"``: the torso's own CoM, about 0.09 m higher, whose
-        moment shifts the ZMP by ``(z_c + 0.09) w / g`` instead of ``z_c w / g`` (35 % more).
+        ``"com"``: the point of the torso at the whole-body CoM, so a force ``F`` is exactly
+        the paper's disturbance ``w = F / m`` of Eq. (9), with no extra moment about the
+        CoM.  ``"torso_com"``: the torso's own CoM, about 0.09 m higher, whose moment
+        shifts the ZMP by ``(z_c + 0.09) w / g`` instead of ``z_c w / g`` (35 % more).
+        ``"pelvis"``: between the hip joints, a little below the whole-body CoM.
         """
-        if self.push_point == "torso_com":
+        point = point or self.push_point
+        if point == "torso_com":
             return self._torso_com
+        if point == "pelvis":
+            return np.array([0.0, 0.0, HIP_OFFSET_Z])
         tf = self._torso.getWorldTransform()
         com = np.array(self.skel.getCOM())
         return np.array(tf.rotation()).T @ (com - np.array(tf.translation()))
@@ -200,7 +213,8 @@ class DartWalker:
 
     def tick(self, com_xy: np.ndarray, com_vxy: np.ndarray,
              external_force: np.ndarray | None = None,
-             com_z: float | None = None, com_vz: float = 0.0) -> WalkerTick:
+             com_z: float | None = None, com_vz: float = 0.0,
+             pushes=()) -> WalkerTick:
         """One control period: targets, joint commands, physics, measurements.
 
         Parameters
@@ -214,6 +228,8 @@ class DartWalker:
         com_z, com_vz : float, optional
             Desired CoM height and vertical velocity; default ``walking_height`` above the
             terrain under the desired CoM.
+        pushes : sequence of (force (3,), point str)
+            Further forces during the whole period, each at one of :data:`PUSH_POINTS`.
 
         Returns
         -------
@@ -233,16 +249,19 @@ class DartWalker:
         target = WholeBodyTarget(np.array([cx, cy, com_z]), np.array([vx, vy, com_vz]),
                                  left, right, torso_rotation=rpy_matrix(0.0, 0.0, yaw))
         kin = self.controller.compute(target)
-        force = None if external_force is None else np.asarray(external_force, dtype=float)
-        if force is not None:
-            offset = self._push_offset()
+        applied = [(np.asarray(f, dtype=float), self.push_offset(p)) for f, p in pushes]
+        if external_force is not None:
+            applied.append((np.asarray(external_force, dtype=float), self.push_offset()))
         for i in range(self.substeps):
             self.controller.apply_substep(i, self.substeps)
-            if force is not None:
-                self._torso.setExtForce(force, offset, False, True)
+            for j, (f, offset) in enumerate(applied):
+                if j == 0:  # the first replaces last step's force, the others add to it
+                    self._torso.setExtForce(f, offset, False, True)
+                else:
+                    self._torso.addExtForce(f, offset, False, True)
             self.world.step(False)
             self.sensor.accumulate(self.world)
-        if force is not None:
+        if applied:
             self._torso.clearExternalForces()
         com = np.array(self.skel.getCOM())
         z0 = None if self.terrain is not None else 0.0

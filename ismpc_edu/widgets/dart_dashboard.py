@@ -5,7 +5,7 @@ with the simulated ticks of both runs), and end in
 
 * a MeshCat animation replaying both runs side by side (a recorded, self-contained page:
   it works on JupyterHub and Binder without any port forwarding), recorded inside the
-  DART loop (``DartOptions.record_every``);
+  DART loop by a per-tick callback (:class:`~ismpc_edu.viz.dart_recording.DartRecorder`);
 * the CoM / ZMP of both runs on the disturbed axis (y for the push, x for the ramps), with
   the ZMP bounds, and the disturbance with its estimate.
 
@@ -146,7 +146,8 @@ class DartComparison(Dashboard):
         return self._run_from_button(self.run_button)
 
     def compute(self) -> None:
-        from ..dart.simulate_dart import DartOptions, run_dart_scenario
+        from ..dart.simulate_dart import run_dart_scenario
+        from ..viz.dart_recording import DartRecorder
 
         results: dict[str, SimulationResult] = {}
         summaries: dict[str, dict[str, Any]] = {}
@@ -154,15 +155,17 @@ class DartComparison(Dashboard):
         self.progress.value = 0
         every = max(int(round(1.0 / (self.fps * self.gait.control_dt))), 1)
         for i, kind in enumerate(("nominal", "robust")):
-            opts = DartOptions(record_every=every if self.show_3d else 0,
-                               record_rgba=ROBOT_RGBA[kind])
+            recorder = DartRecorder(every=every, rgba=ROBOT_RGBA[kind], name=kind) \
+                if self.show_3d else None
 
             def moved(k: int, n: int, base: int = 100 * i) -> None:
                 self.progress.value = base + int(100 * k / max(n, 1))
 
             res = run_dart_scenario(self.scenario, kind, gait=self.gait,
                                     duration=float(self.duration.value), seed=self.seed,
-                                    options=opts, progress_callback=moved)
+                                    progress_callback=moved, callback=recorder)
+            if recorder is not None:
+                res.extra["recording"] = recorder.finish(label=res.label)
             results[kind] = res
             s = res.summary()
             s.update(fell=bool(res.extra.get("fell")), fall_time=res.extra.get("fall_time"))

@@ -1,0 +1,394 @@
+"""The DART closed loop as a steppable object: one control tick per :meth:`DartClosedLoop.step`.
+
+API (stable)
+------------
+::
+
+    loop = DartClosedLoop("push", "robust", duration=10.0)     # same arguments as
+                                                                # run_dart_scenario
+    while not loop.done:
+        tick = loop.step()                  # one 100 Hz control tick -> DartTick
+        if tick.t > 3.0 and not pushed:
+            loop.apply_push((0.0, 4.0, 0.0), 0.2, point="torso_com")   # an extra user push
+    res = loop.result()                     # SimulationResult (plant="dart")
+
+    loop.run(callback=lambda loop, tick: ...)   # or all remaining ticks, with a per-tick
+                                                # callback (recording, widgets, progress)
+
+* ``DartClosedLoop(scenario, controller, gait, robust, duration, seed, solver, options,
+  plan, scenario_options, label)``: the arguments of
+  :func:`~ismpc_edu.dart.simulate_dart.run_dart_scenario`;
+  :meth:`DartClosedLoop.from_parts` builds one from a gait, a
+  :class:`~ismpc_edu.scenarios.Scenario` and an :class:`~ismpc_edu.ismpc.ISMPC` (what
+  :func:`~ismpc_edu.dart.simulate_dart.simulate_dart` does).
+* :meth:`DartClosedLoop.step` runs one control tick and returns a :class:`DartTick`
+  (what the robot's sensors gave, the state IS-MPC was fed, ``w``/``w_hat``/``w_m``, the
+  forces applied, the controller output).  After the end (``done``) it raises
+  :class:`~ismpc_edu.exceptions.ParameterError`.
+* :meth:`DartClosedLoop.apply_push` adds a push (N, world frame) from now for
+  ``duration_s`` seconds at ``point`` (:data:`PUSH_POINTS`): the force is what DART
+  applies; the controller is never told.
+* :attr:`DartClosedLoop.done`: the duration is over, or the robot fell (with
+  ``stop_on_fall``).
+* :meth:`DartClosedLoop.result` -> :class:`~ismpc_edu.result.SimulationResult` of the ticks
+  run so far (callable at any time).
+* Read-only for views: ``loop.walker`` (``loop.walker.skel`` is the DART skeleton),
+  ``loop.gait``, ``loop.plan``, ``loop.terrain``, ``loop.t``, ``loop.k``, ``loop.n_ticks``.
+
+``dart/`` imports nothing from ``viz/``: MeshCat recording is a per-tick callback
+(:class:`ismpc_edu.viz.dart_recording.DartRecorder`).
+
+What one tick does is described in :mod:`ismpc_edu.dart.simulate_dart`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
+from ismpc_edu.dart.walker import PUSH_POINTS, DartWalker
+from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.footsteps import FootstepPlan
+from ismpc_edu.ismpc import ISMPC, StepOutput
+from ismpc_edu.observer import DisturbanceObserver, ObserverParams
+from ismpc_edu.params import GaitParams, RobustParams
+from ismpc_edu.result import SERIES, SimulationResult, fill_derived_series, record_tick
+from ismpc_edu.scenarios import CONTROLLERS, Scenario, ScenarioOptions, make_scenario
+
+__all__ = ["DartTick", "DartClosedLoop", "PUSH_POINTS", "TickCallback"]
+
+
+@dataclass(frozen=True)
+class DartTick:
+    """One control tick of the DART closed loop (world frame unless said).
+
+    Attributes
+    ----------
+    k : int
+        Tick index; the tick ran over ``[t, t + control_dt)``.
+    t : float
+        Time ``t_k`` at which IS-MPC was stepped, s.
+    com, com_velocity : (3,) ndarray
+        CoM position and velocity the robot's sensors gave at ``t_k`` (noisy when the
+        sensors are).
+    zmp : (3,) ndarray
+        Measured ZMP at ``t_k`` (mean contact wrench over the previous tick).
+    state : (3, 2) ndarray
+        ``(x_c, xdot_c, x_z)`` x (x, y) that IS-MPC was fed.
+    w, w_hat, w_m : (2,) ndarray
+        True disturbance (LIP sense, Eq. (9)), the observer's estimate, the mid-range
+        given to IS-MPC.
+    feasible : (2,) bool ndarray
+        QP feasible as posed, per axis.
+    force : (3,) ndarray
+        Total external force applied during the tick (scenario push plus user pushes), N.
+    pushes : tuple of (force (3,), point str)
+        The individual pushes applied during the tick.
+    output : StepOutput
+        IS-MPC's output (ZMP velocity, horizon data, region).
+    fell : bool
+        A fall was detected at the end of the tick.
+    """
+
+    k: int
+    t: float
+    com: np.ndarray
+    com_velocity: np.ndarray
+    zmp: np.ndarray
+    state: np.ndarray
+    w: np.ndarray
+    w_hat: np.ndarray
+    w_m: np.ndarray
+    feasible: np.ndarray
+    force: np.ndarray
+    pushes: tuple
+    output: StepOutput = field(repr=False)
+    fell: bool = False
+
+
+#: ``callback(loop, tick)`` called after every tick by :meth:`DartClosedLoop.run`.
+TickCallback = Callable[["DartClosedLoop", DartTick], None]
+
+
+@dataclass
+class _UserPush:
+    force: np.ndarray
+    t_start: float
+    t_end: float
+    point: str
+
+
+class DartClosedLoop:
+    """IS-MPC closed on the full-body NAO in DART, one control tick at a time.
+
+    Parameters are those of :func:`~ismpc_edu.dart.simulate_dart.run_dart_scenario`
+    (see the module docstring for the API).
+    """
+
+    def __init__(self, scenario: str = "push", controller: str = "robust",
+                 gait: GaitParams | None = None, robust: RobustParams | None = None,
+                 duration: float = 10.0, seed: int = 0, solver: str = "daqp",
+                 options=None, plan: FootstepPlan | None = None,
+                 scenario_options: ScenarioOptions | None = None, label: str = "") -> None:
+        from ismpc_edu.dart.simulate_dart import check_dart_gait
+        from ismpc_edu.params import preset
+
+        if controller not in CONTROLLERS:
+            raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+        gait = gait or preset("nao_dart")
+        check_dart_gait(gait)
+        sc = make_scenario(scenario, gait, seed=seed, duration=duration,
+                           options=scenario_options)
+        rp = robust or sc.robust
+        plan = plan or FootstepPlan.generate(gait)
+        ctrl = ISMPC(gait, plan, rp if controller == "robust" else None, solver=solver)
+        self._setup(gait, sc, ctrl, duration, options, None,
+                    label or f"{controller} / {scenario} (DART)")
+        self.extra.update({
+            "scenario": scenario, "controller": controller,
+            "delta_max": rp.delta_max if controller == "robust" else 0.0,
+            "restriction": ctrl.restriction.name,
+            "r": getattr(ctrl.restriction, "r", None),
+            "disturbance": sc.disturbance.label, "seed": int(seed),
+        })
+
+    @classmethod
+    def from_parts(cls, gait: GaitParams, scenario: Scenario, controller: ISMPC,
+                   duration: float, options=None, observer: DisturbanceObserver | None = None,
+                   label: str = "") -> DartClosedLoop:
+        """A loop from a gait, a built :class:`~ismpc_edu.scenarios.Scenario` and a built
+        :class:`~ismpc_edu.ismpc.ISMPC` (and optionally the observer)."""
+        self = cls.__new__(cls)
+        self._setup(gait, scenario, controller, duration, options, observer,
+                    label or ("robust" if controller.is_robust else "nominal"))
+        return self
+
+    # ------------------------------------------------------------------ set-up
+    def _setup(self, gait: GaitParams, scenario: Scenario, controller: ISMPC,
+               duration: float, options, observer: DisturbanceObserver | None,
+               label: str) -> None:
+        from ismpc_edu.dart.simulate_dart import (
+            DartOptions,
+            terrain_from_disturbance,
+            walk_plan_from_footsteps,
+        )
+
+        if not (duration > 0.0 and np.isfinite(duration)):
+            raise ParameterError(f"duration must be a positive number of seconds, "
+                                 f"got {duration!r}")
+        opt = options or DartOptions()
+        self.options = opt
+        self.gait, self.scenario, self.controller = gait, scenario, controller
+        self.label = label
+        self.dt = gait.control_dt
+        self.n_ticks = int(round(duration / self.dt))
+        self.disturbance = scenario.disturbance
+        self.terrain = terrain_from_disturbance(self.disturbance)
+        self.plan = controller.plan
+        self.walk_plan = walk_plan_from_footsteps(self.plan, self.terrain, opt.swing_height)
+        self.walker = DartWalker(self.walk_plan, walking_height=gait.com_height,
+                                 terrain=self.terrain, physics=opt.physics, control_dt=self.dt,
+                                 com_x_offset=SOLE_OFFSET_X, push_point=opt.push_point)
+        self.mass = self.walker.total_mass
+        self.observer = observer or DisturbanceObserver(gait.eta, self.dt,
+                                                        opt.observer or ObserverParams())
+        self.source = opt.midrange_source or scenario.midrange_source
+        c0 = self.plan.zmp_centre(0.0)
+        self._state = np.array([c0, [0.0, 0.0], c0])
+        self._com = np.array(self.walker.skel.getCOM())
+        self._vel = np.zeros(3)
+        self._zmp = np.array([c0[0], c0[1], 0.0])
+        n = self.n_ticks
+        self._rec = {k: np.full((n, 2), np.nan) for k in (*SERIES, "com_ref", "zmp_ref")}
+        self._com_z = np.full(n, np.nan)
+        self._feas = np.ones((n, 2), dtype=bool)
+        self._force = np.zeros((n, 3))
+        ndof = self.walker.skel.getNumDofs()
+        self._q = np.full((n, ndof), np.nan) if opt.record_joints else None
+        self._dq = np.full((n, ndof), np.nan) if opt.record_joints else None
+        self._user_pushes: list[_UserPush] = []
+        self._fall = None
+        self._diverged_at: float | None = None
+        self._other_events: list[dict] = []
+        self._wall = 0.0
+        self.k = 0
+        self._stopped = False
+        controller.reset()
+        self.extra: dict = {}
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def t(self) -> float:
+        """Time of the next tick, s."""
+        return self.k * self.dt
+
+    @property
+    def done(self) -> bool:
+        """The duration is over, or the robot fell and ``stop_on_fall`` is set."""
+        return self._stopped or self.k >= self.n_ticks
+
+    @property
+    def fell(self) -> bool:
+        """A fall has been detected."""
+        return self._fall is not None
+
+    # ------------------------------------------------------------------ pushes
+    def apply_push(self, force_xyz_newton, duration_s: float, point: str = "com") -> None:
+        """Push the robot with ``force_xyz_newton`` (N, world frame) from the next tick on
+        for ``duration_s`` seconds, at ``point`` (one of :data:`PUSH_POINTS`).
+
+        The controller is not told: only the sensors (and the observer) see the push.
+        """
+        f = np.asarray(force_xyz_newton, dtype=float).reshape(-1)
+        if f.shape != (3,) or not np.all(np.isfinite(f)) or np.max(np.abs(f)) > 200.0:
+            raise ParameterError(f"force_xyz_newton must be 3 finite numbers within "
+                                 f"[-200, 200] N, got {f.tolist()}")
+        if not (isinstance(duration_s, (int, float)) and 0.0 < duration_s <= 600.0):
+            raise ParameterError(f"duration_s must be in (0, 600] s, got {duration_s!r}")
+        if point not in PUSH_POINTS:
+            raise ParameterError(f"point must be one of {PUSH_POINTS}, got {point!r}")
+        t0 = self.t
+        self._user_pushes.append(_UserPush(f, t0, t0 + float(duration_s), point))
+
+    def _pushes_at(self, t: float, w_true: np.ndarray) -> list[tuple[np.ndarray, str]]:
+        pushes = []
+        if self.terrain is None and (w_true[0] != 0.0 or w_true[1] != 0.0):
+            pushes.append((np.array([self.mass * w_true[0], self.mass * w_true[1], 0.0]),
+                           self.options.push_point))
+        for p in self._user_pushes:
+            if p.t_start - 1e-9 <= t < p.t_end - 1e-9:
+                pushes.append((p.force, p.point))
+        return pushes
+
+    # ------------------------------------------------------------------ one tick
+    def step(self) -> DartTick:
+        """Run one control tick (see :mod:`ismpc_edu.dart.simulate_dart`)."""
+        if self.done:
+            raise ParameterError("the closed loop is done (duration over or fallen): "
+                                 "build a new DartClosedLoop")
+        wall0 = time.perf_counter()
+        k, t = self.k, self.t
+        opt, rec = self.options, self._rec
+        com, vel, zmp = self._com, self._vel, self._zmp
+        w_scenario = self.disturbance.value(t, com[:2])
+        pushes = self._pushes_at(t, w_scenario)
+        force = np.zeros(3)
+        for f, _ in pushes:
+            force += f
+        # the true disturbance in the LIP sense (Eq. (9)): slope term or push / mass
+        w_true = np.array(w_scenario) if self.terrain is not None else force[:2] / self.mass
+        w_hat = self.observer.update(com[:2], vel[:2], zmp[:2])
+        if self.source == "observer":
+            w_m = w_hat
+        elif self.source == "oracle":
+            w_m = w_true.copy()
+        else:
+            w_m = np.zeros(2)
+        state = self._state
+        out = self.controller.step(t, state, w_m)
+        nxt = self._model_step(state, out, w_m, w_hat)
+        record_tick(rec, k, com[:2], vel[:2], zmp[:2], out, w_true, w_hat, w_m)
+        rec["com_ref"][k] = state[0]
+        rec["zmp_ref"][k] = state[2]
+        self._com_z[k] = com[2]
+        self._feas[k] = out.feasible
+        self._force[k] = force
+        if self._q is not None:
+            self._q[k] = self.walker.skel.getPositions()
+            self._dq[k] = self.walker.skel.getVelocities()
+        tick = self.walker.tick(nxt[0], nxt[1], pushes=pushes)
+        self._state = nxt
+        self._com, self._vel = tick.com, tick.com_velocity
+        if tick.zmp is not None:
+            self._zmp = tick.zmp
+        # |x_u - x_z| of the recorded tick, Eq. (2)
+        div = float(np.max(np.abs(rec["com"][k] + rec["com_velocity"][k] / self.gait.eta
+                                  - rec["zmp"][k])))
+        if self._diverged_at is None and div > self.gait.divergence_threshold:
+            self._diverged_at = t
+        self.k = k + 1
+        if tick.fell and self._fall is None:
+            self._fall = tick.fall
+            self._other_events.append({"type": "fall", "t": round(float(tick.fall.time), 6),
+                                       "reason": tick.fall.reason,
+                                       "tilt_deg": float(np.degrees(tick.fall.tilt)),
+                                       "com_height": tick.fall.com_height})
+            if opt.stop_on_fall:
+                self._stopped = True
+        self._wall += time.perf_counter() - wall0
+        return DartTick(k=k, t=t, com=com, com_velocity=vel, zmp=zmp, state=state,
+                        w=w_true, w_hat=w_hat, w_m=np.asarray(w_m, dtype=float),
+                        feasible=out.feasible, force=force, pushes=tuple(pushes), output=out,
+                        fell=tick.fell)
+
+    def _model_step(self, state: np.ndarray, out: StepOutput, w_m, w_hat) -> np.ndarray:
+        md = self.options.model_disturbance
+        if md == "estimate":
+            return self.controller.model.step(state, out.zmp_velocity,
+                                              np.asarray(w_m, dtype=float))
+        if md == "observer":
+            return self.controller.model.step(state, out.zmp_velocity, w_hat)
+        return self.controller.integrate_model(state, out.zmp_velocity, w_m)
+
+    def run(self, callback: TickCallback | None = None,
+            progress: Callable[[int, int], None] | None = None) -> SimulationResult:
+        """Run the remaining ticks; ``callback(loop, tick)`` after each; ``progress(k, n)``
+        every 25 ticks and at the end.  Returns :meth:`result`."""
+        while not self.done:
+            tick = self.step()
+            if callback is not None:
+                callback(self, tick)
+            if progress is not None and tick.k % 25 == 0:
+                progress(tick.k, self.n_ticks)
+        if progress is not None:
+            progress(self.n_ticks, self.n_ticks)
+        return self.result()
+
+    # ------------------------------------------------------------------ result
+    def result(self) -> SimulationResult:
+        """The :class:`~ismpc_edu.result.SimulationResult` of the ticks run so far."""
+        last = self.k
+        sl = slice(0, last)
+        rec = {k: v[sl].copy() for k, v in self._rec.items()}
+        t_arr = self.dt * np.arange(last)
+        fill_derived_series(rec, self.gait.eta, self.plan, self.gait.zmp_box, t_arr)
+        fall = self._fall
+        end = fall.time if fall is not None else self.walker.time
+        wt = self.walk_plan.times
+        steps_done = int(np.sum(wt[:, 1] <= end + 1e-9)) if len(self.walk_plan.steps) else 0
+        w_push = self.disturbance.value(1e9) if self.terrain is None else np.zeros(2)
+        extra = {
+            "fell": fall is not None,
+            "fall_time": None if fall is None else round(float(fall.time), 6),
+            "steps_completed": steps_done,
+            "distance_m": float(self._com[0] - rec["com"][0, 0]) if last else 0.0,
+            "push_start": self.scenario.push_start,
+            "push_force_n": float(self.mass * np.max(np.abs(w_push))),
+            "push_point": self.options.push_point,
+            "total_mass_kg": self.mass,
+            "walking_height_m": self.gait.com_height,
+            "physics_dt": self.options.physics.time_step,
+            "collision_detector": self.options.physics.collision_detector,
+            "midrange_source": self.source,
+            "model_disturbance": self.options.model_disturbance,
+            "com_ref": rec["com_ref"], "zmp_ref": rec["zmp_ref"],
+            "com_z": self._com_z[sl].copy(), "force": self._force[sl].copy(),
+            **self.extra,
+        }
+        if self._q is not None:
+            skel = self.walker.skel
+            extra.update(q=self._q[sl].copy(), dq=self._dq[sl].copy(),
+                         joint_names=[skel.getDof(i).getName()
+                                      for i in range(skel.getNumDofs())])
+        keep = ("com_ref", "zmp_ref")
+        return SimulationResult(
+            label=self.label, plant="dart", gait=self.gait, plan=self.plan, t=t_arr,
+            feasible=self._feas[sl].copy(), events=list(self.controller.events),
+            other_events=list(self._other_events), wall_s=self._wall,
+            diverged_at=self._diverged_at, extra=extra,
+            **{k: v for k, v in rec.items() if k not in keep},
+        )
