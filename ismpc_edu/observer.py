@@ -133,3 +133,127 @@ def _observer_matrices(eta: float, dt: float, params: ObserverParams):
     S = H @ P @ H.T + Rm
     K = P @ H.T @ np.linalg.inv(S)  # (3, 2) gain of the a-priori form
     return F, G, H, K
+
+
+@dataclass(frozen=True)
+class StateObserverParams:
+    """Noise intensities of :class:`StateObserver` (they set its gains).
+
+    Attributes
+    ----------
+    com_noise, velocity_noise, zmp_noise : float
+        Measurement noise std of the CoM position (m), CoM velocity (m/s) and ZMP (m): the
+        sensor noise plus what the LIP does not model (swing-leg dynamics move the
+        measured ZMP by about 1 cm in single support on the DART NAO).
+    zmp_process : float
+        Std of the ZMP's deviation from the commanded ZMP velocity, per sqrt(s) (m/sqrt(s)).
+    disturbance_rate : float
+        Std of the disturbance random walk per sqrt(s) (m/s^2/sqrt(s)); larger is faster.
+    """
+
+    com_noise: float = 1e-3
+    velocity_noise: float = 1e-2
+    zmp_noise: float = 8e-3
+    zmp_process: float = 0.05
+    disturbance_rate: float = 3.0
+
+    def __post_init__(self) -> None:
+        check_range("com_noise", self.com_noise, 0.0, 1.0, low_open=True, unit="m")
+        check_range("velocity_noise", self.velocity_noise, 0.0, 10.0, low_open=True,
+                    unit="m/s")
+        check_range("zmp_noise", self.zmp_noise, 0.0, 1.0, low_open=True, unit="m")
+        check_range("zmp_process", self.zmp_process, 0.0, 10.0, low_open=True,
+                    unit="m/sqrt(s)")
+        check_range("disturbance_rate", self.disturbance_rate, 0.0, 1e4, low_open=True)
+
+
+class StateObserver:
+    """Steady-state Kalman observer of ``(x_c, xdot_c, x_z, w)`` per axis, from the
+    measured CoM position and velocity and the measured ZMP.
+
+    The model is the extended LIP (4) with the disturbance of Eq. (9) as a random walk,
+    the ZMP velocity commanded by IS-MPC as its known input::
+
+        s = (x_c, xdot_c, x_z, w),   s_dot = [[0, 1, 0, 0], [eta^2, 0, -eta^2, 1],
+                                              [0, 0, 0, 0], [0, 0, 0, 0]] s
+                                             + (0, 0, 1, 0) xdot_z + noise
+        y = (x_c, xdot_c, x_z) + noise
+
+    It is the observer of [28] (state and disturbance from CoM and ZMP measurements;
+    [34] is its ZMP-based force-observer relative), discretised exactly
+    (``scipy.linalg.expm``, zero-order hold on ``xdot_z``) with the steady-state gain of
+    ``scipy.linalg.solve_discrete_are``.
+
+    Parameters
+    ----------
+    eta : float
+        LIP natural frequency.
+    dt : float
+        Update period (s), the control period.
+    params : StateObserverParams
+        Noise intensities.
+    """
+
+    def __init__(self, eta: float, dt: float, params: StateObserverParams | None = None
+                 ) -> None:
+        self.params = params or StateObserverParams()
+        self.eta, self.dt = eta, dt
+        self.F, self.G, self.H, self.K = _state_observer_matrices(eta, dt, self.params)
+        self._s = np.zeros((4, 2))
+        self._initialised = False
+
+    @property
+    def state(self) -> np.ndarray:
+        """Current estimate ``(x_c, xdot_c, x_z, w)`` (rows) on (x, y) (columns)."""
+        return self._s
+
+    def reset(self, com, com_velocity, zmp) -> None:
+        """Set the estimate to a measured state with zero disturbance."""
+        self._s[:] = 0.0
+        self._s[0], self._s[1], self._s[2] = com, com_velocity, zmp
+        self._initialised = True
+
+    def update(self, com, com_velocity, zmp, zmp_velocity=(0.0, 0.0),
+               zmp_is_mean: bool = True) -> np.ndarray:
+        """Predict over the last period with the ZMP velocity that was commanded over it,
+        correct with the new measurements; returns the estimate (4, 2).
+
+        With ``zmp_is_mean`` the measured ZMP is the mean over the last period (a force
+        sensor filtered at the control rate): it is compared with the model's mean ZMP
+        over the period, ``x_z(t_k) - xdot_z dt / 2``.  (Compared with ``x_z(t_k)``
+        instead, the estimate lags by half of each tick's ZMP motion, and IS-MPC, which
+        restarts from it, realises only about half of the ZMP velocity it commands.)
+        """
+        y = np.array([com, com_velocity, zmp], dtype=float)
+        if zmp_is_mean:
+            y[2] += 0.5 * self.dt * np.asarray(zmp_velocity, dtype=float)
+        if not self._initialised:
+            self.reset(y[0], y[1], y[2])
+            return self._s.copy()
+        pred = self.F @ self._s + np.outer(self.G, np.asarray(zmp_velocity, dtype=float))
+        self._s = pred + self.K @ (y - pred[:3])
+        return self._s.copy()
+
+    def shift(self, offset) -> None:
+        """Translate the position estimates (x_c and x_z) by ``offset`` (2,), e.g. when the
+        frame the measurements are expressed in changes."""
+        self._s[0] += offset
+        self._s[2] += offset
+
+
+@lru_cache(maxsize=32)
+def _state_observer_matrices(eta: float, dt: float, params: StateObserverParams):
+    """Exact discretisation and steady-state Kalman gain of :class:`StateObserver`."""
+    A = np.array([[0.0, 1.0, 0.0, 0.0], [eta**2, 0.0, -(eta**2), 1.0],
+                  [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    M = np.zeros((5, 5))
+    M[:4, :4] = A
+    M[2, 4] = 1.0
+    E = sla.expm(M * dt)
+    F, G = E[:4, :4], E[:4, 4]
+    H = np.eye(3, 4)
+    Q = np.diag([1e-10, 1e-8, params.zmp_process**2 * dt, params.disturbance_rate**2 * dt])
+    Rm = np.diag([params.com_noise**2, params.velocity_noise**2, params.zmp_noise**2])
+    P = sla.solve_discrete_are(F.T, H.T, Q, Rm)
+    K = P @ H.T @ np.linalg.inv(H @ P @ H.T + Rm)
+    return F, G, H, K

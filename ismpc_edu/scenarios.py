@@ -18,6 +18,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 from .disturbances import ConstantPush, Disturbance, RampTerrain, RandomClassDisturbance
 from .exceptions import ParameterError
 from .params import GaitParams, RobustParams
@@ -25,6 +27,8 @@ from .params import GaitParams, RobustParams
 SCENARIOS = ("none", "push", "ramps", "random")
 CONTROLLERS = ("nominal", "robust")
 MIDRANGE_SOURCES = ("observer", "oracle", "zero")
+#: Where the push acts on the DART NAO (see :data:`ismpc_edu.dart.walker.PUSH_POINTS`).
+PUSH_POINTS = ("com", "torso_com", "pelvis")
 
 
 @dataclass(frozen=True)
@@ -40,23 +44,86 @@ class ScenarioOptions:
         Onset of the push (s), in [0, 600].
     max_slope_deg : float
         Largest ramp slope (deg), in [0, 10]; Sim. 2 uses 1.6 deg.
+    push_point : str
+        DART plant: where the push acts, one of :data:`PUSH_POINTS` (the whole-body CoM,
+        the torso's own CoM, the pelvis).
+    push_phase : float or None
+        DART and LIP: if set, the push starts at this phase (in [0, 1)) of the first step
+        cycle (lift-off to lift-off, ``single_support + double_support``) that begins at or
+        after ``push_start``: 0 = lift-off, 0.3 = mid single support, 0.8 = mid double
+        support with the paper's timing.  ``None``: at ``push_start`` exactly.
+    ramp_length : float
+        Length of each ramp (m), in [0.05, 5].
+    min_slope_deg : float
+        Smallest ramp slope magnitude (deg), in [0, 10].  0 (default): slopes uniform in
+        ``[-max_slope_deg, max_slope_deg]``.  Above 0: magnitudes uniform in
+        ``[min_slope_deg, max_slope_deg]`` with alternating signs (a zigzag course that
+        meets both signs within two ramps; :data:`DART_DEFAULTS` uses 1.5 deg).
     """
 
     push_acceleration: float = 0.71
     push_start: float = 2.5
     max_slope_deg: float = 1.6
+    push_point: str = "com"
+    push_phase: float | None = None
+    ramp_length: float = 0.25
+    min_slope_deg: float = 0.0
 
-    #: allowed closed ranges, by field (used by validation and the sweep specs)
+    #: allowed closed ranges (or choices), by field (used by validation and the sweeps)
     RANGES = {"push_acceleration": (0.0, 10.0), "push_start": (0.0, 600.0),
-              "max_slope_deg": (0.0, 10.0)}
+              "max_slope_deg": (0.0, 10.0), "push_point": PUSH_POINTS,
+              "push_phase": (0.0, 0.999), "ramp_length": (0.05, 5.0),
+              "min_slope_deg": (0.0, 10.0)}
+    #: fields that may be None
+    OPTIONAL = ("push_phase",)
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            lo, hi = self.RANGES[f.name]
+            allowed = self.RANGES[f.name]
             v = getattr(self, f.name)
+            if v is None and f.name in self.OPTIONAL:
+                continue
+            if all(isinstance(a, str) for a in allowed):
+                if v not in allowed:
+                    raise ParameterError(f"{f.name} must be one of {allowed}, got {v!r}")
+                continue
+            lo, hi = allowed
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
                     or not lo <= v <= hi:
                 raise ParameterError(f"{f.name} must be in [{lo:g}, {hi:g}], got {v!r}")
+        if self.min_slope_deg > self.max_slope_deg:
+            raise ParameterError(f"min_slope_deg must be in [0, max_slope_deg="
+                                 f"{self.max_slope_deg:g}], got {self.min_slope_deg!r}")
+
+    def onset(self, gait: GaitParams) -> float:
+        """The push onset (s): ``push_start``, or the ``push_phase`` of the first step cycle
+        beginning at or after it."""
+        if self.push_phase is None:
+            return float(self.push_start)
+        cycle = gait.single_support + gait.double_support
+        k = max(math.ceil((self.push_start - gait.initial_double_support) / cycle - 1e-9), 0)
+        return float(gait.initial_double_support + (k + self.push_phase) * cycle)
+
+
+#: The DART plant's default scenario knobs: the paper's values, with a ramps course that
+#: meets slopes of both signs with |theta| >= 1.5 deg within a 10 s walk (0.2 m ramps).
+DART_DEFAULTS = ScenarioOptions(ramp_length=0.2, min_slope_deg=1.5)
+
+
+def ramp_course(options: ScenarioOptions, length: float, seed: int = 0,
+                start: float = 0.1) -> RampTerrain:
+    """The ramps of ``options`` (see :class:`ScenarioOptions`), flat before ``start``."""
+    if options.min_slope_deg <= 0.0:
+        return RampTerrain.random(max_slope_deg=options.max_slope_deg,
+                                  ramp_length=options.ramp_length, length=length, seed=seed,
+                                  start=start)
+    rng = np.random.default_rng(seed)
+    n = int(math.ceil(length / options.ramp_length))
+    mags = rng.uniform(options.min_slope_deg, options.max_slope_deg, n)
+    first = rng.choice([-1.0, 1.0])
+    signs = first * (-1.0) ** np.arange(n)
+    edges = np.concatenate([[-10.0], start + options.ramp_length * np.arange(n + 1), [100.0]])
+    return RampTerrain(edges=edges, slopes_deg=np.concatenate([[0.0], signs * mags, [0.0]]))
 
 
 @dataclass
@@ -68,6 +135,7 @@ class Scenario:
     robust: RobustParams
     midrange_source: str
     push_start: float | None = None
+    push_point: str = "com"
 
 
 def make_scenario(name: str, gait: GaitParams, seed: int = 0, duration: float = 10.0,
@@ -78,8 +146,7 @@ def make_scenario(name: str, gait: GaitParams, seed: int = 0, duration: float = 
     paper's values).
     """
     opts = options or ScenarioOptions()
-    push_acceleration, push_start = opts.push_acceleration, opts.push_start
-    max_slope_deg = opts.max_slope_deg
+    push_acceleration, push_start = opts.push_acceleration, opts.onset(gait)
     if name == "none":
         return Scenario(name, Disturbance(), RobustParams(delta_max=0.0, restriction="none"),
                         "zero")
@@ -87,12 +154,10 @@ def make_scenario(name: str, gait: GaitParams, seed: int = 0, duration: float = 
         return Scenario(
             name, ConstantPush(acceleration=push_acceleration, start=push_start, axis=1),
             RobustParams(delta_max=0.08, restriction="linear", proposition=1), "observer",
-            push_start=push_start,
+            push_start=push_start, push_point=opts.push_point,
         )
     if name == "ramps":
-        terrain = RampTerrain.random(max_slope_deg=max_slope_deg, ramp_length=0.25,
-                                     length=max(3.0, gait.step_length * gait.n_steps + 1.0),
-                                     seed=seed, start=0.1)
+        terrain = ramp_course(opts, max(3.0, gait.step_length * gait.n_steps + 1.0), seed)
         return Scenario(
             name, terrain, RobustParams(delta_max=0.28, restriction="linear", proposition=2),
             "zero",

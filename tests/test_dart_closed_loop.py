@@ -60,23 +60,31 @@ def test_step_by_step_equals_the_run_and_callback_sees_every_tick():
 
 
 def test_user_push_is_applied_and_seen_only_by_the_sensors():
-    """A 1 s, 6 N lateral push at the pelvis from 1.5 s on a walk without disturbance:
-    the applied force is recorded, the true w is F / m, and the observer finds it."""
-    loop = DartClosedLoop("none", "robust", duration=3.0)
+    """A 1 s, 4 N lateral push at the whole-body CoM from 1.5 s on a walk whose scenario
+    push is zero: the applied force is recorded, the true w is F / m, the observer finds
+    it and robust IS-MPC uses it as w_m."""
+    import dataclasses
+
+    from ismpc_edu.scenarios import DART_DEFAULTS
+
+    quiet = dataclasses.replace(DART_DEFAULTS, push_acceleration=0.0)
+    loop = DartClosedLoop("push", "robust", duration=3.0, scenario_options=quiet)
     while loop.t < 1.5 - 1e-9:
         loop.step()
-    loop.apply_push((0.0, 6.0, 0.0), 1.0, point="pelvis")
+    loop.apply_push((0.0, 4.0, 0.0), 1.0, point="com")
     ticks = []
     while not loop.done:
         ticks.append(loop.step())
     on = [t for t in ticks if t.t < 2.5 - 1e-9]
     off = [t for t in ticks if t.t >= 2.5 - 1e-9]
-    assert all(t.force[1] == 6.0 and t.pushes[0][1] == "pelvis" for t in on)
+    assert all(t.force[1] == 4.0 and t.pushes[0][1] == "com" for t in on)
     assert all(np.all(t.force == 0.0) for t in off)
-    assert on[0].w[1] == pytest.approx(6.0 / loop.mass)
+    assert on[0].w[1] == pytest.approx(4.0 / loop.mass)
     res = loop.result()
+    assert not res.extra["fell"]
     late = (res.t > 2.0) & (res.t < 2.5)
-    assert np.mean(res.w_hat[late, 1]) == pytest.approx(6.0 / loop.mass, rel=0.35)
+    assert np.mean(res.w_hat[late, 1]) == pytest.approx(4.0 / loop.mass, rel=0.3)
+    np.testing.assert_array_equal(res.w_m, res.w_hat)
 
 
 def test_bad_push_is_a_parameter_error():

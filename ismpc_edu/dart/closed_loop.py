@@ -49,15 +49,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ismpc_edu.dart.blind_walker import BlindWalker
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
+from ismpc_edu.dart.sensing import NoisySensors, SensorNoise
 from ismpc_edu.dart.walker import PUSH_POINTS, DartWalker
 from ismpc_edu.exceptions import ParameterError
 from ismpc_edu.footsteps import FootstepPlan
 from ismpc_edu.ismpc import ISMPC, StepOutput
-from ismpc_edu.observer import DisturbanceObserver, ObserverParams
+from ismpc_edu.observer import StateObserver, StateObserverParams
 from ismpc_edu.params import GaitParams, RobustParams
 from ismpc_edu.result import SERIES, SimulationResult, fill_derived_series, record_tick
-from ismpc_edu.scenarios import CONTROLLERS, Scenario, ScenarioOptions, make_scenario
+from ismpc_edu.scenarios import (
+    CONTROLLERS,
+    DART_DEFAULTS,
+    Scenario,
+    ScenarioOptions,
+    make_scenario,
+)
 
 __all__ = ["DartTick", "DartClosedLoop", "PUSH_POINTS", "TickCallback"]
 
@@ -142,12 +150,12 @@ class DartClosedLoop:
         gait = gait or preset("nao_dart")
         check_dart_gait(gait)
         sc = make_scenario(scenario, gait, seed=seed, duration=duration,
-                           options=scenario_options)
+                           options=scenario_options or DART_DEFAULTS)
         rp = robust or sc.robust
         plan = plan or FootstepPlan.generate(gait)
         ctrl = ISMPC(gait, plan, rp if controller == "robust" else None, solver=solver)
         self._setup(gait, sc, ctrl, duration, options, None,
-                    label or f"{controller} / {scenario} (DART)")
+                    label or f"{controller} / {scenario} (DART)", seed=seed)
         self.extra.update({
             "scenario": scenario, "controller": controller,
             "delta_max": rp.delta_max if controller == "robust" else 0.0,
@@ -158,7 +166,7 @@ class DartClosedLoop:
 
     @classmethod
     def from_parts(cls, gait: GaitParams, scenario: Scenario, controller: ISMPC,
-                   duration: float, options=None, observer: DisturbanceObserver | None = None,
+                   duration: float, options=None, observer: StateObserver | None = None,
                    label: str = "") -> DartClosedLoop:
         """A loop from a gait, a built :class:`~ismpc_edu.scenarios.Scenario` and a built
         :class:`~ismpc_edu.ismpc.ISMPC` (and optionally the observer)."""
@@ -169,8 +177,8 @@ class DartClosedLoop:
 
     # ------------------------------------------------------------------ set-up
     def _setup(self, gait: GaitParams, scenario: Scenario, controller: ISMPC,
-               duration: float, options, observer: DisturbanceObserver | None,
-               label: str) -> None:
+               duration: float, options, observer: StateObserver | None,
+               label: str, seed: int = 0) -> None:
         from ismpc_edu.dart.simulate_dart import (
             DartOptions,
             terrain_from_disturbance,
@@ -189,22 +197,38 @@ class DartClosedLoop:
         self.disturbance = scenario.disturbance
         self.terrain = terrain_from_disturbance(self.disturbance)
         self.plan = controller.plan
-        self.walk_plan = walk_plan_from_footsteps(self.plan, self.terrain, opt.swing_height)
-        self.walker = DartWalker(self.walk_plan, walking_height=gait.com_height,
-                                 terrain=self.terrain, physics=opt.physics, control_dt=self.dt,
-                                 com_x_offset=SOLE_OFFSET_X, push_point=opt.push_point)
+        kw = dict(walking_height=gait.com_height, terrain=self.terrain, physics=opt.physics,
+                  control_dt=self.dt, com_x_offset=SOLE_OFFSET_X,
+                  push_point=scenario.push_point)
+        if opt.walker == "blind":
+            # the walker plans flat: the terrain only builds the world (and the referee)
+            self.walk_plan = walk_plan_from_footsteps(self.plan, None, opt.swing_height)
+            self.walker = BlindWalker(self.walk_plan, **kw)
+        else:  # "terrain": footsteps and CoM height follow the terrain (earlier walker)
+            self.walk_plan = walk_plan_from_footsteps(self.plan, self.terrain,
+                                                      opt.swing_height)
+            self.walker = DartWalker(self.walk_plan, **kw)
         self.mass = self.walker.total_mass
-        self.observer = observer or DisturbanceObserver(gait.eta, self.dt,
-                                                        opt.observer or ObserverParams())
+        self.observer = observer or StateObserver(gait.eta, self.dt,
+                                                  opt.observer or StateObserverParams())
+        noise = opt.sensor_noise if opt.sensor_noise is not None else SensorNoise.clean()
+        self.sensors = NoisySensors(noise, seed=opt.noise_seed if opt.noise_seed is not None
+                                    else seed)
         self.source = opt.midrange_source or scenario.midrange_source
+        self._zdot = np.zeros(2)
         c0 = self.plan.zmp_centre(0.0)
         self._state = np.array([c0, [0.0, 0.0], c0])
-        self._com = np.array(self.walker.skel.getCOM())
+        self._com = self.walker.frame.to_plan(self.walker.skel.getCOM())
         self._vel = np.zeros(3)
+        self._com_world = np.array(self.walker.skel.getCOM())
         self._zmp = np.array([c0[0], c0[1], 0.0])
         n = self.n_ticks
         self._rec = {k: np.full((n, 2), np.nan) for k in (*SERIES, "com_ref", "zmp_ref")}
+        self._mpc_state = np.full((n, 3, 2), np.nan)
+        self._estimate = np.full((n, 4, 2), np.nan)
         self._com_z = np.full(n, np.nan)
+        self._com_world_rec = np.full((n, 3), np.nan)
+        self._pitch = np.full(n, np.nan)
         self._feas = np.ones((n, 2), dtype=bool)
         self._force = np.zeros((n, 3))
         ndof = self.walker.skel.getNumDofs()
@@ -258,7 +282,7 @@ class DartClosedLoop:
         pushes = []
         if self.terrain is None and (w_true[0] != 0.0 or w_true[1] != 0.0):
             pushes.append((np.array([self.mass * w_true[0], self.mass * w_true[1], 0.0]),
-                           self.options.push_point))
+                           self.scenario.push_point))
         for p in self._user_pushes:
             if p.t_start - 1e-9 <= t < p.t_end - 1e-9:
                 pushes.append((p.force, p.point))
@@ -279,18 +303,29 @@ class DartClosedLoop:
         force = np.zeros(3)
         for f, _ in pushes:
             force += f
-        # the true disturbance in the LIP sense (Eq. (9)): slope term or push / mass
-        w_true = np.array(w_scenario) if self.terrain is not None else force[:2] / self.mass
-        w_hat = self.observer.update(com[:2], vel[:2], zmp[:2])
+        # the true disturbance in the LIP sense (Eq. (9)) in the controller's frame: the
+        # pushes / mass plus gravity along the support sole, -g sin(theta)
+        pitch = self.walker.frame.pitch
+        w_true = force[:2] / self.mass + np.array(
+            [-self.walker.physics.gravity * np.sin(pitch), 0.0])
+        self._pitch[k] = pitch
+        self._com_world_rec[k] = self._com_world
+        # what the sensors give (noisy), and the observer's estimate from it
+        com_m, vel_m, zmp_m = self.sensors.measure(com, vel, zmp)
+        est = self.observer.update(com_m[:2], vel_m[:2], zmp_m[:2], self._zdot)
+        w_hat = est[3].copy()
         if self.source == "observer":
             w_m = w_hat
         elif self.source == "oracle":
             w_m = w_true.copy()
         else:
             w_m = np.zeros(2)
-        state = self._state
+        state = self._feedback_state(est, com_m, vel_m, zmp_m)
         out = self.controller.step(t, state, w_m)
-        nxt = self._model_step(state, out, w_m, w_hat)
+        nxt = self._reference(state, out, w_m, w_hat)
+        self._zdot = out.zmp_velocity
+        self._mpc_state[k] = state
+        self._estimate[k] = est
         record_tick(rec, k, com[:2], vel[:2], zmp[:2], out, w_true, w_hat, w_m)
         rec["com_ref"][k] = state[0]
         rec["zmp_ref"][k] = state[2]
@@ -302,9 +337,10 @@ class DartClosedLoop:
             self._dq[k] = self.walker.skel.getVelocities()
         tick = self.walker.tick(nxt[0], nxt[1], pushes=pushes)
         self._state = nxt
-        self._com, self._vel = tick.com, tick.com_velocity
-        if tick.zmp is not None:
-            self._zmp = tick.zmp
+        com_p, vel_p, zmp_p = self.walker.in_plan(tick)
+        self._com, self._vel, self._com_world = com_p, vel_p, tick.com
+        if zmp_p is not None:
+            self._zmp = zmp_p
         # |x_u - x_z| of the recorded tick, Eq. (2)
         div = float(np.max(np.abs(rec["com"][k] + rec["com_velocity"][k] / self.gait.eta
                                   - rec["zmp"][k])))
@@ -325,13 +361,28 @@ class DartClosedLoop:
                         feasible=out.feasible, force=force, pushes=tuple(pushes), output=out,
                         fell=tick.fell)
 
-    def _model_step(self, state: np.ndarray, out: StepOutput, w_m, w_hat) -> np.ndarray:
-        md = self.options.model_disturbance
-        if md == "estimate":
+    def _feedback_state(self, est: np.ndarray, com_m: np.ndarray, vel_m: np.ndarray,
+                        zmp_m: np.ndarray) -> np.ndarray:
+        """The state ``(x_c, xdot_c, x_z)`` IS-MPC is fed (``DartOptions.feedback``)."""
+        fb = self.options.feedback
+        if fb == "estimate":
+            return est[:3].copy()
+        meas = np.array([com_m[:2], vel_m[:2], zmp_m[:2]])
+        if fb == "measured":
+            return meas
+        if fb == "blend":  # the model state pulled towards the measurements
+            gains = np.asarray(self.options.blend_gains, dtype=float)[:, None]
+            return self._state + gains * (meas - self._state)
+        return self._state.copy()  # "model": the prediction model's own roll-out
+
+    def _reference(self, state: np.ndarray, out: StepOutput, w_m, w_hat) -> np.ndarray:
+        """The CoM reference at ``t_{k+1}`` for the kinematic controller: the model from
+        ``state`` over one tick with the first ZMP velocity and the acceleration the
+        whole-body layer lets the CoM take (``DartOptions.wholebody``)."""
+        if self.options.wholebody == "admittance":
             return self.controller.model.step(state, out.zmp_velocity,
-                                              np.asarray(w_m, dtype=float))
-        if md == "observer":
-            return self.controller.model.step(state, out.zmp_velocity, w_hat)
+                                              np.asarray(w_hat, dtype=float))
+        # "stiff": the prediction model itself, Eq. (16) with w_m (robust) or Eq. (4)
         return self.controller.integrate_model(state, out.zmp_velocity, w_m)
 
     def run(self, callback: TickCallback | None = None,
@@ -368,15 +419,23 @@ class DartClosedLoop:
             "distance_m": float(self._com[0] - rec["com"][0, 0]) if last else 0.0,
             "push_start": self.scenario.push_start,
             "push_force_n": float(self.mass * np.max(np.abs(w_push))),
-            "push_point": self.options.push_point,
+            "push_point": self.scenario.push_point,
             "total_mass_kg": self.mass,
             "walking_height_m": self.gait.com_height,
             "physics_dt": self.options.physics.time_step,
             "collision_detector": self.options.physics.collision_detector,
             "midrange_source": self.source,
-            "model_disturbance": self.options.model_disturbance,
+            "feedback": self.options.feedback, "wholebody": self.options.wholebody,
+            "mpc_state": self._mpc_state[sl].copy(), "estimate": self._estimate[sl].copy(),
             "com_ref": rec["com_ref"], "zmp_ref": rec["zmp_ref"],
             "com_z": self._com_z[sl].copy(), "force": self._force[sl].copy(),
+            "com_world": self._com_world_rec[sl].copy(),
+            "frame_pitch": self._pitch[sl].copy(),
+            # the referee's record (after the loop: the controller never reads the terrain)
+            "slope_under_com": (np.asarray(self.terrain.slope(self._com_world_rec[sl, 0]),
+                                           dtype=float).reshape(-1)
+                                if self.terrain is not None else np.zeros(last)),
+            "touchdowns": list(self.walker.touchdowns),
             **self.extra,
         }
         if self._q is not None:

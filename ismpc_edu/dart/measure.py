@@ -113,6 +113,10 @@ class ContactSensor:
         self.skel = skel
         self._left, self._right = left, right
         self._acc: list[tuple[np.ndarray, np.ndarray, list[str]]] = []
+        #: contact points and forces of the last :meth:`average` (None without contact)
+        self.last_points: tuple[np.ndarray, np.ndarray] | None = None
+        #: robot body names of :attr:`last_points`' rows
+        self.last_names: list[str] = []
         self._register_shapes()
 
     def _register_shapes(self) -> None:
@@ -183,11 +187,16 @@ class ContactSensor:
         physics steps, while the mean wrench over 10 ms follows the momentum change.
         """
         acc, self._acc = self._acc, []
+        self.last_points = None
+        self.last_names = []
         if not acc:
             return ContactMeasurement(None, np.zeros(3), 0.0, 0.0, 0)
         pts = np.vstack([a[0] for a in acc])
         frc = np.vstack([a[1] for a in acc])
         names = [n for a in acc for n in a[2]]
+        if len(pts):
+            self.last_points = (pts, frc)
+            self.last_names = names
         return self._summarise(pts, frc, names, len(acc), z0)
 
 

@@ -43,7 +43,8 @@ from ismpc_edu.dart.closed_loop import DartClosedLoop, DartTick, TickCallback
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.plan import Footstep as DartFootstep
 from ismpc_edu.dart.plan import WalkPlan
-from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT, PUSH_POINTS
+from ismpc_edu.dart.sensing import SensorNoise
+from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT
 from ismpc_edu.dart.world import PhysicsOptions
 from ismpc_edu.dart.world import RampTerrain as DartRamps
 from ismpc_edu.disturbances import Disturbance
@@ -51,13 +52,17 @@ from ismpc_edu.disturbances import RampTerrain as LipRamps
 from ismpc_edu.exceptions import ParameterError
 from ismpc_edu.footsteps import FootstepPlan
 from ismpc_edu.ismpc import ISMPC
-from ismpc_edu.observer import DisturbanceObserver, ObserverParams
+from ismpc_edu.observer import StateObserver, StateObserverParams
 from ismpc_edu.params import GaitParams, RobustParams
 from ismpc_edu.result import SimulationResult
 from ismpc_edu.scenarios import MIDRANGE_SOURCES, Scenario, ScenarioOptions
 
 __all__ = ["DartOptions", "simulate_dart", "run_dart_scenario", "walk_plan_from_footsteps",
            "terrain_from_disturbance", "check_dart_gait", "DartClosedLoop"]
+
+
+FEEDBACKS = ("estimate", "blend", "measured", "model")
+WHOLEBODY = ("admittance", "stiff")
 
 
 @dataclass(frozen=True)
@@ -71,47 +76,72 @@ class DartOptions:
     swing_height : float
         Swing-foot apex, m.
     midrange_source : str or None
-        ``"observer"``, ``"oracle"`` or ``"zero"``; ``None`` takes the scenario's.
-    observer : ObserverParams or None
-        Observer noise intensities (default: the core's defaults).
+        ``"observer"``, ``"oracle"`` (the true w) or ``"zero"``; ``None`` takes the
+        scenario's (push: observer, ramps: zero).
+    feedback : str
+        The state IS-MPC is fed at every tick: ``"blend"`` (default: the prediction
+        model's state pulled towards the measured CoM, CoM velocity and ZMP with
+        ``blend_gains``, the authors' "quasi-closed loop"), ``"estimate"`` (the
+        :class:`~ismpc_edu.observer.StateObserver` estimate from the same measurements),
+        ``"measured"`` (the noisy measurements themselves) or ``"model"`` (the prediction
+        model's own roll-out, the open loop of earlier versions, for comparison only).
+        Measured outcomes of each are in ``robots/README.md``.
+    blend_gains : (3,) floats
+        Gains on ``(x_c, xdot_c, x_z)`` of ``"blend"``, in [0, 1].
+    wholebody : str
+        ``"admittance"`` (default): the CoM reference integrates the LIP (9) with the
+        observer's ``w_hat``: the whole-body layer lets the CoM yield to the estimated
+        external force (a CoM admittance of mass m), so the contact ZMP stays where IS-MPC
+        puts it and the disturbance moves the CoM, as on a torque-controlled robot.
+        ``"stiff"``: it integrates the prediction model, Eq. (16) with ``w_m`` (robust) or
+        Eq. (4) (nominal): the CoM follows the model and a disturbance not in ``w_m``
+        only moves the measured ZMP (by ``(w - w_m) / eta^2``).
+    sensor_noise : SensorNoise or None
+        Measurement noise (default :class:`~ismpc_edu.dart.sensing.SensorNoise`;
+        ``SensorNoise.clean()`` for none).
+    noise_seed : int or None
+        Seed of the noise (None: the scenario seed).
+    observer : StateObserverParams or None
+        Observer noise intensities (default: :class:`~ismpc_edu.observer.StateObserverParams`).
     record_joints : bool
         Keep joint positions and velocities in ``result.extra["q"]`` / ``["dq"]``.
     stop_on_fall : bool
         End the run at the first fall event (else go on for the full duration).
-    model_disturbance : str
-        How the prediction model that makes the CoM reference is integrated.
-        ``"estimate"`` (default): Eq. (16) with the scenario's ``w_m`` for both controllers;
-        nominal and robust IS-MPC then differ only by their constraints ((7)/(5) vs
-        (15)/(18)), the paper's definition of nominal IS-MPC.  ``"controller"``: as
-        :meth:`~ismpc_edu.ismpc.ISMPC.integrate_model` does, Eq. (16) for robust and Eq. (4)
-        (no disturbance) for nominal IS-MPC, whose model then never feels the push.
-        ``"observer"``: Eq. (16) with the observer's estimate for both controllers even
-        when w_m = 0 (ramps): the model then feels the slope as the robot does. Measured
-        (10 s ramps, seed 0): nominal 378 infeasible QPs, falls at 8.03 s; robust 845,
-        falls at 8.45 s; with the default both walk 18 steps.
-    push_point : str
-        Where the scenario's push acts on the torso, one of
-        :data:`~ismpc_edu.dart.walker.PUSH_POINTS`.
+    walker : str
+        ``"blind"`` (default, :class:`~ismpc_edu.dart.blind_walker.BlindWalker`: plans
+        flat, lands by contact, LIP in the support-sole frame) or ``"terrain"`` (the
+        earlier :class:`~ismpc_edu.dart.walker.DartWalker`, whose footsteps and CoM height
+        follow the terrain: it reads the terrain, for comparison only).
     """
 
     physics: PhysicsOptions = PhysicsOptions()
     swing_height: float = 0.02
     midrange_source: str | None = None
-    observer: ObserverParams | None = None
+    feedback: str = "blend"
+    blend_gains: tuple[float, float, float] = (0.1, 0.1, 0.1)
+    wholebody: str = "admittance"
+    sensor_noise: SensorNoise | None = SensorNoise()
+    noise_seed: int | None = None
+    observer: StateObserverParams | None = None
     record_joints: bool = True
     stop_on_fall: bool = True
-    model_disturbance: str = "estimate"
-    push_point: str = "com"
+    walker: str = "blind"
 
     def __post_init__(self) -> None:
         if self.midrange_source is not None and self.midrange_source not in MIDRANGE_SOURCES:
-            raise ParameterError(f"midrange_source must be one of {MIDRANGE_SOURCES}")
-        if self.model_disturbance not in ("controller", "estimate", "observer"):
-            raise ParameterError(
-                "model_disturbance must be 'controller', 'estimate' or 'observer'")
-        if self.push_point not in PUSH_POINTS:
-            raise ParameterError(f"push_point must be one of {PUSH_POINTS}, "
-                                 f"got {self.push_point!r}")
+            raise ParameterError(f"midrange_source must be one of {MIDRANGE_SOURCES}, "
+                                 f"got {self.midrange_source!r}")
+        if self.feedback not in FEEDBACKS:
+            raise ParameterError(f"feedback must be one of {FEEDBACKS}, got {self.feedback!r}")
+        if self.wholebody not in WHOLEBODY:
+            raise ParameterError(f"wholebody must be one of {WHOLEBODY}, "
+                                 f"got {self.wholebody!r}")
+        if len(self.blend_gains) != 3 or not all(0.0 <= g <= 1.0 for g in self.blend_gains):
+            raise ParameterError(f"blend_gains must be 3 numbers in [0, 1], "
+                                 f"got {self.blend_gains!r}")
+        if self.walker not in ("blind", "terrain"):
+            raise ParameterError(f"walker must be 'blind' or 'terrain', got {self.walker!r}")
+
 
 
 def terrain_from_disturbance(disturbance: Disturbance) -> DartRamps | None:
@@ -202,7 +232,7 @@ def _run_loop(loop: DartClosedLoop, progress: bool,
 
 def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, duration: float,
                   options: DartOptions | None = None,
-                  observer: DisturbanceObserver | None = None, progress: bool = False,
+                  observer: StateObserver | None = None, progress: bool = False,
                   label: str = "",
                   progress_callback: Callable[[int, int], None] | None = None,
                   callback: TickCallback | None = None,
@@ -222,8 +252,8 @@ def simulate_dart(gait: GaitParams, scenario: Scenario, controller: ISMPC, durat
         Simulated time, s.
     options : DartOptions, optional
         Physics and loop options.
-    observer : DisturbanceObserver, optional
-        Default: the core's observer at ``gait.eta`` and ``gait.control_dt``.
+    observer : StateObserver, optional
+        Default: the core's state observer at ``gait.eta`` and ``gait.control_dt``.
     progress : bool
         Show a tqdm progress bar.
     label : str
@@ -260,7 +290,8 @@ def run_dart_scenario(scenario: str = "push", controller: str = "robust",
 
     ``gait`` defaults to the ``nao_dart`` preset (walking height 0.26 m); ``robust``
     overrides the scenario's robust parameters; ``scenario_options`` the scenario's own
-    knobs (push magnitude and onset, ramp slopes).  ``callback(loop, tick)`` is called
+    knobs (push magnitude, onset and point, ramps; default
+    :data:`~ismpc_edu.scenarios.DART_DEFAULTS`).  ``callback(loop, tick)`` is called
     after every tick.  The same as building a
     :class:`~ismpc_edu.dart.closed_loop.DartClosedLoop` with these arguments and running it.
     """

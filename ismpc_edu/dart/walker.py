@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ismpc_edu.dart.frame import SupportFrame
 from ismpc_edu.dart.geometry import rpy_matrix
 from ismpc_edu.dart.kinematic import (
     FootTarget,
@@ -86,6 +87,7 @@ class WalkerTick:
     kinematics: KinematicOutput
     q: np.ndarray = field(repr=False)
     dq: np.ndarray = field(repr=False)
+    zmp_points: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
 
 class DartWalker:
@@ -145,13 +147,16 @@ class DartWalker:
         self.world.addSkeleton(self.skel)
         self.controller = KinematicController(self.skel, control_dt, gains, mode)
         self.sensor = ContactSensor(self.skel)
-        ground = (lambda x: float(terrain.height(x))) if terrain is not None else None
+        ground = terrain.height if terrain is not None else None  # the referee's
         self.fall_detector = FallDetector(self.skel, ground_height=ground)
         self._torso = self.skel.getBodyNode("torso")
         self._torso_com = np.array(self._torso.getLocalCOM())
         self._swing: dict[int, SwingTrajectory] = {}
         self.total_mass = float(self.skel.getMass())
         self.com0 = np.array(self.skel.getCOM())
+        #: plan coordinates = world coordinates (this walker reads the terrain)
+        self.frame = SupportFrame(np.zeros(3), np.zeros(2), 0.0)
+        self.touchdowns: list[dict] = []
 
     def _shift_to(self, plan: WalkPlan) -> None:
         """Translate the standing robot so its feet are on the plan's initial footsteps."""
@@ -245,9 +250,15 @@ class DartWalker:
             if self.terrain is not None:
                 com_vz = float(np.tan(self.terrain.slope(cx))) * vx
         left, right = self.foot_targets(t_ref)
-        yaw = 0.5 * (_yaw(left.rotation) + _yaw(right.rotation))
         target = WholeBodyTarget(np.array([cx, cy, com_z]), np.array([vx, vy, com_vz]),
-                                 left, right, torso_rotation=rpy_matrix(0.0, 0.0, yaw))
+                                 left, right)
+        return self._advance(target, external_force, pushes)
+
+    def _advance(self, target: WholeBodyTarget, external_force, pushes) -> WalkerTick:
+        """Joint commands for ``target`` (torso upright, yaw between the feet), the physics
+        over one control period with the pushes, and the measurements."""
+        yaw = 0.5 * (_yaw(target.left.rotation) + _yaw(target.right.rotation))
+        target.torso_rotation = rpy_matrix(0.0, 0.0, yaw)
         kin = self.controller.compute(target)
         applied = [(np.asarray(f, dtype=float), self.push_offset(p)) for f, p in pushes]
         if external_force is not None:
@@ -269,7 +280,13 @@ class DartWalker:
         fall = self.fall_detector.check(self.time)
         return WalkerTick(self.time, com, np.array(self.skel.getCOMLinearVelocity()), meas.zmp,
                           meas.in_contact(), fall is not None, fall, meas, kin,
-                          self.skel.getPositions(), self.skel.getVelocities())
+                          self.skel.getPositions(), self.skel.getVelocities(),
+                          self.sensor.last_points)
+
+
+    def in_plan(self, tick: WalkerTick) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """CoM, CoM velocity and ZMP of ``tick`` in plan coordinates (here: the world)."""
+        return tick.com, tick.com_velocity, tick.zmp
 
 
 def _still(f: Footstep) -> FootTarget:
