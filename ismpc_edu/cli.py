@@ -65,6 +65,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     gait = preset(name)
     if args.html and args.plant != "dart":
         raise ParameterError("--html needs --plant dart (it records the DART robot)")
+    if args.figure and (args.plant != "dart" or args.scenario not in ("push", "ramps")):
+        raise ParameterError("--figure needs --plant dart and --scenario push (Fig. 3) or "
+                             "ramps (Fig. 4)")
     base = make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration).robust
     sets = resolve_sets(args.set, gait, base, scenario_knobs=True)
     gait, robust = sets.gait, sets.robust
@@ -72,6 +75,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration,
                   options=sets.scenario)
     warn_unused(sets, args.controller, args.scenario)
+    if args.preset == "certified" and not sets.robust_items():
+        # the certified r (exact Props. 1-2), unless --set gives robust parameters
+        from .certification import certified_robust
+
+        robust = certified_robust(args.scenario, gait)
     if args.plant == "lip":
         from .simulate import run_scenario
 
@@ -88,10 +96,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         kw = dict(gait=gait, robust=robust, duration=args.duration, seed=args.seed,
                   solver=args.solver, progress=not args.json,
                   scenario_options=_dart_scenario_options(sets.scenario))
-        if args.preset == "certified" and robust is base:
-            from .certification import certified_robust
-
-            kw["robust"] = certified_robust(args.scenario, gait)
         if args.html:
             from .viz.dart_recording import record_dart_scenario
 
@@ -99,6 +103,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         else:
             res = run_dart_scenario(args.scenario, args.controller, **kw)
     say = _confirm(args.json)
+    if args.figure:
+        from .viz.paper_figures import save_paper_figure
+
+        other = "robust" if args.controller == "nominal" else "nominal"
+        runs = {args.controller: res, other: run_dart_scenario(args.scenario, other, **kw)}
+        loop_terrain = _dart_terrain(args.scenario, gait, args.seed, kw["scenario_options"])
+        save_paper_figure(args.figure, args.scenario, runs["nominal"], runs["robust"],
+                          terrain=loop_terrain)
+        say(f"wrote {args.figure}: Fig. {3 if args.scenario == 'push' else 4} from the DART "
+            f"runs, nominal and robust side by side")
     if args.html:
         from .viz.recording import write_html
 
@@ -118,6 +132,15 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     _print(data, args.json, f"{args.controller} IS-MPC, scenario {args.scenario}, "
                             f"plant {args.plant}:")
     return 0
+
+
+def _dart_terrain(scenario: str, gait, seed: int, options):
+    """The DART ramps of a scenario (for Fig. 4), None for flat ground."""
+    from .dart.simulate_dart import terrain_from_disturbance
+    from .scenarios import DART_DEFAULTS
+
+    sc = make_scenario(scenario, gait, seed=seed, options=options or DART_DEFAULTS)
+    return terrain_from_disturbance(sc.disturbance)
 
 
 def _dart_scenario_options(options):
@@ -147,6 +170,10 @@ def _save_result(res, path: str) -> None:
         res.to_json(path)
     elif path.endswith(".csv"):
         res.to_csv(path)
+    elif res.plant == "dart":
+        from .dart.simulate_dart import save_dart_npz
+
+        save_dart_npz(res, path)
     else:
         res.to_npz(path)
 
@@ -205,6 +232,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--html", metavar="FILE", type=output_file(".html"),
                    help="write a MeshCat page of the run (--plant dart)")
     s.add_argument("--events", action="store_true", help="list the first infeasibilities")
+    s.add_argument("--figure", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
+                   help="with --plant dart: write the paper's Fig. 3 (push) or Fig. 4 "
+                        "(ramps) from the DART runs of both controllers")
     s.add_argument("--save", metavar="FILE", type=output_file(".json", ".csv", ".npz"),
                    help="write the time series to FILE (.json with events, .csv or .npz)")
     s.add_argument("--json", action="store_true", help="print JSON")

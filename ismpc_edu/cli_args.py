@@ -107,7 +107,9 @@ def assignment(text: str) -> str:
 SCENARIO_FIELDS = tuple(f.name for f in dataclasses.fields(ScenarioOptions))
 #: which scenario each knob of ScenarioOptions acts on
 SCENARIO_FIELD_USE = {"push_acceleration": ("push",), "push_start": ("push",),
-                      "max_slope_deg": ("ramps",)}
+                      "max_slope_deg": ("ramps",), "push_point": ("push",),
+                      "push_phase": ("push",), "ramp_length": ("ramps",),
+                      "min_slope_deg": ("ramps",)}
 _ROBUST_FIELDS = tuple(f.name for f in dataclasses.fields(RobustParams))
 
 
@@ -153,6 +155,8 @@ def resolve_sets(items: list[str] | None, gait: GaitParams, robust: RobustParams
                         f"--set w_m=... chooses where the mid-range w_m of Eq. (15) comes "
                         f"from: one of {', '.join(MIDRANGE_SOURCES)}, got {value!r}")
                 midrange = value.strip()
+            elif all(isinstance(a, str) for a in ScenarioOptions.RANGES[key]):
+                knobs[key] = value.strip()  # a choice, validated by ScenarioOptions
             else:
                 lo, hi = ScenarioOptions.RANGES[key]
                 try:
@@ -225,8 +229,10 @@ def parameters_epilog(scenario_knobs: bool = False,
             lines.append(f"  {f.name}{sym} = {default}{' ' + unit if unit else ''}: {text}")
     if scenario_knobs:
         for f in dataclasses.fields(ScenarioOptions):
-            lo, hi = ScenarioOptions.RANGES[f.name]
-            lines.append(f"  {f.name} = {f.default}, in [{lo:g}, {hi:g}] "
+            allowed = ScenarioOptions.RANGES[f.name]
+            where = ("one of " + ", ".join(allowed) if all(isinstance(a, str) for a in allowed)
+                     else f"in [{allowed[0]:g}, {allowed[1]:g}]")
+            lines.append(f"  {f.name} = {f.default}, {where} "
                          f"(acts on --scenario {'/'.join(SCENARIO_FIELD_USE[f.name])})")
         lines.append(f"  w_m = (per --scenario): where the mid-range w_m of Eq. (15) comes "
                      f"from, one of {', '.join(MIDRANGE_SOURCES)}")

@@ -14,6 +14,10 @@ Presets
     Values consistent with the project's DART NAO model (``robots/nao``): with straight
     legs its CoM is only ~0.298 m above the soles, so 0.33 m is unreachable; we walk
     with bent knees at 0.26 m.
+``certified``
+    ``nao_dart`` with the control horizon for which Eq. (20) and the exact lower bounds of
+    (22)/(23) hold for both of the paper's disturbances (``ismpc_edu.certification``):
+    T_c = 0.25 s (C = 5), T_p = 1.25 s, r = 0.0950 m/s.
 """
 
 from __future__ import annotations
@@ -259,6 +263,17 @@ PRESETS: dict[str, Preset] = {
         GaitParams(com_height=0.26, step_length=0.04, step_width=0.10),
         "Consistent with robots/nao: CoM at 0.26 m with bent knees (0.298 m with straight "
         "legs), shorter steps; other values as in the paper.",
+    ),
+    # found by ismpc_edu.certification.certified_gait(): the longest T_c (multiple of
+    # delta = 0.05 s) for which one r satisfies Eq. (20) and the exact (22) and (23)
+    "certified": Preset(
+        "certified",
+        GaitParams(com_height=0.26, step_length=0.04, step_width=0.10,
+                   control_horizon=0.25, preview_horizon=1.25),
+        "nao_dart with T_c 0.25 s (C = 5), T_p 1.25 s: Eq. (20) and the exact Props. 1-2 "
+        "hold for both paper disturbances with r = 0.0950 m/s (r_min 0.0950 push, 0.0879 "
+        "ramps, r_max 0.1); use ismpc_edu.certification.certified_robust for r.",
+        extra={"r": 0.0950},
     ),
 }
 

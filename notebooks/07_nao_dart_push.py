@@ -11,18 +11,25 @@
 # %% [markdown]
 # # 07 · NAO in DART under a lateral push (Sim. 1, Fig. 3)
 #
-# The same IS-MPC object that drove the LIP now drives a full-body NAO in DART
-# (`ismpc_edu.dart.simulate_dart`): IS-MPC integrates its prediction model (16) with
-# $w_m^k$ to make the CoM reference, a kinematic controller tracks it and the footsteps,
-# the physics runs, and the ZMP is *measured* from the contact forces. From $t = 2.5$ s a
-# constant lateral push acts on the torso; the controller never reads it: the observer
-# estimates $\hat w$ from the measured CoM and ZMP, and $w_m^k = \hat w(t_k)$.
+# The same IS-MPC object that drove the LIP now drives a full-body NAO in DART, **closed on
+# the robot** (`ismpc_edu.dart.closed_loop.DartClosedLoop`). At every 100 Hz tick:
 #
-# Differences from the paper, stated: our NAO model (NAO H25 V4 link masses) weighs
-# 5.1954 kg, so the paper's $w = 0.71$ m/s² is a 3.69 N push (the paper's 3.2 N implies
-# 4.5 kg, notebook 06); the model cannot reach $\bar z_c = 0.33$ m (0.278 m with straight
-# legs), so it walks at 0.26 m ($\eta = 6.14$ 1/s). With the paper's $r = 0.071$ the
-# restricted box is empty (notebook 06), so the robust run rides on the declared fallback.
+# 1. the sensors give the CoM position and velocity (DART's, plus seeded noise: 0.5 mm,
+#    5 mm/s) and the ZMP of the contact forces (mean over the tick, plus 3 mm noise);
+# 2. the observer (`ismpc_edu.observer.StateObserver`, a Kalman filter on
+#    $(x_c, \dot x_c, x_z, w)$ as in [28]) estimates $\hat w$; for the push
+#    $w_m^k = \hat w(t_k)$, as in the paper;
+# 3. IS-MPC is fed the robot's state: the model's state pulled 10 % per tick towards
+#    the measured CoM, CoM velocity and ZMP (the "blend" of the authors' DART code);
+# 4. the whole-body layer integrates the LIP (9) with $\hat w$ over the tick and the
+#    kinematic controller tracks that CoM: the CoM yields to the estimated external force
+#    (an admittance), so the contact ZMP stays where IS-MPC puts it and the push moves the
+#    CoM, which the next tick measures.
+#
+# From $t = 2.5$ s a constant lateral push acts on the robot; the controller never reads
+# it. Our NAO model weighs 5.1954 kg, so the paper's $w = 0.71$ m/s² is a 3.69 N push
+# (the paper's 3.2 N implies 4.5 kg, notebook 06); it walks at $\bar z_c = 0.26$ m
+# ($\eta = 6.14$ 1/s; 0.33 m is out of the model's reach).
 
 # %%
 import os
@@ -58,19 +65,78 @@ if ok:
               f"after the push {s['mean_lateral_com_offset'] * 1e3:+.1f} mm")
 
 # %% [markdown]
-# The robust robot leans to the right (against the push, $-w_m/\eta^2 \approx -19$ mm at
-# $\eta = 6.14$); the nominal one is pushed out of its feet and falls.
+# ## Fig. 3 from these DART runs
 #
-# ## A static figure for the slides
-#
-# `plot_comparison` overlays CoM and ZMP of both runs against time (the paper's Fig. 3,
-# bottom).
+# Per controller: the ground plane (footstep ZMP boxes, ZMP and CoM; the red tick is the
+# push start) and the lateral CoM and ZMP against time with the unrestricted ZMP bounds.
+# `ismpc-edu simulate --plant dart --scenario push --figure fig3.png` writes the same
+# figure from the command line.
 
 # %%
 if ok:
-    from ismpc_edu.viz.plots import plot_comparison
+    from ismpc_edu.viz.paper_figures import figure3
 
-    fig = plot_comparison([snap.results["nominal"], snap.results["robust"]], axis=1)
+    fig3 = figure3(snap.results["nominal"], snap.results["robust"])
+
+# %% [markdown]
+# The robust robot leans to the right, against the push ($-w_m/\eta^2 \approx -19$ mm at
+# $\eta = 6.14$); the nominal one is pushed off its feet and falls. Both controllers run
+# with infeasible QPs (the declared fallback): the robust one with the paper's recipe
+# because its $r$ is above $d/(2T_c)$ (Eq. (20) fails, notebook 06), both because the real
+# robot is not a LIP (the swing leg moves the contact ZMP by about 1 cm).
+#
+# ## Pass/fail map: force x onset x point of application
+#
+# One map per controller: did the robot walk the 10 s? Forces 0-8 N, the push starting at
+# lift-off (phase 0), mid single support (0.3) or mid double support (0.8) of the step
+# after 2.5 s, applied at the whole-body CoM, at the torso's own CoM (9 cm higher) or at
+# the pelvis. The table is the committed `data/dart_push_map.parquet` (162 runs, made
+# with `ismpc-edu sweep data/dart_push_map.toml --out data/dart_push_map.parquet`
+# through Dask); in CI a reduced sweep runs instead.
+
+# %%
+from ismpc_edu.dart.maps import cache_path, pass_rates, push_cases, push_map_spec
+from ismpc_edu.sweep import load_or_run, plot_map
+
+push_table = load_or_run(push_map_spec(), cache_path("dart_push_map.parquet"),
+                         test_spec=push_map_spec(test=True), progress=False)
+fig_map = plot_map(push_cases(push_table), x="push_force_n", y="case", metric="fell",
+                   facet="controller", title="fell within 10 s (1 = fell)")
+pass_rates(push_table)
+
+# %% [markdown]
+# **What the full body shows** (the committed 162-run table): nominal IS-MPC walked 9 of
+# 81 runs, exactly the 0 N ones: it falls at every force from 1 N, at every onset and
+# point. Robust IS-MPC walked 53 of 81: every cell up to 3 N, up to 7 N at the pelvis,
+# 4-6 N at the whole-body CoM, 3-4 N at the torso's CoM (9 cm higher, whose moment
+# shifts the ZMP 35 % more). At the paper's 3.69 N the paper's outcome holds: nominal
+# falls, robust walks. One cell is not monotonic (CoM, mid double support: falls at 2 N,
+# walks at 3-4 N): near the edge the outcome is sensitive.
+#
+# ## A certified configuration
+#
+# With the paper's $T_c = 1$ s, no $r$ satisfies Eq. (20) and the exact (22) for NAO's
+# $d = 0.05$ m. `ismpc_edu.certification` searches $T_c$ and $\delta$: the longest
+# control horizon for which one $r$ certifies both paper disturbances is
+# $T_c = 0.25$ s ($C = 5$, preset `certified`).
+
+# %%
+from ismpc_edu.certification import certify, satisfiability_map
+from ismpc_edu.params import preset
+
+print("paper's T_c: ", certify(preset("nao_dart")))
+print("certified:   ", certify(preset("certified")))
+ok_rows = [r for r in satisfiability_map(preset("nao_dart"), delta_max_values=(0.08, 0.28))
+           if r["both_ok"]]
+print("satisfiable (T_c, delta, Delta^max):",
+      sorted({(r["control_horizon"], r["delta"], r["delta_max"]) for r in ok_rows})[:12])
+
+# %% [markdown]
+# Measured in DART with `--preset certified` (10 s): the robust push walks, with 502
+# infeasible QPs (not 0), the nominal falls at 3.34 s. The certificate holds for
+# disturbances of the class (11)-(12) with $\Delta^{max} = 0.08$ around $w_m$; on the robot
+# $w - w_m$ leaves that band (the estimate lags the push onset, the swing leg adds
+# dynamics the LIP ignores), so the guarantee does not cover what DART does.
 
 # %% [markdown]
 # ## Exercise 7.1 — the push force

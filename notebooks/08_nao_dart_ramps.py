@@ -11,12 +11,19 @@
 # %% [markdown]
 # # 08 · NAO in DART on unknown ramps (Sim. 2, Fig. 4)
 #
-# The NAO walks over a sequence of ramps of random slope in $[-1.6°, 1.6°]$ (real sloped
-# boxes under its feet, footsteps at the terrain's height and pitch). The slope is
-# unknown to the controller: a slope $\theta$ is a sagittal disturbance
-# $w = -g\sin\theta$, so $\Delta^{max} = g\sin 1.6° \approx 0.28$ m/s² with $w_m = 0$
-# (footnote 4: then (7) and (15) coincide, and robustness comes from the restriction
-# alone, $r$ from (23)).
+# The NAO walks over a course of ramps (real sloped boxes under its feet) that it does
+# not know: the walker (`ismpc_edu.dart.blind_walker.BlindWalker`) plans flat, its swing
+# feet land by contact (early on a higher ground, going on down on a lower one), an ankle
+# compliance turns a foot that lands on an edge flat onto the ground, and the support
+# sole sets the frame. IS-MPC's LIP is written in that frame: a slope $\theta$ appears
+# as the gravity component $w = -g\sin\theta$ along the sole, so
+# $\Delta^{max} = g\sin 1.6° \approx 0.28$ m/s² with $w_m = 0$ (footnote 4: (7) and (15)
+# coincide, robustness comes from the restriction alone, $r$ from (23)).
+#
+# The DART course: ramps 0.2 m long, $|\theta|$ in $[1.5°, 1.6°]$, alternating signs, so
+# that a 10 s walk meets both signs (the paper: "always in the range $-1.6° \div 1.6°$").
+# The loop is closed on the robot as in notebook 07 (blend of the model with the noisy
+# measurements, CoM admittance to $\hat w$).
 
 # %%
 import os
@@ -32,7 +39,9 @@ from ismpc_edu.widgets.dart_dashboard import DartComparison, dart_available
 
 ok, why = dart_available()
 print("DART plant available:", ok, "" if ok else why)
-terrain = make_scenario("ramps", preset("nao_dart"), seed=0).disturbance
+from ismpc_edu.scenarios import DART_DEFAULTS
+
+terrain = make_scenario("ramps", preset("nao_dart"), seed=0, options=DART_DEFAULTS).disturbance
 print("ramp slopes [deg]:", [round(float(s), 2) for s in terrain.slopes_deg[1:9]], "...")
 
 # %% [markdown]
@@ -51,14 +60,56 @@ if ok:
               f"max |x_u - x_z| {s['max_divergence']:.3f} m")
 
 # %% [markdown]
-# **Compare with the paper.** Sect. IV reports that nominal IS-MPC fails on the ramps. Read
-# the printout above: in this DART loop the kinematic controller tracks the CoM reference
-# of the prediction model almost exactly, so the slope does not move the CoM: it moves
-# the *measured* ZMP, and with $w_m = 0$ (unknown slope) nothing of the disturbance reaches
-# either controller. Here the nominal robot may well walk the ramps; on the LIP (where the
-# slope does accelerate the CoM) nominal IS-MPC loses internal stability — see the
-# `ramps` rows of the claim study in notebook 06. The robust run's infeasible QPs come from
-# $r = 0.059 > r_{max}$: its restricted box is empty and the fallback drives it.
+# ## Fig. 4 from these DART runs
+#
+# Per controller: the terrain under the walk (top) and the sagittal CoM and ZMP in the
+# support-sole frame against time (bottom). `ismpc-edu simulate --plant dart --scenario
+# ramps --figure fig4.png` writes the same figure.
+
+# %%
+if ok:
+    from ismpc_edu.dart.simulate_dart import terrain_from_disturbance
+    from ismpc_edu.viz.paper_figures import figure4
+
+    fig4 = figure4(snap.results["nominal"], snap.results["robust"],
+                   terrain=terrain_from_disturbance(terrain))
+    r = snap.results["robust"]
+    import numpy as np
+
+    print("correlation of w_hat with the slope's w (x):",
+          round(float(np.corrcoef(r.w[:, 0], r.w_hat[:, 0])[0, 1]), 2))
+
+# %% [markdown]
+# ## Pass/fail map: 5 course seeds
+#
+# One row per controller: did the robot walk the 10 s on the course of each seed? The
+# committed `data/dart_ramps_map.parquet` (10 runs, `ismpc-edu sweep
+# data/dart_ramps_map.toml --out data/dart_ramps_map.parquet`); a reduced sweep in CI.
+
+# %%
+from ismpc_edu.dart.maps import cache_path, pass_rates, ramps_map_spec
+from ismpc_edu.sweep import load_or_run, plot_map
+
+ramps_table = load_or_run(ramps_map_spec(), cache_path("dart_ramps_map.parquet"),
+                          test_spec=ramps_map_spec(test=True), progress=False)
+ramps_table["course"] = "zigzag 1.5-1.6 deg"
+fig_map = plot_map(ramps_table, x="seed", y="course", metric="fell",
+                   facet="controller", title="fell within 10 s (1 = fell)")
+print(ramps_table[["controller", "seed", "fell", "fall_time", "steps_completed",
+                   "infeasible_steps"]].to_string(index=False))
+pass_rates(ramps_table)
+
+# %% [markdown]
+# **What the full body shows** (the committed table): both controllers fall on all 5
+# courses, nominal at 2.8-4.2 s, robust at 3.4-4.7 s, on the first ramps. The paper
+# reports that nominal fails and robust walks; with a walker that does not read the
+# terrain and IS-MPC closed on the measured robot, robust IS-MPC does not walk these
+# ramps either. (The earlier open loop, whose walker read the terrain and whose MPC never
+# saw the robot, walked them with both controllers: the slope never reached the
+# controller.) The observer's $\hat w$ correlates with the slope's $w$ by 0.29 pooled over
+# the 5 seeds (robust; 0.53 nominal), short of the 0.6 the issue asks: the runs end on the
+# first ramps and the swing leg's dynamics dominate $\hat w$. See `robots/README.md` for
+# the options we measured.
 #
 # ## Exercise 8.1 — the disturbance of a slope
 #

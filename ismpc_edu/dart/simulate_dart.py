@@ -58,7 +58,12 @@ from ismpc_edu.result import SimulationResult
 from ismpc_edu.scenarios import MIDRANGE_SOURCES, Scenario, ScenarioOptions
 
 __all__ = ["DartOptions", "simulate_dart", "run_dart_scenario", "walk_plan_from_footsteps",
-           "terrain_from_disturbance", "check_dart_gait", "DartClosedLoop"]
+           "terrain_from_disturbance", "check_dart_gait", "DartClosedLoop", "save_dart_npz",
+           "DART_NPZ_KEYS"]
+
+#: Arrays of :func:`save_dart_npz` beyond the core's ``SimulationResult.to_npz``.
+DART_NPZ_KEYS = ("slope_under_com", "frame_pitch", "com_world", "mpc_state", "com_ref",
+                 "zmp_ref", "force", "com_z")
 
 
 FEEDBACKS = ("estimate", "blend", "measured", "model")
@@ -299,3 +304,16 @@ def run_dart_scenario(scenario: str = "push", controller: str = "robust",
                           seed=seed, solver=solver, options=options, plan=plan,
                           scenario_options=scenario_options)
     return _run_loop(loop, progress, progress_callback, callback)
+
+
+def save_dart_npz(res: SimulationResult, path: str) -> None:
+    """Write a DART run as ``.npz``: the core's arrays (``t``, ``com``, ``zmp``, ``w`` (the
+    true disturbance in the LIP sense: push / mass plus ``-g sin(theta)`` of the support
+    frame, the sign of the model), ``w_hat``, ``w_m``, ``feasible``, ...) and
+    :data:`DART_NPZ_KEYS` (``slope_under_com``: the terrain slope under the CoM, rad,
+    signed along x)."""
+    arrays = {k: getattr(res, k) for k in (
+        "t", "com", "com_velocity", "zmp", "x_u", "zmp_lower", "zmp_upper", "region_lower",
+        "region_upper", "w", "w_hat", "w_m", "feasible", "relaxation")}
+    arrays.update({k: np.asarray(res.extra[k]) for k in DART_NPZ_KEYS if k in res.extra})
+    np.savez_compressed(path, **arrays)

@@ -1,0 +1,118 @@
+"""Issue 9's evidence: certified configuration, pass/fail maps, figures, npz, correlation."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from ismpc_edu.certification import certified_gait, certified_robust, certify
+from ismpc_edu.cli import main
+from ismpc_edu.dart.maps import (
+    PUSH_FORCES_N,
+    PUSH_PHASES,
+    PUSH_POINTS,
+    cache_path,
+    pass_rates,
+    push_map_spec,
+    ramps_map_spec,
+)
+from ismpc_edu.dart.simulate_dart import run_dart_scenario
+from ismpc_edu.params import PRESETS, preset
+
+pytestmark = pytest.mark.dart
+
+
+def test_certified_preset_satisfies_eq20_and_the_exact_props():
+    row = certify(preset("certified"))
+    assert row.both_ok and row.push_ok and row.ramps_ok
+    assert row.r_min_push <= row.r <= row.r_max and row.r_min_ramps <= row.r
+    assert row.r == pytest.approx(PRESETS["certified"].extra["r"], abs=1e-4)
+    # the paper's T_c = 1 s cannot: r_min (exact) is above d / (2 T_c) = 0.025
+    paper = certify(preset("nao_dart"))
+    assert not paper.push_ok and not paper.ramps_ok and paper.r_max == pytest.approx(0.025)
+    # and 0.25 s is the longest control horizon that can (delta = 0.05 s)
+    g, best = certified_gait()
+    assert g == preset("certified") and best == row
+    assert not certify(preset("certified").replace(control_horizon=0.3)).both_ok
+
+
+def test_certified_robust_uses_the_certified_slope():
+    rp = certified_robust("ramps", preset("certified"))
+    assert rp.r == pytest.approx(certify(preset("certified")).r)
+    assert rp.proposition == 2 and rp.delta_max == pytest.approx(0.28)
+
+
+def test_dart_disturbance_is_not_in_the_class_of_the_certificate():
+    """Why the certified robust run still has infeasible QPs in DART: the certificate holds
+    for disturbances of the class (11)-(12) with Delta^max = 0.08 around w_m, and the
+    robot's w - w_m leaves that band (the estimate lags the push; the swing leg adds
+    unmodelled dynamics)."""
+    g = preset("certified")
+    res = run_dart_scenario("push", "robust", gait=g, robust=certified_robust("push", g),
+                            duration=4.0)
+    assert res.summary()["infeasible_steps"] > 0
+    assert np.max(np.abs(res.w[:, 1] - res.w_m[:, 1])) > 0.08
+
+
+def test_pass_fail_maps_are_committed_and_complete():
+    push = pd.read_parquet(cache_path("dart_push_map.parquet"))
+    ramps = pd.read_parquet(cache_path("dart_ramps_map.parquet"))
+    assert (push["status"] == "ok").all() and (ramps["status"] == "ok").all()
+    # every cell of force x onset x point, for both controllers
+    assert set(push["params_hash"]) == {r.params_hash for r in push_map_spec().runs()}
+    cells = push.groupby(["controller", "push_point", "push_phase"]).size()
+    assert len(cells) == 2 * len(PUSH_POINTS) * len(PUSH_PHASES)
+    forces = sorted(push["push_force_n"].astype(float).round(1).unique())
+    assert forces == list(PUSH_FORCES_N)
+    assert set(ramps["params_hash"]) == {r.params_hash for r in ramps_map_spec().runs()}
+    assert sorted(ramps["seed"].unique()) == [0, 1, 2, 3, 4]
+    rates = pass_rates(push)
+    assert set(rates) == {"nominal", "robust"} and rates["robust"]["runs"] == 81
+    # with no push (0 N) both controllers walk the 10 s at every onset and point
+    zero = push[push["push_force_n"].astype(float) < 0.05]
+    assert len(zero) == 18 and not zero["fell"].any()
+
+
+def test_cli_figure_and_npz(tmp_path, capsys):
+    fig, npz = tmp_path / "fig4.png", tmp_path / "run.npz"
+    code = main(["simulate", "--plant", "dart", "--scenario", "ramps", "--controller",
+                 "robust", "--duration", "2.5", "--figure", str(fig), "--save", str(npz),
+                 "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and {"fell", "fall_time", "steps_completed", "distance_m",
+                          "infeasible_steps"} <= set(out)
+    assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and fig.stat().st_size > 30_000
+    d = np.load(npz)
+    for key in ("t", "com", "zmp", "w", "w_hat", "w_m", "feasible", "slope_under_com"):
+        assert key in d.files
+    assert d["slope_under_com"].shape == d["t"].shape
+    assert np.nanmax(np.abs(d["slope_under_com"])) <= np.radians(1.6) + 1e-12
+    # w is the model's: -g sin(pitch of the support frame), not read from the terrain
+    np.testing.assert_allclose(d["w"][:, 0], -9.81 * np.sin(d["frame_pitch"]), atol=1e-12)
+
+
+def test_cli_figure_needs_dart(capsys, tmp_path):
+    code = main(["simulate", "--plant", "lip", "--figure", str(tmp_path / "f.png")])
+    assert code == 2 and "--figure needs --plant dart" in capsys.readouterr().err
+
+
+def _pooled_correlation(controller: str) -> float:
+    w, w_hat = [], []
+    for seed in range(5):
+        r = run_dart_scenario("ramps", controller, duration=10.0, seed=seed)
+        w.append(r.w[:, 0])
+        w_hat.append(r.w_hat[:, 0])
+    return float(np.corrcoef(np.concatenate(w), np.concatenate(w_hat))[0, 1])
+
+
+@pytest.mark.xfail(strict=True, reason="measured: pooled correlation 0.29 (robust; nominal "
+                   "0.53) over the 5 seeds: the runs fall after 3-5 s, on the first ramps, "
+                   "and the swing-leg dynamics dominate w_hat (robots/README.md)")
+def test_observer_follows_the_slope_disturbance():
+    """Done-when item: w_hat on the ramps follows the true slope disturbance on x
+    (correlation >= 0.6), pooled over the 5 course seeds of the map.  Not met (xfail,
+    strict: it fails the suite as soon as it holds, so that the claim gets updated)."""
+    assert _pooled_correlation("robust") >= 0.6
