@@ -1,4 +1,5 @@
-"""Command line: ismpc-edu {bounds, simulate, bench} (--json for plain data).
+"""Command line: ismpc-edu {bounds, simulate, bench, sweep, map, theorem} (--json for plain
+data).
 
 Every value is checked before any work; a bad one is an error naming the option or the
 --set name you gave, with its allowed range (exit code 2). "ismpc-edu SUBCOMMAND --help"
@@ -22,6 +23,7 @@ from .cli_args import (
     output_file,
     parameters_epilog,
     resolve_sets,
+    warn,
     warn_unused,
 )
 from .exceptions import ParameterError
@@ -52,7 +54,14 @@ def cmd_bounds(args: argparse.Namespace) -> int:
                           proposition=2 if args.constant_midrange else 1)
     sets = resolve_sets(args.set, gait, robust)
     gait, robust = sets.gait, sets.robust
-    b = restriction_slope_bounds(gait, robust.delta_max, robust.proposition, form=args.form)
+    # --set bound_form=... is --form; the restriction's own fields do not enter Eqs. (22)-(23)
+    form = robust.bound_form if "bound_form" in sets.given else args.form
+    unused = [item for name, item in sets.given.items()
+              if name in ("restriction", "r", "saturation", "time_constant", "robust_stability")]
+    if unused:
+        warn(f"--set {', '.join(unused)} has no effect on bounds (Eqs. (20), (22)-(23) "
+             "depend on the gait, delta_max, proposition and the form only)")
+    b = restriction_slope_bounds(gait, robust.delta_max, robust.proposition, form=form)
     data = b.as_dict()
     _print(data, args.json, f"Bounds on r (Prop. {b.proposition}, Eq. "
                             f"{22 if b.proposition == 1 else 23}), preset {args.preset}:")
@@ -88,13 +97,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                            midrange_source=sets.midrange_source,
                            scenario_options=sets.scenario)
     else:
-        from .dart.simulate_dart import run_dart_scenario
+        from .dart.simulate_dart import DartOptions, run_dart_scenario
 
-        if sets.midrange_source is not None:
-            raise ParameterError("--set w_m=... applies to --plant lip only (the DART "
-                                 "scenarios use their own mid-range source)")
         kw = dict(gait=gait, robust=robust, duration=args.duration, seed=args.seed,
                   solver=args.solver, progress=not args.json,
+                  options=DartOptions(midrange_source=sets.midrange_source),
                   scenario_options=_dart_scenario_options(sets.scenario))
         if args.html:
             from .viz.dart_recording import record_dart_scenario
@@ -126,7 +133,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             + (f" and {len(res.events)} infeasibility events" if args.save.endswith(".json")
                else ""))
     data = res.summary()
-    if args.events and not args.json:
+    if args.events and args.json:
+        data["events"] = [{"t": ev.t, "axis": ev.axis, "reason": ev.reason}
+                          for ev in res.events[:20]]
+    elif args.events:
         for ev in res.events[:20]:
             print(f"  infeasible t={ev.t:.2f} {ev.axis}: {ev.reason}")
     _print(data, args.json, f"{args.controller} IS-MPC, scenario {args.scenario}, "
@@ -231,7 +241,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="change a parameter (repeatable; names below)")
     s.add_argument("--html", metavar="FILE", type=output_file(".html"),
                    help="write a MeshCat page of the run (--plant dart)")
-    s.add_argument("--events", action="store_true", help="list the first infeasibilities")
+    s.add_argument("--events", action="store_true",
+                   help="list the first 20 infeasibilities (with --json: an 'events' key)")
     s.add_argument("--figure", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
                    help="with --plant dart: write the paper's Fig. 3 (push) or Fig. 4 "
                         "(ramps) from the DART runs of both controllers")
@@ -248,8 +259,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_bench)
 
     from .sweep.cli import add_sweep_commands
+    from .theorem import add_parser as add_theorem_parser
 
     add_sweep_commands(sub, c)  # sweep, map, bench --sweep
+    add_theorem_parser(sub)
     return finish_parser(p)
 
 

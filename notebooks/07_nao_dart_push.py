@@ -132,7 +132,7 @@ print("satisfiable (T_c, delta, Delta^max):",
       sorted({(r["control_horizon"], r["delta"], r["delta_max"]) for r in ok_rows})[:12])
 
 # %% [markdown]
-# Measured in DART with `--preset certified` (10 s): the robust push walks, with 502
+# Measured in DART with `--preset certified` (10 s): the robust push walks, with 507
 # infeasible QPs (not 0), the nominal falls at 3.34 s. The certificate holds for
 # disturbances of the class (11)-(12) with $\Delta^{max} = 0.08$ around $w_m$; on the robot
 # $w - w_m$ leaves that band (the estimate lags the push onset, the swing leg adds

@@ -49,7 +49,7 @@ from ismpc_edu.dart.world import PhysicsOptions
 from ismpc_edu.dart.world import RampTerrain as DartRamps
 from ismpc_edu.disturbances import Disturbance
 from ismpc_edu.disturbances import RampTerrain as LipRamps
-from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.exceptions import ParameterError, check_range
 from ismpc_edu.footsteps import FootstepPlan
 from ismpc_edu.ismpc import ISMPC
 from ismpc_edu.observer import StateObserver, StateObserverParams
@@ -146,7 +146,7 @@ class DartOptions:
                                  f"got {self.blend_gains!r}")
         if self.walker not in ("blind", "terrain"):
             raise ParameterError(f"walker must be 'blind' or 'terrain', got {self.walker!r}")
-
+        check_range("swing_height", self.swing_height, 0.0, 0.2, unit="m")
 
 
 def terrain_from_disturbance(disturbance: Disturbance) -> DartRamps | None:

@@ -20,7 +20,7 @@ import numpy as np
 from .meshcat_overlays import Rect, TerrainBox
 from .recording import RecordedRun, RunRecorder
 
-__all__ = ["DartRecorder", "record_dart_scenario", "compare_dart_page"]
+__all__ = ["DartRecorder", "record_dart_scenario", "compare_dart_page", "bench_recorded_page"]
 
 
 class DartRecorder:
@@ -126,6 +126,26 @@ def compare_dart_page(scenario: str = "push", duration: float = 10.0, record_eve
                               title=f"nominal (left) vs robust (right) IS-MPC, {scenario}")
 
     return compare_dart(scenario, duration, callbacks=recs, page=page, **kwargs)
+
+
+def bench_recorded_page(duration: float = 10.0, repeats: int = 3) -> dict[str, Any]:
+    """Build time (median of ``repeats``) and size of the self-contained MeshCat page of a
+    recorded DART run (robust push, a frame every 3 ticks), what ``simulate --html`` and
+    :func:`compare_dart_page` write."""
+    import statistics
+    import time
+
+    from .recording import animation_html
+
+    res = record_dart_scenario("push", "robust", every=3, duration=duration)
+    rec = res.extra["recording"]
+    times, page = [], ""
+    for _ in range(max(1, repeats)):
+        t0 = time.perf_counter()
+        page = animation_html([rec])
+        times.append(time.perf_counter() - t0)
+    return {"build_s": statistics.median(times), "mb": len(page.encode("utf-8")) / 1e6,
+            "frames": rec.n_frames, "nodes": len(rec.node_names), "repeats": len(times)}
 
 
 def footstep_rects(plan: Any, gait: Any, terrain: Any) -> list[Rect]:
