@@ -165,8 +165,8 @@ def test_library_entry_points_validate_before_running():
         make_scenario("random", preset("paper"), seed=2.5)
     with pytest.raises(ParameterError, match=r"duration must be in \[0.01, 600\] s"):
         run_dart_scenario("push", "robust", duration=-1)
-    with pytest.raises(ParameterError, match="record_every must be an integer >= 0"):
-        DartOptions(record_every=-1)
+    with pytest.raises(ParameterError, match=r"blend_gains must be 3 numbers in \[0, 1\]"):
+        DartOptions(blend_gains=(0.1, 0.1, -1.0))
 
 
 def test_bounds_takes_bound_form_and_warns_about_unused_sets(capsys):

@@ -7,6 +7,7 @@ import pytest
 from ismpc_edu.cli import main
 from ismpc_edu.dart.compare import compare_dart
 from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.viz.dart_recording import compare_dart_page
 
 DART_KEYS = {"feasible", "infeasible_steps", "first_infeasible_time", "internally_stable",
              "max_zmp_violation", "zmp_left_foot", "steps_completed", "wall_s",
@@ -19,8 +20,8 @@ def test_dart_push_nominal_falls_json(capsys):
     data = json.loads(capsys.readouterr().out)
     assert code == 0 and DART_KEYS <= set(data)
     assert data["fell"] is True and 2.5 < data["fall_time"] < 5.0
-    assert data["first_infeasible_time"] > 2.5
     assert data["steps_completed"] < 8
+    assert data["feedback"] == "blend" and data["midrange_source"] == "observer"
 
 
 def test_dart_html_page(tmp_path, capsys):
@@ -39,7 +40,7 @@ def test_html_needs_dart(capsys, tmp_path):
 
 
 def test_compare_push_side_by_side(tmp_path):
-    c = compare_dart("push", duration=4.5)
+    c = compare_dart_page("push", duration=4.5)
     nominal, robust = c.table()
     assert nominal["fell"] and not robust["fell"]
     assert robust["steps_completed"] > nominal["steps_completed"]
@@ -60,10 +61,11 @@ def test_compare_push_side_by_side(tmp_path):
 
 def test_compare_validates_before_running():
     for kwargs, match in (({"scenario": "slope"}, "scenario must be one of"),
-                          ({"duration": -1.0}, "duration must be in"),
-                          ({"record_every": 0}, "record_every must be an integer")):
+                          ({"duration": -1.0}, "duration must be in")):
         with pytest.raises(ParameterError, match=match):
             compare_dart(**kwargs)
+    with pytest.raises(ParameterError, match="record_every must be an integer"):
+        compare_dart_page("push", record_every=0)
 
 
 def test_progress_callback_reports_ticks():

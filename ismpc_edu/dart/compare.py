@@ -1,13 +1,14 @@
 """Nominal against robust IS-MPC on the DART NAO, side by side (the paper's video).
 
-:func:`compare_dart` runs both controllers on the same scenario with MeshCat recording on
-and returns the two results and a self-contained page with both robots in one scene
-(nominal on the left, +y; robust on the right, -y).
+:func:`compare_dart` runs both controllers on the same scenario and returns the two results
+and, when a view supplies one, a page with both robots in one scene.  ``dart/`` imports no
+view: :func:`ismpc_edu.viz.dart_recording.compare_dart_page` passes the MeshCat recorders
+and the page builder (nominal on the left, +y; robust on the right, -y).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -106,11 +107,13 @@ class ComparedRuns:
 
     def show(self, height: int = 480) -> Any:
         """The side-by-side page as a notebook display (an iframe with the page inline)."""
+        import html as _html
+
         from IPython.display import HTML
 
-        from ..viz.meshcat_scene import iframe_srcdoc
-
-        return HTML(iframe_srcdoc(self.html, height))
+        # inline iframe (dart/ imports no view module)
+        return HTML(f'<iframe srcdoc="{_html.escape(self.html, quote=True)}" '
+                    f'style="width:100%;height:{int(height)}px;border:0"></iframe>')
 
     def _repr_html_(self) -> str:
         size = len(self.html.encode("utf-8")) / 1e6
@@ -121,33 +124,29 @@ class ComparedRuns:
 
 def compare_dart(scenario: str = "push", duration: float = 10.0,
                  gait: GaitParams | None = None, robust: RobustParams | None = None,
-                 seed: int = 0, record_every: int = 3, separation: float = 0.35,
-                 progress: bool = False) -> ComparedRuns:
-    """Run nominal and robust IS-MPC on the DART NAO and build the side-by-side page.
+                 seed: int = 0, progress: bool = False,
+                 callbacks: dict[str, Callable[[Any, Any], None]] | None = None,
+                 page: Callable[[dict[str, SimulationResult]], str] | None = None,
+                 options: DartOptions | None = None) -> ComparedRuns:
+    """Run nominal and robust IS-MPC on the DART NAO (same scenario, seed and options).
+
+    ``callbacks`` maps a controller to its per-tick callback (e.g. a MeshCat recorder);
+    ``page(runs)`` builds the side-by-side page from the two results (``html`` is ``""``
+    without it; :func:`ismpc_edu.viz.dart_recording.compare_dart_page` supplies both).
 
     Raises
     ------
     ParameterError
         Before any run, for an unknown scenario or a value out of range.
     """
-    from ..viz.recording import animation_html
-
     if scenario not in SCENARIOS:
         raise ParameterError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
     check_range("duration", duration, 0.01, 600.0, unit="s")
-    check_range("separation", separation, 0.0, 10.0, unit="m")
-    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
-        raise ParameterError(f"record_every must be an integer >= 1, got {record_every!r}")
-
-    opts = DartOptions(record_every=record_every)
     runs = {}
     for controller in ("nominal", "robust"):
+        cb = (callbacks or {}).get(controller)
         runs[controller] = run_dart_scenario(scenario, controller, gait=gait, robust=robust,
-                                             duration=duration, seed=seed, options=opts,
-                                             progress=progress)
-    recs = [runs["nominal"].extra["recording"], runs["robust"].extra["recording"]]
-    recs[0].name, recs[1].name = "nominal", "robust"
-    html = animation_html(recs, offsets=[(0.0, separation / 2, 0.0),
-                                         (0.0, -separation / 2, 0.0)],
-                          title=f"nominal (left) vs robust (right) IS-MPC, {scenario}")
+                                             duration=duration, seed=seed, options=options,
+                                             progress=progress, callback=cb)
+    html = page(runs) if page is not None else ""
     return ComparedRuns(runs["nominal"], runs["robust"], html)

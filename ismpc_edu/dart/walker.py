@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ismpc_edu.dart.frame import SupportFrame
 from ismpc_edu.dart.geometry import rpy_matrix
 from ismpc_edu.dart.kinematic import (
     FootTarget,
@@ -38,14 +39,22 @@ from ismpc_edu.dart.kinematic import (
 )
 from ismpc_edu.dart.measure import ContactMeasurement, ContactSensor, FallDetector, FallEvent
 from ismpc_edu.dart.model import StandingPosture, load_nao, set_standing_posture
+from ismpc_edu.dart.nao_description import HIP_OFFSET_Z
 from ismpc_edu.dart.plan import Footstep, WalkPlan
 from ismpc_edu.dart.swing import SwingTrajectory
 from ismpc_edu.dart.world import PhysicsOptions, RampTerrain, make_world
 from ismpc_edu.exceptions import ParameterError
 
-__all__ = ["DEFAULT_WALKING_HEIGHT", "WalkerTick", "DartWalker", "lip_com_reference"]
+__all__ = ["DEFAULT_WALKING_HEIGHT", "PUSH_POINTS", "WalkerTick", "DartWalker",
+           "lip_com_reference"]
 
 DEFAULT_WALKING_HEIGHT = 0.26
+
+#: Where a push can act (all on the torso body): ``"com"`` the torso point at the
+#: whole-body CoM, ``"torso_com"`` the torso's own CoM (about 9 cm higher), ``"pelvis"``
+#: the midpoint of the two hip joints (torso frame ``(0, 0, -0.085)``, about 2 cm below the
+#: whole-body CoM at the walking height).
+PUSH_POINTS = ("com", "torso_com", "pelvis")
 
 
 @dataclass(frozen=True)
@@ -79,6 +88,7 @@ class WalkerTick:
     kinematics: KinematicOutput
     q: np.ndarray = field(repr=False)
     dq: np.ndarray = field(repr=False)
+    zmp_points: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
 
 class DartWalker:
@@ -105,8 +115,8 @@ class DartWalker:
         end-of-tick references, the default) or ``"hold"`` (zero-order hold), see
         :mod:`ismpc_edu.dart.kinematic`.
     push_point : str
-        Where an ``external_force`` acts on the torso: ``"com"`` (the torso point at the
-        whole-body CoM, default) or ``"torso_com"`` (see :meth:`_push_offset`).
+        Where an ``external_force`` acts on the torso: one of :data:`PUSH_POINTS` (see
+        :meth:`push_offset`).
     """
 
     def __init__(self, plan: WalkPlan, walking_height: float = DEFAULT_WALKING_HEIGHT,
@@ -114,8 +124,8 @@ class DartWalker:
                  gains: KinematicGains | None = None, control_dt: float = 0.01,
                  com_x_offset: float = 0.0, mode: str = "ramp",
                  push_point: str = "com") -> None:
-        if push_point not in ("com", "torso_com"):
-            raise ValueError("push_point must be 'com' or 'torso_com'")
+        if push_point not in PUSH_POINTS:
+            raise ValueError(f"push_point must be one of {PUSH_POINTS}, got {push_point!r}")
         self.push_point = push_point
         self.plan = plan
         self.height = walking_height
@@ -143,13 +153,16 @@ class DartWalker:
         self.world.addSkeleton(self.skel)
         self.controller = KinematicController(self.skel, control_dt, gains, mode)
         self.sensor = ContactSensor(self.skel)
-        ground = (lambda x: float(terrain.height(x))) if terrain is not None else None
+        ground = terrain.height if terrain is not None else None  # the referee's
         self.fall_detector = FallDetector(self.skel, ground_height=ground)
         self._torso = self.skel.getBodyNode("torso")
         self._torso_com = np.array(self._torso.getLocalCOM())
         self._swing: dict[int, SwingTrajectory] = {}
         self.total_mass = float(self.skel.getMass())
         self.com0 = np.array(self.skel.getCOM())
+        #: plan coordinates = world coordinates (this walker reads the terrain)
+        self.frame = SupportFrame(np.zeros(3), np.zeros(2), 0.0)
+        self.touchdowns: list[dict] = []
 
     def _shift_to(self, plan: WalkPlan) -> None:
         """Translate the standing robot so its feet are on the plan's initial footsteps."""
@@ -165,16 +178,21 @@ class DartWalker:
         """Simulation time, s."""
         return float(self.world.getTime())
 
-    def _push_offset(self) -> np.ndarray:
-        """Point of the torso (torso frame) where a push is applied.
+    def push_offset(self, point: str | None = None) -> np.ndarray:
+        """Point of the torso (torso frame) where a push at ``point`` (default
+        ``push_point``) is applied.
 
-        ``push_point="com"``: the point of the torso at the whole-body CoM, so a force ``F``
-        is exactly the paper's disturbance ``w = F / m`` of Eq. (9), with no extra moment
-        about the CoM.  ``"torso_com"``: the torso's own CoM, about 0.09 m higher, whose
-        moment shifts the ZMP by ``(z_c + 0.09) w / g`` instead of ``z_c w / g`` (35 % more).
+        ``"com"``: the point of the torso at the whole-body CoM, so a force ``F`` is exactly
+        the paper's disturbance ``w = F / m`` of Eq. (9), with no extra moment about the
+        CoM.  ``"torso_com"``: the torso's own CoM, about 0.09 m higher, whose moment
+        shifts the ZMP by ``(z_c + 0.09) w / g`` instead of ``z_c w / g`` (35 % more).
+        ``"pelvis"``: between the hip joints, a little below the whole-body CoM.
         """
-        if self.push_point == "torso_com":
+        point = point or self.push_point
+        if point == "torso_com":
             return self._torso_com
+        if point == "pelvis":
+            return np.array([0.0, 0.0, HIP_OFFSET_Z])
         tf = self._torso.getWorldTransform()
         com = np.array(self.skel.getCOM())
         return np.array(tf.rotation()).T @ (com - np.array(tf.translation()))
@@ -206,7 +224,8 @@ class DartWalker:
 
     def tick(self, com_xy: np.ndarray, com_vxy: np.ndarray,
              external_force: np.ndarray | None = None,
-             com_z: float | None = None, com_vz: float = 0.0) -> WalkerTick:
+             com_z: float | None = None, com_vz: float = 0.0,
+             pushes=()) -> WalkerTick:
         """One control period: targets, joint commands, physics, measurements.
 
         Parameters
@@ -220,6 +239,8 @@ class DartWalker:
         com_z, com_vz : float, optional
             Desired CoM height and vertical velocity; default ``walking_height`` above the
             terrain under the desired CoM.
+        pushes : sequence of (force (3,), point str)
+            Further forces during the whole period, each at one of :data:`PUSH_POINTS`.
 
         Returns
         -------
@@ -235,20 +256,29 @@ class DartWalker:
             if self.terrain is not None:
                 com_vz = float(np.tan(self.terrain.slope(cx))) * vx
         left, right = self.foot_targets(t_ref)
-        yaw = 0.5 * (_yaw(left.rotation) + _yaw(right.rotation))
         target = WholeBodyTarget(np.array([cx, cy, com_z]), np.array([vx, vy, com_vz]),
-                                 left, right, torso_rotation=rpy_matrix(0.0, 0.0, yaw))
+                                 left, right)
+        return self._advance(target, external_force, pushes)
+
+    def _advance(self, target: WholeBodyTarget, external_force, pushes) -> WalkerTick:
+        """Joint commands for ``target`` (torso upright, yaw between the feet), the physics
+        over one control period with the pushes, and the measurements."""
+        yaw = 0.5 * (_yaw(target.left.rotation) + _yaw(target.right.rotation))
+        target.torso_rotation = rpy_matrix(0.0, 0.0, yaw)
         kin = self.controller.compute(target)
-        force = None if external_force is None else np.asarray(external_force, dtype=float)
-        if force is not None:
-            offset = self._push_offset()
+        applied = [(np.asarray(f, dtype=float), self.push_offset(p)) for f, p in pushes]
+        if external_force is not None:
+            applied.append((np.asarray(external_force, dtype=float), self.push_offset()))
         for i in range(self.substeps):
             self.controller.apply_substep(i, self.substeps)
-            if force is not None:
-                self._torso.setExtForce(force, offset, False, True)
+            for j, (f, offset) in enumerate(applied):
+                if j == 0:  # the first replaces last step's force, the others add to it
+                    self._torso.setExtForce(f, offset, False, True)
+                else:
+                    self._torso.addExtForce(f, offset, False, True)
             self.world.step(False)
             self.sensor.accumulate(self.world)
-        if force is not None:
+        if applied:
             self._torso.clearExternalForces()
         com = np.array(self.skel.getCOM())
         z0 = None if self.terrain is not None else 0.0
@@ -256,7 +286,13 @@ class DartWalker:
         fall = self.fall_detector.check(self.time)
         return WalkerTick(self.time, com, np.array(self.skel.getCOMLinearVelocity()), meas.zmp,
                           meas.in_contact(), fall is not None, fall, meas, kin,
-                          self.skel.getPositions(), self.skel.getVelocities())
+                          self.skel.getPositions(), self.skel.getVelocities(),
+                          self.sensor.last_points)
+
+
+    def in_plan(self, tick: WalkerTick) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """CoM, CoM velocity and ZMP of ``tick`` in plan coordinates (here: the world)."""
+        return tick.com, tick.com_velocity, tick.zmp
 
 
 def _still(f: Footstep) -> FootTarget:
