@@ -111,9 +111,10 @@ class ComparedRuns:
 
         from IPython.display import HTML
 
-        # inline iframe (dart/ imports no view module)
-        return HTML(f'<iframe srcdoc="{_html.escape(self.html, quote=True)}" '
-                    f'style="width:100%;height:{int(height)}px;border:0"></iframe>')
+        # inline iframe (dart/ imports no view module), in a div: IPython warns about a
+        # bare <iframe> ("Consider using IPython.display.IFrame"), which takes a URL only
+        return HTML(f'<div><iframe srcdoc="{_html.escape(self.html, quote=True)}" '
+                    f'style="width:100%;height:{int(height)}px;border:0"></iframe></div>')
 
     def _repr_html_(self) -> str:
         size = len(self.html.encode("utf-8")) / 1e6
