@@ -12,7 +12,13 @@ module                    what
 ``swing``                 swing-foot trajectories
 ``plan``                  feet and swing timing for the walker
 ``walker``                :class:`DartWalker` (CoM reference + plan -> measurements)
-``simulate_dart``         :func:`simulate_dart` / :func:`run_dart_scenario` (IS-MPC on DART)
+``frame``                 the support-sole frame of the controller's LIP
+``blind_walker``          :class:`BlindWalker`: plans flat, lands by contact, ankle compliance
+``sensing``               seeded sensor noise (CoM, CoM velocity, ZMP)
+``closed_loop``           :class:`DartClosedLoop`: IS-MPC closed on the robot, one tick a step
+``simulate_dart``         :func:`simulate_dart` / :func:`run_dart_scenario` (loops over it)
+``compare``               nominal and robust side by side
+``maps``                  pass/fail map specs (push, ramps) for :mod:`ismpc_edu.sweep`
 ``bench``                 closed-loop speed and physics-option benchmarks
 ========================  ==================================================================
 """

@@ -1,31 +1,30 @@
 """DART closed loop: the same IS-MPC controller object drives the full-body NAO.
 
-Each control tick ``t_k = k * control_dt`` (100 Hz):
+Each control tick ``t_k = k * control_dt`` (100 Hz), in
+:meth:`~ismpc_edu.dart.closed_loop.DartClosedLoop.step`:
 
-1. the robot's sensors give the measured CoM position and velocity and the measured ZMP
-   (mean contact wrench over the last tick, :class:`~ismpc_edu.dart.measure.ContactSensor`);
-2. the disturbance observer (:class:`~ismpc_edu.observer.DisturbanceObserver`, the core's)
-   is updated with these *measurements*: the controller never reads the true push;
-3. ``w_m^k`` is taken from the observer, the disturbance's mid-range (oracle) or 0, as the
-   scenario says;
-4. IS-MPC (:meth:`~ismpc_edu.ismpc.ISMPC.step`) is fed the **model state** ``(x_c, xdot_c,
-   x_z)``: as in the paper, the first input ``xdot_z^k`` integrates the prediction model
-   (16) with ``w_m^k`` over the tick, and the resulting CoM ``(x_c, xdot_c)(t_{k+1})`` is
-   the reference that the kinematic controller tracks
-   (:class:`~ismpc_edu.dart.walker.DartWalker`); see ``DartOptions.model_disturbance``;
-5. the physics runs one tick: a push is a force ``total mass x w`` applied at the torso's
-   CoM (the paper's 0.71 m/s^2 gives 5.1954 x 0.71 = 3.69 N); ramps are real terrain
-   (sloped boxes) under the feet, whose footsteps take the terrain's height and pitch.
-
-Why the model and not the measured state: the kinematic controller tracks the CoM
-reference to a fraction of a millimetre, so the measured CoM *is* the model CoM; a push or
-a slope does not move the CoM, it moves the measured ZMP (by ``w / eta^2``), which only the
-observer sees.  The disturbance therefore reaches IS-MPC only through ``w_m``.
+1. the sensors give the CoM position and velocity and the contact-force ZMP (mean wrench
+   over the last tick), with seeded noise (:mod:`ismpc_edu.dart.sensing`), in the frame of
+   the support sole (:mod:`ismpc_edu.dart.blind_walker`);
+2. the state observer (:class:`~ismpc_edu.observer.StateObserver`, a Kalman filter on
+   ``(x_c, xdot_c, x_z, w)``) is updated with these measurements: the controller never
+   reads the true push or slope;
+3. ``w_m^k`` is the observer's estimate (push), the true w (``"oracle"``) or 0 (ramps);
+4. IS-MPC (:meth:`~ismpc_edu.ismpc.ISMPC.step`) is fed the robot's state
+   (``DartOptions.feedback``, default: the model's state pulled towards the
+   measurements);
+5. the whole-body layer integrates the LIP (9) with ``w_hat`` over the tick from that state
+   with the first ZMP velocity (``DartOptions.wholebody="admittance"``): that CoM is the
+   reference of the kinematic controller; the physics runs one tick with the pushes (a
+   force ``total mass x w`` at a point of :data:`~ismpc_edu.dart.walker.PUSH_POINTS`; the
+   paper's 0.71 m/s^2 gives 5.1954 x 0.71 = 3.69 N); ramps are real terrain that the
+   walker does not read.
 
 The run stops at a fall (torso tilt above 40 deg or CoM below 0.17 m), recorded as an event
 with its time.  The result is the core's :class:`~ismpc_edu.result.SimulationResult`
-(``plant="dart"``, measured CoM / ZMP), with the model (reference) trajectory, the joint
-positions and velocities, and the full-body metrics in ``extra``.
+(``plant="dart"``, CoM / ZMP in the support-sole frame), with the MPC state, the
+observer's estimate, the frame pitch, the slope under the CoM and the joint trajectories
+in ``extra``.  Measured outcomes of every option: ``robots/README.md``.
 
 Footstep convention: the core's footstep is the centre of the ZMP box and of the sole
 rectangle; the sole box of this model is 0.02 m in front of the ankle, so the sole frame
