@@ -77,6 +77,21 @@ class BlindOptions:
         Pitch rate of the ankle compliance, rad/s (0: no compliance).
     flatten_window : float
         The compliance acts in this time after touch-down (about the double support), s.
+    settle : bool
+        Foot orientation by contact: once, in the ``flatten_window`` after a touch-down,
+        when the sole's contact points reach both its heel and its toe (the sole lies flat
+        on the ground), the held pose takes the sole's measured pitch.  Without it a sole
+        that landed on time keeps the pitch it was commanded (the support plane's), so on
+        a ramp the frame, and ``w``, never see the slope, and the stiff ankle servo fights
+        the ground (robots/README.md, "Why it falls on the ramps"; off by default:
+        measured effect there).
+    carry_reference : bool
+        When the support frame moves (origin or pitch), re-express the CoM reference,
+        written in the old frame, in the new one (and report the change in
+        ``frame_moved`` so that the closed loop moves its model state and observer with
+        it).  Off by default (the earlier behaviour: the plan coordinates jump by about
+        ``h * dtheta``, 14 mm for a 3 deg change of pitch); measured effect in
+        robots/README.md.
     """
 
     touchdown_force: float = 3.0
@@ -88,6 +103,8 @@ class BlindOptions:
     edge_ticks: int = 1
     flatten_rate: float = 0.8
     flatten_window: float = 0.2
+    settle: bool = False
+    carry_reference: bool = False
 
 
 class BlindWalker(DartWalker):
@@ -110,6 +127,7 @@ class BlindWalker(DartWalker):
         self._landed_at = {"L": -1e9, "R": -1e9}
         self._uneven = {"L": False, "R": False}
         self._seen = {"L": [np.inf, -np.inf, 0], "R": [np.inf, -np.inf, 0]}
+        self._settled = {"L": True, "R": True}
         self._swing_traj: dict[int, SwingTrajectory] = {}
         self._swing_end: dict[int, Pose] = {}
         first = plan.steps[0].side if plan.steps else "L"
@@ -122,6 +140,8 @@ class BlindWalker(DartWalker):
         self._ds_t0 = 0.0
         self._ds_t1 = 0.0
         self.touchdowns: list[dict] = []
+        #: (dx_c, dxdot_c) of the last frame move in plan coordinates (carry_reference)
+        self.frame_moved: tuple[np.ndarray, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ frame
     def _planned(self, side: str, step: int) -> np.ndarray:
@@ -240,6 +260,7 @@ class BlindWalker(DartWalker):
         self._landed_at[side] = float(t)
         self._uneven[side] = bool(uneven)
         self._seen[side] = [np.inf, -np.inf, 0]
+        self._settled[side] = not self.blind.settle
         tf = self._sole[side].getWorldTransform()
         self._stance[side] = pose
         self.touchdowns.append({"t": round(float(t), 6), "side": side,
@@ -264,6 +285,15 @@ class BlindWalker(DartWalker):
             seen[0], seen[1], seen[2] = min(seen[0], x0), max(seen[1], x1), seen[2] + 1
         heel = SOLE_OFFSET_X - 0.5 * self.sole_length
         toe = SOLE_OFFSET_X + 0.5 * self.sole_length
+        if (not self._settled[side] and seen[2] >= opt.edge_ticks
+                and t - self._landed_at[side] < opt.flatten_window
+                and seen[0] < heel + opt.edge_margin and seen[1] > toe - opt.edge_margin):
+            # flat on the ground: hold the sole at its measured pitch (about its origin)
+            self._settled[side] = True
+            measured = sole_pitch(np.asarray(self._sole[side].getWorldTransform().rotation()))
+            turn = exp_rot(st.rotation[:, 1] * (sole_pitch(st.rotation) - measured))
+            self._stance[side] = st = Pose(st.position, turn @ st.rotation)
+            return FootTarget(st.position, st.rotation)
         if (self._uneven[side] and opt.flatten_rate > 0.0 and seen[2] >= opt.edge_ticks
                 and t - self._landed_at[side] < opt.flatten_window):
             on_heel = seen[1] < heel + opt.edge_margin
@@ -293,7 +323,21 @@ class BlindWalker(DartWalker):
         :meth:`in_plan` for the controller's frame."""
         t = self.time
         t_ref = t + self.control_dt if self.controller.mode == "ramp" else t
+        old = SupportFrame(self.frame.origin.copy(), self.frame.anchor.copy(),
+                           self.frame.pitch)
         self._update_frame(t)
+        self.frame_moved = None
+        f = self.frame
+        if self.blind.carry_reference and (f.pitch != old.pitch or np.any(f.origin != old.origin)
+                or np.any(f.anchor != old.anchor)):
+            # the reference was written in the old frame: the same point in the new one
+            h = self.height if com_z is None else com_z
+            p = f.to_plan(old.to_world((float(com_xy[0]), float(com_xy[1]), h)))
+            v = f.vector_to_plan(old.vector_to_world((float(com_vxy[0]),
+                                                      float(com_vxy[1]), com_vz)))
+            self.frame_moved = (p[:2] - np.asarray(com_xy[:2], dtype=float),
+                                v[:2] - np.asarray(com_vxy[:2], dtype=float))
+            com_xy, com_vxy = p[:2], v[:2]
         contacts = self._contacts_by_foot()
         left = self._foot_target("L", t_ref, contacts)
         right = self._foot_target("R", t_ref, contacts)

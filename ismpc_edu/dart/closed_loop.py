@@ -203,7 +203,7 @@ class DartClosedLoop:
         if opt.walker == "blind":
             # the walker plans flat: the terrain only builds the world (and the referee)
             self.walk_plan = walk_plan_from_footsteps(self.plan, None, opt.swing_height)
-            self.walker = BlindWalker(self.walk_plan, **kw)
+            self.walker = BlindWalker(self.walk_plan, blind=opt.blind, **kw)
         else:  # "terrain": footsteps and CoM height follow the terrain (earlier walker)
             self.walk_plan = walk_plan_from_footsteps(self.plan, self.terrain,
                                                       opt.swing_height)
@@ -336,6 +336,13 @@ class DartClosedLoop:
             self._q[k] = self.walker.skel.getPositions()
             self._dq[k] = self.walker.skel.getVelocities()
         tick = self.walker.tick(nxt[0], nxt[1], pushes=pushes)
+        moved = getattr(self.walker, "frame_moved", None)
+        if moved is not None:  # the frame moved (BlindOptions.carry_reference): the
+            # model's CoM and the observer's positions re-expressed in the new frame
+            nxt = nxt.copy()
+            nxt[0] += moved[0]
+            nxt[1] += moved[1]
+            self.observer.shift(moved[0])
         self._state = nxt
         com_p, vel_p, zmp_p = self.walker.in_plan(tick)
         self._com, self._vel, self._com_world = com_p, vel_p, tick.com

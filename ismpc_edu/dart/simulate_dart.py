@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ismpc_edu.dart.blind_walker import BlindOptions
 from ismpc_edu.dart.closed_loop import DartClosedLoop, DartTick, TickCallback
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.plan import Footstep as DartFootstep
@@ -116,6 +117,9 @@ class DartOptions:
         flat, lands by contact, LIP in the support-sole frame) or ``"terrain"`` (the
         earlier :class:`~ismpc_edu.dart.walker.DartWalker`, whose footsteps and CoM height
         follow the terrain: it reads the terrain, for comparison only).
+    blind : BlindOptions or None
+        Touch-down, compliance and frame settings of the blind walker (default
+        :class:`~ismpc_edu.dart.blind_walker.BlindOptions`).
     """
 
     physics: PhysicsOptions = PhysicsOptions()
@@ -130,6 +134,7 @@ class DartOptions:
     record_joints: bool = True
     stop_on_fall: bool = True
     walker: str = "blind"
+    blind: BlindOptions | None = None
 
     def __post_init__(self) -> None:
         if self.midrange_source is not None and self.midrange_source not in MIDRANGE_SOURCES:
