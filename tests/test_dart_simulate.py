@@ -176,16 +176,35 @@ def test_walker_does_not_read_the_terrain(monkeypatch):
     assert any(abs(td["position"][2]) > 5e-4 for td in loop.walker.touchdowns)
 
 
+def _held_pitch_errors(blind=None):
+    """Open loop on the ramps (seed 0, 7 s): per touch-down whose sole lies on one ramp
+    (heel and toe on the same slope), the frame pitch at the end of that support minus
+    the slope under the sole (deg), and the run's result."""
+    loop = DartClosedLoop("ramps", "nominal", duration=7.0, seed=0,
+                          options=DartOptions(feedback="model", wholebody="stiff",
+                                              blind=blind))
+    res = loop.run()
+    tds, t, pitch = res.extra["touchdowns"], res.t, res.extra["frame_pitch"]
+    errors = []
+    for a, b in zip(tds[:-1], tds[1:], strict=True):
+        x = a["position"][0]
+        heel, toe = loop.terrain.slope(x - 0.05), loop.terrain.slope(x + 0.09)
+        k = int(np.searchsorted(t, b["t"])) - 1
+        if heel == toe and abs(heel) > 0.0 and 0 <= k < len(t):
+            errors.append(np.degrees(pitch[k] - heel))
+    return np.array(errors), res
+
+
 def test_ramps_slope_is_a_gravity_term_in_the_support_frame():
     """The LIP lives in the support sole's frame: its w is -g sin(frame pitch), and the
-    frame pitch follows the real slope under the feet (ankle compliance)."""
-    res = run_dart_scenario("ramps", "nominal", duration=6.0, seed=0,
-                            options=DartOptions(feedback="model", wholebody="stiff"))
+    frame pitch is the slope under the support sole (foot orientation by contact)."""
+    errors, res = _held_pitch_errors()
     pitch = res.extra["frame_pitch"]
     np.testing.assert_allclose(res.w[:, 0], -9.81 * np.sin(pitch), atol=1e-12)
-    assert np.max(np.abs(np.degrees(pitch))) > 1.0
-    # the support frame follows the slope under the robot (measured: 0.52), with a lag
-    assert np.corrcoef(pitch, res.extra["slope_under_com"])[0, 1] > 0.4
+    assert np.max(np.degrees(pitch)) > 1.0 and np.min(np.degrees(pitch)) < -1.0
+    # measured: 2 soles on one ramp, 0.05 and 0.11 deg off its slope; with
+    # BlindOptions(settle=False) 0.21 and 2.42 deg off, and the pitch never below 0
+    assert len(errors) >= 2 and np.max(np.abs(errors)) < 0.3
     assert np.all(np.abs(res.w_m) == 0.0)  # the ramps' w_m is 0 (unknown slope)
 
 

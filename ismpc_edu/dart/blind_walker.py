@@ -31,6 +31,12 @@ closed loop.  It never calls the terrain (only the fall detector, the referee, d
   near its heel (or its toe) rests on that edge: the ground under it has another slope.
   Its target turns at ``flatten_rate`` about that edge towards the ground until the points
   spread.
+* **Foot orientation by contact** (``BlindOptions.settle``, default on).  After every
+  touch-down, once the sole lies flat (one tick's contact points reach heel and toe under
+  load), the held pose takes the sole's measured pitch, so that the frame (and ``w``)
+  sees the slope and the ankle servo does not fight the ground.  Two further options are
+  off by default (measured in robots/README.md): ``carry_reference`` re-expresses the
+  CoM reference when the frame moves, ``ridge`` turns a sole resting on a convex kink.
 """
 
 from __future__ import annotations
@@ -79,12 +85,13 @@ class BlindOptions:
         The compliance acts in this time after touch-down (about the double support), s.
     settle : bool
         Foot orientation by contact: once, in the ``flatten_window`` after a touch-down,
-        when the sole's contact points reach both its heel and its toe (the sole lies flat
-        on the ground), the held pose takes the sole's measured pitch.  Without it a sole
+        when in one tick the sole carries more than ``touchdown_force`` on contact points
+        that reach both its heel and its toe (it lies flat on the ground), the held pose
+        takes the sole's measured pitch.  Without it a sole
         that landed on time keeps the pitch it was commanded (the support plane's), so on
         a ramp the frame, and ``w``, never see the slope, and the stiff ankle servo fights
-        the ground (robots/README.md, "Why it falls on the ramps"; off by default:
-        measured effect there).
+        the ground (robots/README.md, "Why it falls on the ramps": with it off the
+        robot falls from 0.25 deg on).
     carry_reference : bool
         When the support frame moves (origin or pitch), re-express the CoM reference,
         written in the old frame, in the new one (and report the change in
@@ -92,6 +99,15 @@ class BlindOptions:
         it).  Off by default (the earlier behaviour: the plan coordinates jump by about
         ``h * dtheta``, 14 mm for a 3 deg change of pitch); measured effect in
         robots/README.md.
+    ridge : bool
+        After any touch-down (not only an uneven one), in the ``flatten_window``, a sole
+        whose contact points all lie on one line across it (x range below
+        ``ridge_width``) away from its heel and toe rests on a ridge (a convex kink of
+        the ground, e.g. the top of a ramp): its target turns at ``flatten_rate`` about
+        that line, the longer part of the sole down, until the points spread.  Off by
+        default; measured effect in robots/README.md.
+    ridge_width : float
+        Largest x range of the contact points of a sole on a ridge, m.
     """
 
     touchdown_force: float = 3.0
@@ -103,8 +119,10 @@ class BlindOptions:
     edge_ticks: int = 1
     flatten_rate: float = 0.8
     flatten_window: float = 0.2
-    settle: bool = False
+    settle: bool = True
     carry_reference: bool = False
+    ridge: bool = False
+    ridge_width: float = 0.005
 
 
 class BlindWalker(DartWalker):
@@ -285,30 +303,39 @@ class BlindWalker(DartWalker):
             seen[0], seen[1], seen[2] = min(seen[0], x0), max(seen[1], x1), seen[2] + 1
         heel = SOLE_OFFSET_X - 0.5 * self.sole_length
         toe = SOLE_OFFSET_X + 0.5 * self.sole_length
-        if (not self._settled[side] and seen[2] >= opt.edge_ticks
+        if (not self._settled[side] and fz > opt.touchdown_force
                 and t - self._landed_at[side] < opt.flatten_window
-                and seen[0] < heel + opt.edge_margin and seen[1] > toe - opt.edge_margin):
+                and x0 < heel + opt.edge_margin and x1 > toe - opt.edge_margin):
             # flat on the ground: hold the sole at its measured pitch (about its origin)
             self._settled[side] = True
             measured = sole_pitch(np.asarray(self._sole[side].getWorldTransform().rotation()))
             turn = exp_rot(st.rotation[:, 1] * (sole_pitch(st.rotation) - measured))
             self._stance[side] = st = Pose(st.position, turn @ st.rotation)
             return FootTarget(st.position, st.rotation)
-        if (self._uneven[side] and opt.flatten_rate > 0.0 and seen[2] >= opt.edge_ticks
-                and t - self._landed_at[side] < opt.flatten_window):
-            on_heel = seen[1] < heel + opt.edge_margin
-            on_toe = seen[0] > toe - opt.edge_margin
-            if on_heel or on_toe:
-                # turn about the edge it rests on (heel: toe down, toe: heel down)
+        in_window = (opt.flatten_rate > 0.0 and seen[2] >= opt.edge_ticks
+                     and t - self._landed_at[side] < opt.flatten_window)
+        on_heel = seen[1] < heel + opt.edge_margin
+        on_toe = seen[0] > toe - opt.edge_margin
+        # a ridge is judged on this tick's points (a foot that first touched with a
+        # wider patch may roll onto the ridge)
+        on_ridge = (opt.ridge and in_window and fz > 0.0 and x1 - x0 < opt.ridge_width
+                    and x0 > heel + opt.edge_margin and x1 < toe - opt.edge_margin)
+        if on_ridge or (self._uneven[side] and in_window and (on_heel or on_toe)):
+            if on_ridge:  # the longer part of the sole goes down
+                line = 0.5 * (x0 + x1)
+                sign = 1.0 if line < SOLE_OFFSET_X else -1.0
+            else:
+                line = heel if on_heel else toe
                 sign = 1.0 if on_heel else -1.0
-                dtheta = sign * opt.flatten_rate * self.control_dt
-                axis = st.rotation[:, 1]
-                turn = exp_rot(axis * dtheta)
-                edge = st.position + st.rotation[:, 0] * (heel if on_heel else toe)
-                self._stance[side] = st = Pose(edge + turn @ (st.position - edge),
-                                               turn @ st.rotation)
-                omega = axis * sign * opt.flatten_rate
-                self._seen[side] = [np.inf, -np.inf, 0]
+            # turn about the edge it rests on (heel: toe down, toe: heel down)
+            dtheta = sign * opt.flatten_rate * self.control_dt
+            axis = st.rotation[:, 1]
+            turn = exp_rot(axis * dtheta)
+            edge = st.position + st.rotation[:, 0] * line
+            self._stance[side] = st = Pose(edge + turn @ (st.position - edge),
+                                           turn @ st.rotation)
+            omega = axis * sign * opt.flatten_rate
+            self._seen[side] = [np.inf, -np.inf, 0]
         return FootTarget(st.position, st.rotation, angular_velocity=omega)
 
     @property
