@@ -101,15 +101,27 @@ pass_rates(ramps_table)
 
 # %% [markdown]
 # **What the full body shows** (the committed table): both controllers fall on all 5
-# courses, nominal at 2.8-4.2 s, robust at 3.4-4.7 s, on the first ramps. The paper
+# courses, nominal at 2.8-3.9 s, robust at 3.5-4.1 s, on the first ramps. The paper
 # reports that nominal fails and robust walks; with a walker that does not read the
 # terrain and IS-MPC closed on the measured robot, robust IS-MPC does not walk these
 # ramps either. (The earlier open loop, whose walker read the terrain and whose MPC never
 # saw the robot, walked them with both controllers: the slope never reached the
-# controller.) The observer's $\hat w$ correlates with the slope's $w$ by 0.29 pooled over
-# the 5 seeds (robust; 0.53 nominal), short of the 0.6 the issue asks: the runs end on the
-# first ramps and the swing leg's dynamics dominate $\hat w$. See `robots/README.md` for
-# the options we measured.
+# controller.)
+#
+# **Why it falls** (measured, `robots/README.md`, "Why it falls on the ramps"). On flat
+# ground the same blind walker walks 10 s with both controllers. On a zigzag of constant
+# slope, robust IS-MPC used to fall from 0.25° on: a sole that landed was held at the
+# pitch it had been commanded (the support plane's), DART laid it flat on the ramp, the
+# ankle servo fought the ground and the support frame never learned the slope. Holding
+# each landed sole at its measured pitch once it lies flat (foot orientation by contact,
+# now the default) lets robust walk 0.5° for 10 s; it falls from 0.58°. At the course's
+# 1.5-1.6° it still falls, even when IS-MPC is told the true $w$ (oracle $w_m$): soles
+# loaded only at one heel on the upslopes, or landed across the kink at the top of a
+# downslope (half the sole in the air). That is the whole-body and contact layer, not the
+# gait generator. The observer's $\hat w$ follows the slope on average (-0.23 against
+# -0.20 m/s² on an upslope) but swings by about ±0.5 m/s² at each step (the swing leg),
+# so it correlates with the slope's $w$ by 0.47 pooled over the 5 seeds (robust; 0.62
+# nominal), short of the 0.6 the issue asks for robust.
 #
 # ## Exercise 8.1 — the disturbance of a slope
 #

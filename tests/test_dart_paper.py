@@ -108,9 +108,10 @@ def _pooled_correlation(controller: str) -> float:
     return float(np.corrcoef(np.concatenate(w), np.concatenate(w_hat))[0, 1])
 
 
-@pytest.mark.xfail(strict=True, reason="measured: pooled correlation 0.29 (robust; nominal "
-                   "0.53) over the 5 seeds: the runs fall after 3-5 s, on the first ramps, "
-                   "and the swing-leg dynamics dominate w_hat (robots/README.md)")
+@pytest.mark.xfail(strict=True, reason="measured: pooled correlation 0.47 (robust; nominal "
+                   "0.62) over the 5 seeds: the runs fall after 3.5-4.1 s, on the first "
+                   "ramps, and the swing leg swings w_hat by about 0.5 m/s^2 at each step "
+                   "(robots/README.md, 'Why it falls on the ramps')")
 def test_observer_follows_the_slope_disturbance():
     """Done-when item: w_hat on the ramps follows the true slope disturbance on x
     (correlation >= 0.6), pooled over the 5 course seeds of the map.  Not met (xfail,
