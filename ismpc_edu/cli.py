@@ -1,10 +1,11 @@
-"""Command line: ``ismpc-edu {bounds, simulate, bench}`` (``--json`` for plain data)."""
+"""Command line: ``ismpc-edu {bounds, simulate, bench, course}`` (``--json`` for plain data)."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+from pathlib import Path
 from typing import Any
 
 from .exceptions import ParameterError
@@ -99,6 +100,24 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_course(args: argparse.Namespace) -> int:
+    from .exercises import grading
+
+    if args.action == "generate":
+        path = grading.generate(args.dir)
+        _print({"student_notebook": str(path),
+                "source_notebook": str(Path(args.dir).resolve() / "source" / grading.ASSIGNMENT
+                                       / f"{grading.ASSIGNMENT}.ipynb")},
+               args.json, "nbgrader assignment (give students the student notebook):")
+        return 0
+    if not args.student or not args.submission:
+        raise ParameterError("course grade needs --student NAME and --submission FILE.ipynb")
+    report = grading.grade(args.dir, args.student, args.submission)
+    _print(report.as_dict(), args.json, f"Autograded ({report.score:g} / "
+                                        f"{report.max_score:g} points):")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ismpc-edu", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -137,6 +156,14 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--dart", action="store_true", help="include the DART benchmark")
     c.add_argument("--json", action="store_true")
     c.set_defaults(func=cmd_bench)
+
+    g = sub.add_parser("course", help="instructor workflow (nbgrader): student version, grading")
+    g.add_argument("action", choices=["generate", "grade"])
+    g.add_argument("--submission", help="filled-in student notebook (grade)")
+    g.add_argument("--dir", default="course", help="nbgrader course directory")
+    g.add_argument("--student", help="student id (grade)")
+    g.add_argument("--json", action="store_true")
+    g.set_defaults(func=cmd_course)
     return p
 
 

@@ -132,3 +132,13 @@ def test_solutions_are_not_in_the_checkers():
 
     assert "solutions" not in inspect.getsource(checks).split('"""', 2)[2].replace(
         "ismpc_edu.exercises.solutions", "")
+
+
+def test_implied_mass_accepts_a_rounded_answer_and_states_the_tolerance():
+    """3.2 N / 0.71 m/s^2 = 4.507 kg: the data have 2-3 significant digits, so 4.5 kg is
+    right (within 1 %), 4.4 kg is not, and the message says the tolerance and the unit."""
+    assert checks.check_implied_mass(4.5).ok
+    assert checks.check_implied_mass(4.51).ok
+    res = checks.check_implied_mass(4.4)
+    assert not res.ok
+    assert "1 %" in res.message and "kg" in res.message

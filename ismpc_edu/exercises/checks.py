@@ -108,13 +108,17 @@ def _check_function(name: str, student: Any, reference: Callable[..., Any],
             except Exception:  # noqa: BLE001, S112 - a mistake model may not apply
                 continue
         return CheckResult(
-            False, f"for arguments {tuple(case)!r} expected {_fmt(expected)}{unit}, got "
-                   f"{_fmt(got)}{unit}", name, {"case": case, "expected": expected, "got": got})
+            False, f"for arguments {tuple(case)!r} expected {_fmt(expected)}{unit} (relative "
+                   f"tolerance {rtol:g}), got {_fmt(got)}{unit}", name,
+            {"case": case, "expected": expected, "got": got, "rtol": rtol})
     return CheckResult(True, ok_message or f"matches the library on {len(cases)} cases", name)
 
 
 def _check_value(name: str, student: Any, expected: float, mistakes: Sequence[tuple[str, float]],
-                 rtol: float = 1e-3, unit: str = "", ok_message: str = "") -> CheckResult:
+                 rtol: float = 0.01, unit: str = "", ok_message: str = "") -> CheckResult:
+    """Compare a number with ``expected`` to a relative tolerance ``rtol`` (default 1 %:
+    the data of the exercises have two or three significant digits, so a rounded answer
+    such as 4.5 kg for 4.507 kg is right)."""
     if student is None or student is Ellipsis:
         return CheckResult(False, "not done yet: put your number in place of `...`", name)
     try:
@@ -126,8 +130,9 @@ def _check_value(name: str, student: Any, expected: float, mistakes: Sequence[tu
     for why, wrong in mistakes:
         if math.isclose(v, wrong, rel_tol=rtol, abs_tol=1e-12):
             return CheckResult(False, why, name, {"expected": expected, "got": v})
-    return CheckResult(False, f"expected about {_fmt(expected)}{unit}, got {_fmt(v)}{unit}",
-                       name, {"expected": expected, "got": v})
+    return CheckResult(False, f"expected about {_fmt(expected)}{unit} (within "
+                              f"{rtol * 100:g} %), got {_fmt(v)}{unit}",
+                       name, {"expected": expected, "got": v, "rtol": rtol})
 
 
 def _fmt(x: Any) -> str:
@@ -317,7 +322,7 @@ def check_r_min(student: Callable[[GaitParams, float, float], float]) -> CheckRe
              "not e^{eta delta} - 1", prop2),
             ("mu^max (the tail mismatch) is missing: tiny here, but part of (22)", no_mu),
             ("the factor e^{eta delta} of gamma^max is missing", no_exp),
-        ], rtol=1e-7, unit=" m/s", ok_message="r_min = 0.0710 m/s for Delta^max = 0.08: the "
+        ], rtol=1e-6, unit=" m/s", ok_message="r_min = 0.0710 m/s for Delta^max = 0.08: the "
                                                "paper's r")
 
 
@@ -401,7 +406,7 @@ def check_ramp_disturbance(student: Callable[[float, float], float]) -> CheckRes
             ("the gravity component along the slope is g sin(theta), not g tan(theta) "
              "(close for small slopes, but not equal)",
              lambda s, g: -g * math.tan(math.radians(s))),
-        ], rtol=1e-9, unit=" m/s^2",
+        ], rtol=1e-6, unit=" m/s^2",
         ok_message="w = -g sin(theta): +-0.274 m/s^2 for +-1.6 deg (the paper rounds to 0.28)")
 
 

@@ -1,0 +1,178 @@
+"""Multi-step exercises: solutions score full points, usual mistakes are caught, and the
+nbgrader workflow (student version without solutions, autograding) gives the right scores."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.exercises import multistep as ms
+from ismpc_edu.exercises.multistep_solutions import SOLUTIONS
+from ismpc_edu.feasibility import restriction_slope_bounds
+
+STEPS = [(e, s) for e, steps in SOLUTIONS.items() for s in steps]
+
+
+def test_at_least_three_exercises_of_several_steps_each_with_hints():
+    assert len(ms.EXERCISES) >= 3
+    assert set(SOLUTIONS) == set(ms.EXERCISES)
+    for key, ex in ms.EXERCISES.items():
+        assert len(ex.steps) >= 3, key
+        assert [s.key for s in ex.steps] == list(SOLUTIONS[key])
+        assert all(s.hints and s.points > 0 for s in ex.steps)
+
+
+@pytest.mark.parametrize(("exercise", "step"), STEPS)
+def test_solution_scores_the_step_points(exercise, step):
+    res = ms.check_step(exercise, step, SOLUTIONS[exercise][step])
+    assert res.ok, res.message
+    assert res.points == res.max_points == ms.EXERCISES[exercise].step(step).points > 0
+    assert "points" in res._repr_html_()
+
+
+@pytest.mark.parametrize(("exercise", "step"), STEPS)
+def test_unfinished_step_scores_zero(exercise, step):
+    def stub(*_a):
+        raise NotImplementedError
+
+    res = ms.check_step(exercise, step, stub)
+    assert not res.ok and res.points == 0.0 and "not done yet" in res.message
+
+
+def test_widened_box_is_named_as_the_mistake():
+    res = ms.check_step("restricted_zmp", "restricted_bounds",
+                        lambda lo, hi, R: (np.asarray(lo) - R, np.asarray(hi) + R))
+    assert not res.ok and "shrinks" in res.message
+
+
+def test_empty_time_d_over_r_is_named():
+    res = ms.check_step("restricted_zmp", "empty_time", lambda r, d: d / r)
+    assert not res.ok and "d / (2 r)" in res.message
+
+
+def test_r_interval_with_prop2_gamma_is_named():
+    def wrong(g, dm, v):
+        b = restriction_slope_bounds(g, dm, 2, v)
+        return b.r_min, b.r_max
+
+    res = ms.check_step("tune_r", "r_interval", wrong)
+    assert not res.ok and "Prop. 2" in res.message
+
+
+def test_choose_r_printed_bound_loses_feasibility_in_closed_loop():
+    """r_min of Eq. (22) as printed is below the exact bound of this QP: the worst-case
+    adversary breaks recursive feasibility, and the check says so with the counts."""
+    g, dm = ms.TUNE_GAIT, ms.TUNE_DELTA_MAX
+    res = ms.check_step("tune_r", "choose_r",
+                        lambda gait, d: restriction_slope_bounds(gait, d, 1).r_min)
+    assert not res.ok
+    assert res.details["lost_feasibility"] > 0
+    assert res.details["r"] < restriction_slope_bounds(g, dm, 1, form="exact").r_min
+    assert "below the exact bound" in res.message
+
+
+def test_choose_r_above_r_max_violates_17():
+    res = ms.check_step("tune_r", "choose_r", lambda gait, d: 1.0)
+    assert not res.ok and "Eq. (17)" in res.message
+
+
+def test_assembled_qp_with_a_wrong_rhs_gives_another_solution():
+    def wrong(xu, xz, wm, tail, gait):
+        a = np.exp(-gait.eta * gait.delta * np.arange(gait.C))
+        gain = gait.eta / (1 - np.exp(-gait.eta * gait.delta))
+        return a, -tail + gain * (xu - xz)  # w_m forgotten
+
+    res = ms.check_step("stability_constraint", "stability_constraint", wrong)
+    assert not res.ok and ("differs" in res.message or "infeasible" in res.message)
+
+
+def test_unknown_exercise_or_step_is_a_parameter_error():
+    with pytest.raises(ParameterError, match="exercise must be one of"):
+        ms.check_step("nope", "x", None)
+    with pytest.raises(ParameterError, match="step must be one of"):
+        ms.check_step("tune_r", "nope", None)
+
+
+def test_hints_render_as_collapsed_blocks():
+    h = ms.hints("restricted_zmp", "restricted_bounds")
+    page = h._repr_html_()
+    assert page.count("<details>") == len(h.hints) >= 2
+    assert "Hint 1" in repr(h)
+
+
+# ------------------------------------------------------------------ nbgrader workflow
+def _fill(nb, answers: dict[str, str]):
+    """Put ``answers[step]`` (source) into the solution cell of each named step."""
+    for cell in nb.cells:
+        meta = cell.metadata.get("nbgrader", {})
+        if meta.get("solution"):
+            step = meta["grade_id"].rsplit("_answer", 1)[0]
+            for key, src in answers.items():
+                if step.endswith("_" + key):
+                    cell.source = src
+    return nb
+
+
+def _solution_code(exercise: str, step: str) -> str:
+    from ismpc_edu.exercises.grading import solution_source
+
+    return "\n".join(line for line in solution_source(exercise, step).splitlines()
+                     if "### BEGIN SOLUTION" not in line and "### END SOLUTION" not in line)
+
+
+def test_nbgrader_student_version_and_grading(tmp_path):
+    """generate: the student notebook has no solution code; grade: a correct submission
+    scores every point, a wrong one scores exactly the steps it got right."""
+    import nbformat
+
+    from ismpc_edu.exercises.grading import generate, grade
+
+    student_nb = generate(tmp_path / "course")
+    text = student_nb.read_text()
+    assert "raise NotImplementedError()" in text
+    for exercise, step in STEPS:
+        body = _solution_code(exercise, step).splitlines()[-1].strip()
+        assert body not in text, f"solution of {step} leaked into the student version"
+    total = sum(e.points for e in ms.EXERCISES.values())
+
+    correct = _fill(nbformat.read(student_nb, as_version=4),
+                    {s: _solution_code(e, s) for e, s in STEPS})
+    good_path = tmp_path / "good.ipynb"
+    nbformat.write(correct, good_path)
+    good = grade(tmp_path / "course", "alice", good_path)
+    assert good.max_score == total
+    assert good.score == total, good.steps
+
+    answers = {s: _solution_code(e, s) for e, s in STEPS}
+    answers["restricted_bounds"] = (
+        "def restricted_bounds(lower, upper, R):\n"
+        "    return np.asarray(lower) - R, np.asarray(upper) + R\n")
+    answers["choose_r"] = (
+        "def choose_r(gait, delta_max):\n"
+        "    lo, hi = r_interval(gait, delta_max, 0.4)\n"
+        "    return lo\n")
+    del answers["min_norm"]  # left as the stub
+    wrong = _fill(nbformat.read(student_nb, as_version=4), answers)
+    bad_path = tmp_path / "bad.ipynb"
+    nbformat.write(wrong, bad_path)
+    bad = grade(tmp_path / "course", "bob", bad_path)
+    lost = sum(ms.EXERCISES[e].step(s).points for e, s in
+               [("restricted_zmp", "restricted_bounds"), ("tune_r", "choose_r"),
+                ("stability_constraint", "min_norm")])
+    assert bad.max_score == total
+    assert bad.score == total - lost, bad.steps
+    assert bad.steps["restricted_zmp_restricted_bounds"][0] == 0.0
+    assert bad.steps["restricted_zmp_linear_restriction"][0] > 0.0
+    json.dumps(bad.as_dict())
+
+
+def test_cli_grade_without_a_generated_course_is_a_clear_error(tmp_path, capsys):
+    from ismpc_edu.cli import main
+
+    code = main(["course", "grade", "--dir", str(tmp_path), "--student", "alice",
+                 "--submission", str(tmp_path / "x.ipynb")])
+    assert code == 2
+    assert "course generate" in capsys.readouterr().err
