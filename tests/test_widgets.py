@@ -283,7 +283,6 @@ def test_paper_check_explorer():
 # ------------------------------------------------------------------ DART (nb 07-08)
 @pytest.mark.dart
 def test_dart_comparison_push():
-    pytest.importorskip("dartpy")
     from ismpc_edu.widgets.dart_dashboard import DartComparison
 
     d = DartComparison("push", duration=4.0, fps=10)

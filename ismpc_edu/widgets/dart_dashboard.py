@@ -1,27 +1,42 @@
-"""Notebooks 07-08 dashboard: the NAO in DART, nominal vs robust IS-MPC side by side.
+"""Notebooks 07-08 dashboard: the NAO in DART under the sliders, nominal vs robust IS-MPC.
 
-DART runs take seconds, so they start from a button, report progress (a bar that moves
-with the simulated ticks of both runs), and end in
+The sliders are the paper's: Δmax (range of the disturbance class, (11)), r (slope of the
+restriction (19)), the kind of restriction R(t), and for the push the push's acceleration
+w_m (the mid-range of Sim. 1, (9)). Moving one
 
-* a MeshCat animation replaying both runs side by side (a recorded, self-contained page:
-  it works on JupyterHub and Binder without any port forwarding), recorded inside the
-  DART loop by a per-tick callback (:class:`~ismpc_edu.viz.dart_recording.DartRecorder`);
-* the CoM / ZMP of both runs on the disturbed axis (y for the push, x for the ramps), with
-  the ZMP bounds, and the disturbance with its estimate.
+1. updates the status of Props. 1-2 for the chosen values at once (Eqs. (22), (23), (20),
+   or the sufficient condition (24) for another R(t)): a few microseconds of arithmetic,
+   sent before anything else;
+2. on release, re-runs DART: the robust run (Δmax, r and R(t) change only the robust
+   controller; the nominal run is cached and re-run only when w_m or the duration change),
+   with a progress bar that moves with the simulated ticks;
+3. when the run ends, the CoM / ZMP plots and the recorded MeshCat page of both robots are
+   replaced together.
 
-The simulations are :func:`ismpc_edu.dart.simulate_dart.run_dart_scenario` (the same
-IS-MPC controller object as the LIP loop).
+In a kernel, the re-run is an asyncio task that yields to the kernel every 25 ticks, so a
+newer slider value cancels a run in progress (only the latest value is simulated) and the
+progress bar and status keep arriving. Outside a kernel (scripts, tests) it runs at once.
+
+The MeshCat page replays both runs side by side (a self-contained page: it works on
+JupyterHub and Binder without port forwarding), recorded inside the DART loop by a per-tick
+callback (:class:`~ismpc_edu.viz.dart_recording.DartRecorder`). The simulations are
+:class:`ismpc_edu.dart.closed_loop.DartClosedLoop` (the same IS-MPC controller object as
+the LIP loop).
 """
 
 from __future__ import annotations
 
+import asyncio
+import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
 import ipywidgets as widgets
 import numpy as np
 
-from ..params import GaitParams, preset
+from ..feasibility import restriction_margin, restriction_slope_bounds
+from ..params import RESTRICTION_KINDS, GaitParams, RobustParams, preset
 from ..result import SimulationResult
 from ..viz.plots import COLOURS
 from .base import Dashboard, FigurePane, html_status, new_figure, set_limits, slider
@@ -43,16 +58,34 @@ class DartSnapshot:
         ``fall_time``.
     page_bytes : int
         Size of the recorded MeshCat page.
+    wall_s : dict
+        Wall time of each DART run (s); a cached nominal run keeps its time.
+    rerun : tuple of str
+        The runs simulated for this snapshot (the others came from the cache).
+    params : dict
+        The slider values the snapshot was computed with.
     """
 
     results: dict[str, SimulationResult]
     summaries: dict[str, dict[str, Any]]
     page_bytes: int = 0
     wall_s: dict[str, float] = field(default_factory=dict)
+    rerun: tuple[str, ...] = ()
+    params: dict[str, Any] = field(default_factory=dict)
+    update_s: float = 0.0
+
+
+def running_loop() -> asyncio.AbstractEventLoop | None:
+    """The running asyncio loop (a kernel handling a widget message), else None."""
+    try:
+        return asyncio.get_running_loop()
+    except RuntimeError:
+        return None
 
 
 class DartComparison(Dashboard):
-    """Nominal vs robust IS-MPC on the DART NAO for one of the paper's scenarios.
+    """Nominal vs robust IS-MPC on the DART NAO for one of the paper's scenarios, driven by
+    the sliders Δmax, r, R(t) (and w_m for the push).
 
     Parameters
     ----------
@@ -64,13 +97,22 @@ class DartComparison(Dashboard):
         Defaults to the ``nao_dart`` preset (walking height 0.26 m).
     show_3d : bool
         Build the recorded MeshCat page after each comparison.
+    rerun_on_change : bool
+        Initial value of the "re-run DART on release" box.
 
     Attributes
     ----------
+    delta_max, r, w_m : FloatSlider
+        Δmax (m/s²), r (m/s), and (push only, else None) the push's w_m (m/s²).
+    kind : Dropdown
+        The restriction R(t).
+    bounds : HTML
+        Props. 1-2 for the chosen values (updated at once on every change).
+    auto : Checkbox
+        Re-run DART when a slider is released.
     duration : FloatSlider
     run_button : Button
     progress : IntProgress
-    log : Output
     view3d : HTML
         The recorded side-by-side page (an iframe).
     last : DartSnapshot or None
@@ -78,8 +120,11 @@ class DartComparison(Dashboard):
 
     def __init__(self, scenario: str = "push", duration: float = 10.0,
                  gait: GaitParams | None = None, seed: int = 0, show_3d: bool = True,
-                 fps: float = 25.0) -> None:
+                 fps: float = 25.0, rerun_on_change: bool = True) -> None:
         super().__init__()
+        from ..footsteps import FootstepPlan
+        from ..scenarios import make_scenario
+
         if scenario not in ("push", "ramps"):
             raise ValueError(f"scenario must be 'push' or 'ramps', got {scenario!r}")
         self.scenario = scenario
@@ -88,21 +133,52 @@ class DartComparison(Dashboard):
         self.show_3d = bool(show_3d)
         self.fps = float(fps)
         self.axis = 1 if scenario == "push" else 0
+        base = make_scenario(scenario, self.gait, seed=self.seed, duration=float(duration))
+        self.base_robust: RobustParams = base.robust
+        self.proposition = base.robust.proposition
+        self.v_max = float(FootstepPlan.generate(self.gait).max_centre_speed().max())
+        b0 = restriction_slope_bounds(self.gait, base.robust.delta_max, self.proposition,
+                                      self.v_max)
         self.duration = slider("duration [s]", float(duration), 1.0, 12.0, 0.5, ".1f", False)
+        self.delta_max = slider("Δmax [m/s²]", base.robust.delta_max, 0.0, 0.5, 0.01, ".2f",
+                                False)
+        self.r = slider("r [m/s]", round(b0.r_min, 3), 0.0, 0.12, 0.001, ".3f", False)
+        self.kind = widgets.Dropdown(options=list(RESTRICTION_KINDS[1:]) + ["none"],
+                                     value="linear", description="R(t)",
+                                     style={"description_width": "150px"},
+                                     layout=widgets.Layout(width="300px"))
+        self.w_m: widgets.FloatSlider | None = None
+        if scenario == "push":
+            self.w_m = slider("w_m (push) [m/s²]", 0.71, 0.0, 1.5, 0.01, ".2f", False)
+        self.auto = widgets.Checkbox(value=bool(rerun_on_change),
+                                     description="re-run DART on release", indent=False)
         self.run_button = widgets.Button(description="Run nominal + robust in DART",
                                          button_style="success", icon="play",
                                          layout=widgets.Layout(width="300px"))
-        self.run_button.on_click(lambda _b: self.run())
+        self.run_button.on_click(lambda _b: self.request_run())
         self.progress = widgets.IntProgress(value=0, min=0, max=200, description="DART",
                                             style={"description_width": "50px"})
+        self.state = widgets.HTML(value="<b>DART</b>: press the button or move a slider")
+        self.bounds = widgets.HTML(layout=widgets.Layout(min_width="420px"))
         self.log = widgets.Output(layout=widgets.Layout(max_height="80px", overflow="auto"))
         self.view3d = widgets.HTML(value="<i>3D view appears after a run</i>",
                                    layout=widgets.Layout(width="100%"))
         self.last: DartSnapshot | None = None
+        self._cache: dict[tuple, tuple[SimulationResult, Any]] = {}
+        self._generation = 0
+        self._task: asyncio.Task | None = None
+        self.runs_started = 0
+        self.runs_superseded = 0
         self._build()
-        self.status.value = html_status([("DART", "press the button to run", None)])
+        self.status.value = html_status([("DART", "no run yet", None)])
+        self.show_bounds()
+        controls = [self.delta_max, self.r, self.kind] + ([self.w_m] if self.w_m else [])
+        for c in (*controls, self.duration):
+            c.observe(self._on_param, names="value")
         self.widget = widgets.VBox([
-            widgets.HBox([self.duration, self.run_button, self.progress]),
+            widgets.HBox([widgets.VBox(controls + [self.duration]),
+                          widgets.VBox([self.bounds])]),
+            widgets.HBox([self.auto, self.run_button, self.progress, self.state]),
             self.log, self.view3d,
             self.pane.widget, self.status,
         ])
@@ -141,52 +217,197 @@ class DartComparison(Dashboard):
             animated.extend(d.values())
         self.pane = FigurePane(fig, animated)
 
+    # ------------------------------------------------------------------ parameters
+    def params(self) -> dict[str, Any]:
+        """The slider values: ``delta_max``, ``r``, ``kind``, ``w_m`` (push), ``duration``."""
+        out: dict[str, Any] = {"delta_max": float(self.delta_max.value),
+                               "r": float(self.r.value), "kind": str(self.kind.value),
+                               "duration": float(self.duration.value)}
+        if self.w_m is not None:
+            out["w_m"] = float(self.w_m.value)
+        return out
+
+    def robust_params(self) -> RobustParams:
+        """The robust controller's parameters for the slider values."""
+        p = self.params()
+        return RobustParams(delta_max=p["delta_max"], restriction=p["kind"],
+                            r=p["r"] if p["kind"] in ("linear", "saturated") else None,
+                            proposition=self.proposition,
+                            saturation=self.base_robust.saturation,
+                            time_constant=self.base_robust.time_constant)
+
+    def bound_items(self) -> list[tuple[str, str, bool | None]]:
+        """Props. 1-2 for the slider values: ``(label, value, ok)`` lines."""
+        from ..restriction import make_restriction
+
+        g, p = self.gait, self.params()
+        dm, r, kind = p["delta_max"], p["r"], p["kind"]
+        b1 = restriction_slope_bounds(g, dm, 1, self.v_max)
+        b2 = restriction_slope_bounds(g, dm, 2, self.v_max)
+        mine = b1 if self.proposition == 1 else b2
+        items: list[tuple[str, str, bool | None]] = [
+            ("scenario's proposition", f"Prop. {self.proposition} (Eq. "
+                                       f"{21 + self.proposition})", None)]
+        if kind == "linear":
+            for b, eq in ((b1, 22), (b2, 23)):
+                ok = b.r_min <= r * (1 + 1e-9)
+                items.append((f"Prop. {b.proposition}: r ≥ r_min (Eq. {eq})",
+                              f"{b.r_min:.4f} m/s {'✓' if ok else '✗'}", ok))
+            ok20 = r <= b1.r_max * (1 + 1e-9)
+            empty = (f"box empty after d/(2r) = {g.zmp_box / (2 * r):.2f} s < T_c"
+                     if not ok20 and r > 0 else "")
+            items.append(("r ≤ r_max = d/(2 T_c) (Eq. 20)",
+                          f"{b1.r_max:.4f} m/s {'✓' if ok20 else '✗ ' + empty}", ok20))
+            guaranteed = bool(mine.r_min <= r * (1 + 1e-9) and ok20)
+        else:
+            res = make_restriction(kind, r=r, saturation=self.base_robust.saturation,
+                                   time_constant=self.base_robust.time_constant,
+                                   zmp_box=g.zmp_box)
+            m = restriction_margin(g, res, dm, self.proposition, self.v_max)
+            items.append((f"β ≥ γ_max + μ_max (Eq. 24) for R(t) = {kind}",
+                          f"{m.beta:.2e} vs {m.gamma_max + m.mu_max:.2e} m "
+                          f"{'✓' if m.satisfied else '✗'}", m.satisfied))
+            items.append(("R(t) ≤ d/2 on [0, T_c] (Eq. 17)",
+                          "✓" if m.respects_17 else "✗", m.respects_17))
+            guaranteed = bool(m.satisfied and m.respects_17)
+        items.append((f"Δmax tolerable (Prop. {self.proposition})",
+                      f"{mine.delta_max_tolerable:.3f} m/s²", dm <= mine.delta_max_tolerable))
+        items.append(("recursive feasibility guaranteed", "yes" if guaranteed else "no",
+                      guaranteed))
+        return items
+
+    def show_bounds(self) -> None:
+        """Refresh the Props. 1-2 status (immediate feedback on every slider change)."""
+        self.bounds.value = html_status(self.bound_items())
+
+    # ------------------------------------------------------------------ running
+    def _on_param(self, _change: Any = None) -> None:
+        self.show_bounds()
+        if self.auto.value:
+            self.request_run()
+        else:
+            self.state.value = "<b>DART</b>: values changed, press the button to re-run"
+
+    def request_run(self) -> None:
+        """Re-run DART for the current values: an asyncio task in a kernel (a newer request
+        supersedes a run in progress), at once elsewhere."""
+        self._generation += 1
+        self.state.value = "<b>DART</b>: running…"
+        loop = running_loop()
+        if loop is None:
+            self.update()
+            return
+        if self._task is None or self._task.done():
+            self._task = loop.create_task(self._run_async())
+
+    async def _run_async(self) -> None:
+        while True:
+            gen = self._generation
+            t0 = time.perf_counter()
+            steps = self._runs()
+            superseded = False
+            for _ in steps:
+                await asyncio.sleep(0.001)
+                if gen != self._generation:
+                    superseded = True
+                    break
+            if superseded:
+                self.runs_superseded += 1
+                continue
+            self.draw()
+            self.pane.redraw()
+            self.n_updates += 1
+            self._done(t0)
+            if gen == self._generation:
+                return
+
+    def _done(self, t0: float) -> None:
+        elapsed = time.perf_counter() - t0
+        if self.last is not None:
+            self.last.update_s = elapsed
+        self.state.value = f"<b>DART</b>: done in {elapsed:.1f} s"
+
     def run(self) -> DartSnapshot:
-        """Run both controllers (what the button does), then redraw and rebuild the 3D view."""
+        """Run both controllers now (what the button does outside a kernel), then redraw and
+        rebuild the 3D view."""
+        self._generation += 1
         return self._run_from_button(self.run_button)
 
+    def update(self) -> None:
+        t0 = time.perf_counter()
+        super().update()
+        self._done(t0)
+
     def compute(self) -> None:
-        from ..dart.simulate_dart import run_dart_scenario
+        for _ in self._runs():
+            pass
+
+    def _simulate(self, kind: str, p: dict[str, Any], base: int) -> Iterator[None]:
+        """One DART run as a generator (yields every 25 ticks); stores it in the cache."""
+        from ..dart.closed_loop import DartClosedLoop
+        from ..scenarios import ScenarioOptions
         from ..viz.dart_recording import DartRecorder
 
-        results: dict[str, SimulationResult] = {}
-        summaries: dict[str, dict[str, Any]] = {}
-        walls: dict[str, float] = {}
-        self.progress.value = 0
         every = max(int(round(1.0 / (self.fps * self.gait.control_dt))), 1)
-        for i, kind in enumerate(("nominal", "robust")):
-            recorder = DartRecorder(every=every, rgba=ROBOT_RGBA[kind], name=kind) \
-                if self.show_3d else None
-
-            def moved(k: int, n: int, base: int = 100 * i) -> None:
-                self.progress.value = base + int(100 * k / max(n, 1))
-
-            res = run_dart_scenario(self.scenario, kind, gait=self.gait,
-                                    duration=float(self.duration.value), seed=self.seed,
-                                    progress_callback=moved, callback=recorder)
+        opts = ScenarioOptions(push_acceleration=p["w_m"]) if "w_m" in p else None
+        loop = DartClosedLoop(self.scenario, kind, gait=self.gait,
+                              robust=self.robust_params() if kind == "robust" else None,
+                              duration=p["duration"], seed=self.seed, scenario_options=opts)
+        recorder = DartRecorder(every=every, rgba=ROBOT_RGBA[kind], name=kind) \
+            if self.show_3d else None
+        self.runs_started += 1
+        while not loop.done:
+            tick = loop.step()
             if recorder is not None:
-                res.extra["recording"] = recorder.finish(label=res.label)
-            results[kind] = res
-            s = res.summary()
-            s.update(fell=bool(res.extra.get("fell")), fall_time=res.extra.get("fall_time"))
-            summaries[kind] = s
-            walls[kind] = res.wall_s
-        self.progress.value = 200
+                recorder(loop, tick)
+            if tick.k % 25 == 0:
+                self.progress.value = base + int(100 * tick.k / max(loop.n_ticks, 1))
+                yield
+        res = loop.result()
+        rec = recorder.finish(label=res.label) if recorder is not None else None
+        if rec is not None:
+            rec.name = kind
+        self._cache[self._key(kind, p)] = (res, rec)
+        self.progress.value = base + 100
+
+    def _key(self, kind: str, p: dict[str, Any]) -> tuple:
+        common = (p["duration"], p.get("w_m"), self.seed, self.show_3d)
+        if kind == "nominal":
+            return ("nominal", *common)
+        return ("robust", *common, p["delta_max"], p["r"], p["kind"])
+
+    def _runs(self) -> Iterator[None]:
+        """Both runs (cached ones are not re-simulated), then the snapshot and 3D page."""
+        p = self.params()
+        self.progress.value = 0
+        rerun = []
+        for i, kind in enumerate(("nominal", "robust")):
+            if self._key(kind, p) not in self._cache:
+                rerun.append(kind)
+                yield from self._simulate(kind, p, 100 * i)
+            self.progress.value = 100 * (i + 1)
+        # keep the cache small: only the entries of the current values
+        keys = {self._key(k, p) for k in ("nominal", "robust")}
+        for k in list(self._cache):
+            if k not in keys:
+                del self._cache[k]
+        results = {k: self._cache[self._key(k, p)][0] for k in ("nominal", "robust")}
+        summaries: dict[str, dict[str, Any]] = {}
+        for kind, res in results.items():
+            sm = res.summary()
+            sm.update(fell=bool(res.extra.get("fell")), fall_time=res.extra.get("fall_time"))
+            summaries[kind] = sm
         page = 0
         if self.show_3d:
             from ..viz.recording import recorded_scene
 
-            runs = []
-            for k in ("nominal", "robust"):
-                rec = results[k].extra["recording"]
-                rec.name = k
-                runs.append(rec)
-            scene = recorded_scene(runs)
-            html = scene.embed_html(height=440)
+            runs = [self._cache[self._key(k, p)][1] for k in ("nominal", "robust")]
+            html = recorded_scene(runs).embed_html(height=440)
             self.view3d.value = html
             page = len(html)
         self.last = DartSnapshot(results=results, summaries=summaries, page_bytes=page,
-                                 wall_s=walls)
+                                 wall_s={k: r.wall_s for k, r in results.items()},
+                                 rerun=tuple(rerun), params=p)
 
     def draw(self) -> None:
         s = self.last
@@ -227,7 +448,13 @@ class DartComparison(Dashboard):
                           else "no", not fell))
             items.append((f"{kind}: infeasible QPs", str(sm["infeasible_steps"]), None))
             items.append((f"{kind}: steps completed", str(sm["steps_completed"]), None))
-            items.append((f"{kind}: wall time", f"{s.wall_s[kind]:.1f} s", None))
+            how = "simulated now" if kind in s.rerun else "cached"
+            items.append((f"{kind}: DART wall time", f"{s.wall_s[kind]:.1f} s ({how})", None))
+        p = s.params
+        shown = f"Δmax = {p['delta_max']:.2f} m/s², r = {p['r']:.3f} m/s, R(t) = {p['kind']}"
+        if "w_m" in p:
+            shown += f", w_m = {p['w_m']:.2f} m/s²"
+        items.insert(0, ("run for", shown, None))
         if self.show_3d:
             items.append(("3D page", f"{s.page_bytes / 1e6:.1f} MB", None))
         self.status.value = html_status(items)

@@ -1,0 +1,182 @@
+"""The DART NAO under the sliders (notebooks 07-08) and pushed live (DartLive).
+
+Real DART runs (short), no mocks: a slider change re-runs the robust controller with the
+new values, the nominal run comes from the cache unless w_m changes, the Props. 1-2 status
+follows the sliders at once, and a push from the live view moves the robot's lateral CoM
+against an unpushed twin.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import re
+
+import numpy as np
+import pytest
+
+from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.feasibility import restriction_slope_bounds
+
+pytestmark = pytest.mark.dart
+
+
+def _text(html: str) -> str:
+    return re.sub(r"<[^>]+>", " ", html)
+
+
+@pytest.fixture(scope="module")
+def push_dash():
+    from ismpc_edu.widgets.dart_dashboard import DartComparison
+
+    d = DartComparison("push", duration=2.0, show_3d=False)
+    d.run()
+    return d
+
+
+def test_sliders_name_the_symbols(push_dash):
+    d = push_dash
+    assert d.delta_max.description.startswith("Δmax")
+    assert d.r.description.startswith("r ")
+    assert d.w_m is not None and d.w_m.description.startswith("w_m")
+    assert not d.delta_max.continuous_update and not d.r.continuous_update  # on release
+
+
+def test_r_slider_reruns_only_the_robust_robot_with_the_new_value(push_dash):
+    d = push_dash
+    nominal_before = d.last.results["nominal"]
+    robust_before = d.last.results["robust"]
+    d.r.value = 0.012  # no running event loop here: the re-run happens at once
+    s = d.last
+    assert s.rerun == ("robust",)
+    assert s.results["nominal"] is nominal_before  # cached: Δmax/r do not change it
+    assert s.results["robust"] is not robust_before
+    assert s.results["robust"].extra["r"] == pytest.approx(0.012)
+    assert s.results["robust"].extra["delta_max"] == pytest.approx(d.delta_max.value)
+    assert d.progress.value == d.progress.max
+    # the plot shows the new robust run
+    np.testing.assert_allclose(d.lines["robust"]["com"].get_ydata(), s.results["robust"].com[:, 1])
+    assert "r = 0.012" in _text(d.status.value)
+
+
+def test_restriction_kind_is_applied(push_dash):
+    d = push_dash
+    d.kind.value = "saturated"
+    assert d.last.results["robust"].extra["restriction"] == "SaturatedLinearRestriction"
+    assert "Eq. 24" in _text(d.bounds.value)
+    d.kind.value = "linear"
+    assert d.last.results["robust"].extra["restriction"] == "LinearRestriction"
+
+
+def test_w_m_slider_changes_the_push_of_both_robots(push_dash):
+    d = push_dash
+    d.w_m.value = 0.4
+    s = d.last
+    assert set(s.rerun) == {"nominal", "robust"}
+    for res in s.results.values():
+        assert res.extra["push_force_n"] == pytest.approx(0.4 * res.extra["total_mass_kg"],
+                                                          rel=1e-9)
+
+
+def test_bound_status_follows_the_sliders_without_a_run(push_dash):
+    d = push_dash
+    d.auto.value = False
+    started = d.runs_started
+    try:
+        d.r.value = 0.02
+        d.delta_max.value = 0.02
+        assert d.runs_started == started  # no DART run: only the status changed
+        text = _text(d.bounds.value)
+        b1 = restriction_slope_bounds(d.gait, 0.02, 1, d.v_max)
+        assert f"{b1.r_min:.4f}" in text
+        ok = b1.r_min <= 0.02 <= b1.r_max
+        assert ("guaranteed :  yes" in text) == ok
+        d.r.value = 0.1  # above d / (2 T_c): Eq. (20) fails and the box empties
+        assert "box empty after" in _text(d.bounds.value)
+        assert "press the button" in d.state.value
+    finally:
+        d.auto.value = True
+
+
+def test_newer_slider_value_supersedes_a_run_in_progress():
+    """In a kernel the re-run is an asyncio task; a newer value cancels the older run and
+    only the latest is simulated to the end."""
+    from ismpc_edu.widgets.dart_dashboard import DartComparison
+
+    d = DartComparison("ramps", duration=1.5, show_3d=False)
+
+    async def drive():
+        d.r.value = 0.01
+        await asyncio.sleep(0.05)
+        d.r.value = 0.02
+        while d._task is not None and not d._task.done():
+            await asyncio.sleep(0.02)
+
+    asyncio.run(drive())
+    assert d.runs_superseded >= 1
+    assert d.last.params["r"] == pytest.approx(0.02)
+    assert d.last.results["robust"].extra["r"] == pytest.approx(0.02)
+
+
+# ------------------------------------------------------------------------ live
+def test_push_moves_the_lateral_com_against_an_unpushed_twin():
+    from ismpc_edu.widgets.dart_live import DartLive
+
+    pushed, twin = DartLive("robust"), DartLive("robust")
+    for d in (pushed, twin):
+        d.walk_for(2.0)
+    pushed.push("left", 8.0, 0.3)
+    for d in (pushed, twin):
+        d.walk_for(0.6)
+    dy = pushed.lateral_com()["robust"] - twin.lateral_com()["robust"]
+    assert dy > 0.005, f"a push to the left moved the CoM by {dy * 1e3:+.1f} mm"
+    assert any(e.kind == "push" for e in pushed.stats.events)
+    # the 3D view got the robot and frames over the widget's connection
+    assert "robust" in pushed.scene.robots
+    assert pushed.stats.frames > 0 and pushed.scene.widget.throttle.commands_in > 100
+    assert "lateral CoM y" in _text(pushed.status.value)
+
+
+def test_a_fall_is_an_event_and_stops_that_robot():
+    from ismpc_edu.widgets.dart_live import DartLive
+
+    d = DartLive("nominal")
+    d.walk_for(1.5)
+    d.push("right", 40.0, 1.0)
+    d.walk_for(2.5)
+    falls = [e for e in d.stats.events if e.kind == "fall"]
+    assert falls and "FELL" in falls[0].text
+    assert d.done and d.loops["nominal"].fell
+    assert "FELL" in d.events_html.value and "FELL" in d.status.value
+    x = d.lines["nominal"]["fall"].get_xdata()[0]
+    assert -5.0 <= x <= 0.0  # the fall is marked on the scrolling plot
+
+
+def test_live_walk_runs_as_a_task_and_stops():
+    from ismpc_edu.widgets.dart_live import DartLive
+
+    d = DartLive("robust", speed=1.0)
+
+    async def drive():
+        d.start()
+        await asyncio.sleep(0.8)
+        d.push("forward")
+        await asyncio.sleep(0.4)
+        d.stop()
+        await asyncio.sleep(0.05)
+
+    asyncio.run(drive())
+    assert d.stats.ticks > 0
+    assert d._task.done() and not d._running
+    # paced: never faster than asked (it may be slower on a loaded machine)
+    assert d.stats.realtime_factor <= 1.0 * 1.05 + 0.05
+    assert "stopped" in _text(d.status.value)
+
+
+def test_bad_push_direction_and_mode_are_parameter_errors():
+    from ismpc_edu.widgets.dart_live import DartLive
+
+    with pytest.raises(ParameterError, match="mode must be one of"):
+        DartLive("sideways")
+    d = DartLive("robust")
+    with pytest.raises(ParameterError, match="direction must be one of"):
+        d.push("up")
