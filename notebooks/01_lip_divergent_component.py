@@ -70,7 +70,8 @@ lip.widget
 # %%
 gap_before = lip.last.final_gap
 lip.capture.click()
-print(f"|x_c(T) - x_z| before: {gap_before * 1e3:.1f} mm, with the ZMP on x_u(0): "
+print(f"|x_c(T) - x_z| with the ZMP where it was: {gap_before:.3g} m (the CoM has run "
+      f"away: the gap grows as e^(eta t)); with the ZMP on x_u(0): "
       f"{lip.last.final_gap * 1e3:.3f} mm")
 
 # %% [markdown]

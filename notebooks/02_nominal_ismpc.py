@@ -76,9 +76,30 @@ nominal.widget
 # %%
 for tc in (1.0, 0.5, 0.3):
     nominal.control_horizon.value = tc
-    print(f"T_c = {tc:.1f} s: {nominal.last.infeasible_steps} infeasible QPs, internally stable: "
-          f"{nominal.last.result.summary()['internally_stable']}")
+    s = nominal.last.result.summary()
+    print(f"T_c = {tc:.1f} s: {s['infeasible_steps']} infeasible QPs (ticks), internally "
+          f"stable: {s['internally_stable']}, ZMP outside the box (5) by up to "
+          f"{s['max_zmp_violation'] * 1e3:.1f} mm, ZMP left the real sole: {s['zmp_left_foot']}")
+events = nominal.last.result.events
+if events:
+    e = events[0]
+    print(f"first infeasible QP: t = {e.t:.2f} s on {e.axis}: {e.reason} (x_u = {e.x_u:.4f} m, "
+          f"region [{e.x_u_lower:.4f}, {e.x_u_upper:.4f}] m); bounds relaxed by "
+          f"{e.relaxation * 1e3:.3f} mm")
 nominal.control_horizon.value = 1.0
+
+# %% [markdown]
+# **How can a loop with hundreds of infeasible QPs be "internally stable"?** An infeasible
+# QP is never a crash: it is recorded as an event (time, axis, reason, $x_u$ and the
+# region's limits, printed above) and the controller applies its declared **fallback**
+# (README, *Definitions*): samples whose restricted box is empty shrink to their
+# midpoint; then the ZMP bounds are relaxed by the *smallest* uniform amount that makes
+# the QP feasible again, capped at the real sole's margin; only beyond that cap does the
+# stability constraint become a penalty. So with $T_c = 0.3$ s the ZMP is allowed a few
+# millimetres outside the box (5) — still on the real sole, as printed — and $x_u$ stays
+# bounded (*internally stable*: $|x_u - x_z| \le 0.25$ m). What the infeasible QPs tell
+# you is that IS-MPC *as posed* has no solution there: the guarantee is gone, and the
+# fallback, not the theory, keeps the robot up.
 
 # %% [markdown]
 # ## Exercise 2.1 — the right-hand side of (7)

@@ -88,3 +88,61 @@ def push_force(mass, w):
 
 
 check_push_force(push_force)
+
+# %% [markdown]
+# ## Drive the NAO yourself
+#
+# ### The sliders drive DART
+#
+# The dashboard above has the paper's knobs: **Δmax** (the range of the disturbance
+# class (11)), **r** (the slope of the restriction (19)), the kind of **R(t)**, and
+# **w_m**, the push's acceleration (the mid-range of (9): 0.71 m/s² in Sim. 1). Move one:
+# the status of Props. 1-2 beside the sliders changes at once (is $r \ge r_{min}$ of (22)
+# and (23)? is $r \le d/(2T_c)$, Eq. (20)? for another R(t): the condition (24)); on
+# release DART re-runs — only the robust robot, unless w_m changed — with the progress
+# bar moving, and the plots and the 3D robots are replaced together when it ends (about
+# 1-2 s for a 10 s run on an idle laptop).
+#
+# **Try:** lower r below $d/(2T_c) = 0.025$ m/s — the restricted box is no longer empty,
+# and the infeasible QPs of the robust run drop from every tick to a few; raise w_m until
+# the robust robot falls too; set R(t) to *none* (robust stability constraint only).
+#
+# The same from code (several values, then one run):
+
+# %%
+push.auto.value = False  # change several values, then run once
+push.r.value = 0.02
+push.delta_max.value = 0.02
+push.auto.value = True
+if ok:
+    snap = push.run()
+    for kind, s in snap.summaries.items():
+        print(f"{kind:8s}: fell {s['fell']}, infeasible QPs {s['infeasible_steps']} "
+              f"({'simulated now' if kind in snap.rerun else 'cached'})")
+
+# %% [markdown]
+# ### Push it live
+#
+# Press **walk**: the NAO walks in DART, live in the 3D view (over the notebook's own
+# connection, at real time or slower: the *speed* slider), nominal and robust side by
+# side (or one of them). Press **push left / right / forward**: a force of the chosen
+# size acts on the CoM for the chosen time. The controller is not told — the observer
+# estimates it ($\hat w$, plot (b)) and robust IS-MPC uses that estimate as $w_m$. The
+# plots scroll with the walk; a fall is listed as an event and marked on the plots.
+#
+# **Try:** 8 N for 0.3 s to the left, once each robot has taken a few steps. Then find
+# the smallest push that makes the robust robot fall too, and compare it with the
+# nominal one's.
+
+# %%
+from ismpc_edu.widgets.dart_live import DartLive
+
+live = DartLive("both", duration=12.0)
+live.widget
+
+# %%
+if TEST_MODE:  # in CI: a short scripted walk with one push (students press the buttons)
+    live.walk_for(1.0)
+    live.push("left", 8.0, 0.3)
+    live.walk_for(0.5)
+    print("lateral CoM [m]:", live.lateral_com())

@@ -75,3 +75,24 @@ def ramp_disturbance(slope_deg, gravity):
 
 
 check_ramp_disturbance(ramp_disturbance)
+
+# %% [markdown]
+# ## Drive the NAO yourself: Δmax, r and R(t) on the ramps
+#
+# Sim. 2 uses Prop. 2 (constant mid-range, Eq. (23)) with $\Delta^{max} = 0.28$ m/s²,
+# the largest slope term $g \sin 1.6° \approx 0.27$ m/s². The sliders of the dashboard
+# above drive the robust robot in DART: the status of Props. 1-2 changes at once, DART
+# re-runs on release (the nominal run, which does not depend on them, is kept).
+#
+# **Try:** r = 0.02 m/s (below $d/(2T_c)$): the restricted box is not empty and the
+# robust run has far fewer infeasible QPs; then Δmax down to 0.05: which proposition is
+# satisfied now?
+
+# %%
+ramps.auto.value = False
+ramps.r.value = 0.02
+ramps.auto.value = True
+if ok:
+    snap = ramps.run()
+    print("robust:", snap.results["robust"].extra["r"], "m/s,",
+          snap.summaries["robust"]["infeasible_steps"], "infeasible QPs; re-run:", snap.rerun)

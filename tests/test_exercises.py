@@ -11,6 +11,7 @@ from ismpc_edu.exercises import ALL_CHECKS, CheckResult, checks
 from ismpc_edu.exercises import solutions as sol
 
 SOLUTIONS = {
+    "eta": sol.eta,
     "divergent_component": sol.divergent_component,
     "doubling_time": sol.doubling_time,
     "stability_rhs": sol.stability_rhs,

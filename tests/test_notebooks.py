@@ -18,6 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK_DIR = ROOT / "notebooks"
 
 COURSE = [
+    "00_start_here",
     "01_lip_divergent_component",
     "02_nominal_ismpc",
     "03_disturbances_robust_stability",
@@ -28,7 +29,7 @@ COURSE = [
     "08_nao_dart_ramps",
 ]
 DASHBOARDS = ["lip", "nominal", "disturbance", "restriction", "sweep", "dart_push",
-              "dart_ramps"]
+              "dart_ramps", "dart_live"]
 ALL = [f"{n}.ipynb" for n in COURSE] + [f"dashboards/{n}.ipynb" for n in DASHBOARDS]
 
 #: per-notebook timeout (s) in test mode; the whole set takes well under a minute here

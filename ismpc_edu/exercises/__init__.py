@@ -16,6 +16,7 @@ from .checks import (
     CheckResult,
     check_divergent_component,
     check_doubling_time,
+    check_eta,
     check_gamma_prop2,
     check_implied_mass,
     check_lean,
@@ -29,7 +30,7 @@ from .checks import (
 )
 
 __all__ = [
-    "ALL_CHECKS", "CheckResult", "check_divergent_component", "check_doubling_time",
+    "ALL_CHECKS", "CheckResult", "check_divergent_component", "check_doubling_time", "check_eta",
     "check_gamma_prop2", "check_implied_mass", "check_lean", "check_push_force", "check_r_min",
     "check_ramp_disturbance", "check_restriction_shrink", "check_robust_rhs",
     "check_stability_rhs", "check_tolerable_delta_max",

@@ -145,6 +145,21 @@ def _fmt(x: Any) -> str:
     return np.array2string(a, precision=5)
 
 
+# ------------------------------------------------------------------------- notebook 00
+def check_eta(student: Callable[[float, float], float]) -> CheckResult:
+    """Exercise 0.1: the LIP's natural frequency ``eta = sqrt(g / z_c)`` of Eq. (1), in 1/s;
+    arguments ``(com_height, gravity)`` in m and m/s^2."""
+    return _check_function(
+        "eta of the LIP, Eq. (1)", student, lambda z, g: math.sqrt(g / z),
+        [(0.33, 9.81), (0.26, 9.81), (1.0, 9.81), (0.8, 1.62)],
+        mistakes=[("upside down: eta = sqrt(g / z_c) (1/s), not sqrt(z_c / g) (s)",
+                   lambda z, g: math.sqrt(z / g)),
+                  ("take the square root: eta^2 = g / z_c", lambda z, g: g / z)],
+        rtol=1e-6, unit=" 1/s",
+        ok_message="eta = sqrt(g / z_c): 5.45 1/s for the paper's NAO (z_c = 0.33 m), "
+                   "6.14 1/s for ours (0.26 m)")
+
+
 # ------------------------------------------------------------------------- notebook 01
 _LIP_CASES = [(0.02, 0.1, 5.4523), (-0.01, 0.3, 3.0), (0.0, -0.2, 7.0),
               (np.array([0.0, 0.05]), np.array([0.1, -0.1]), 5.0)]
@@ -411,6 +426,7 @@ def check_ramp_disturbance(student: Callable[[float, float], float]) -> CheckRes
 
 
 ALL_CHECKS: dict[str, Callable[..., CheckResult]] = {
+    "eta": check_eta,
     "divergent_component": check_divergent_component,
     "doubling_time": check_doubling_time,
     "stability_rhs": check_stability_rhs,

@@ -12,6 +12,12 @@ from ..footsteps import FootstepPlan
 from ..params import GaitParams
 
 
+# notebook 00 -------------------------------------------------------------------------
+def eta(com_height: float, gravity: float) -> float:
+    """Eq. (1): eta = sqrt(g / z_c), 1/s."""
+    return math.sqrt(gravity / com_height)
+
+
 # notebook 01 -------------------------------------------------------------------------
 def divergent_component(x_c, xdot_c, eta):
     """Eq. (2): x_u = x_c + xdot_c / eta."""

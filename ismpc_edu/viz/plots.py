@@ -30,6 +30,9 @@ def _new_figure(nrows: int, ncols: int, figsize: tuple[float, float]):
 
     with plt.rc_context(PROJECTOR_STYLE):
         fig, axes = plt.subplots(nrows, ncols, figsize=figsize, squeeze=False)
+    # with ipympl the canvas would show a "Figure N" header above the figure
+    if getattr(fig.canvas, "header_visible", None) is not None:
+        fig.canvas.header_visible = False
     return fig, axes
 
 

@@ -412,10 +412,10 @@ class DartLive:
         items.append(("walk", state, None))
         for kind, loop in self.loops.items():
             h = self.history.get(kind)
-            y = f"{h[-1][1] * 1e3:+.1f} mm" if h else "–"
+            now = f"t = {h[-1][0]:.2f} s, lateral CoM y = {h[-1][1] * 1e3:+.1f} mm" if h \
+                else "t = 0.00 s"
             fell = loop.fell
-            items.append((f"{kind}", f"t = {loop.t:.2f} s, lateral CoM y = {y}"
-                                     + (" · FELL" if fell else ""), not fell))
+            items.append((kind, now + (" · FELL" if fell else ""), not fell))
         if self.stats.wall_s > 0:
             items.append(("real-time factor", f"{self.stats.realtime_factor:.2f} "
                                               f"(asked {self.speed.value:.2f})", None))
