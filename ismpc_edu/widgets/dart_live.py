@@ -129,7 +129,7 @@ class DartLive:
     def __init__(self, mode: str = "both", gait: GaitParams | None = None,
                  robust: RobustParams | None = None, duration: float = 12.0,
                  speed: float = 1.0, scene_every: int = 5, plot_every: int = 15,
-                 height: int = 420) -> None:
+                 height: int = 380) -> None:
         from ..viz.meshcat_scene import MeshcatScene
 
         if mode not in MODES:
@@ -143,6 +143,7 @@ class DartLive:
         self.scene_every = max(int(scene_every), 1)
         self.plot_every = max(int(plot_every), 1)
         self.scene = MeshcatScene(backend="widget", height=height)
+        self.scene.widget.layout = widgets.Layout(width="620px", min_width="620px")
         self.mode = widgets.ToggleButtons(options=list(MODES), value=mode,
                                           description="IS-MPC",
                                           style={"description_width": "60px"})
@@ -178,13 +179,14 @@ class DartLive:
             widgets.HBox([self.mode, self.start_button, self.stop_button, self.speed]),
             widgets.HBox([*self.push_buttons.values(), self.force, self.push_duration]),
             widgets.HBox([self.scene.widget,
-                          widgets.VBox([self.status, self.events_html])]),
+                          widgets.VBox([self.status, self.events_html],
+                                       layout=widgets.Layout(width="460px"))]),
             self.pane.widget,
         ])
 
     # ------------------------------------------------------------------ building
     def _build_figure(self) -> None:
-        fig, axes = new_figure((13, 3.8), 1, 2)
+        fig, axes = new_figure((13, 3.5), 1, 2)
         self.fig, self.axes = fig, axes
         a, b = axes[0]
         a.set_title("(a) lateral CoM and ZMP (y), scrolling")
@@ -249,8 +251,8 @@ class DartLive:
         self._show_status()
 
     def _camera(self, x: float) -> None:
-        self.scene.frame_camera((x + 0.1, 0.0, 0.2), distance=1.5, azimuth_deg=-60.0,
-                                elevation_deg=20.0)
+        self.scene.frame_camera((x + 0.1, 0.0, 0.2), distance=1.1, azimuth_deg=-60.0,
+                                elevation_deg=15.0)
 
     # ------------------------------------------------------------------ control
     def push(self, direction: str, force: float | None = None,
@@ -285,6 +287,7 @@ class DartLive:
                     tick.t, kind, "fall", f"FELL at t = {fall['t']:.2f} s ({fall['reason']})"))
                 self._fall_marked[kind] = float(fall["t"])
                 self._show_events()
+                self._show_status()
             self._last_tick = tick
             if tick.k % self.scene_every == 0 or tick.fell:
                 pushed = bool(np.any(tick.force != 0.0))

@@ -1,0 +1,151 @@
+"""Real browser: the live DART walk as a Voilà dashboard, pushed from chromium.
+
+Voilà serves ``notebooks/dashboards/dart_live.ipynb`` on a free port; chromium presses
+*walk*, then *push left* with a 20 N, 0.5 s push, and reads the lateral CoM of the robust
+robot from the dashboard's status while the robots walk. Unpushed, the walk sways within
+about ±20 mm (a DART run of the same walk: -19.9 / +17.0 mm); the test asserts that after
+the push the CoM went more than 60 mm to the left, that the push is listed as an event,
+and that the MeshCat widget rendered and received commands over the kernel connection.
+Stopping Voilà must end the kernel that ran the walk (nothing left behind).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from browser_support import MARKS
+
+ROOT = Path(__file__).resolve().parents[1]
+
+pytestmark = [*MARKS, pytest.mark.dart]
+
+Y_RE = re.compile(r"robust:\s*t = ([0-9.]+) s, lateral CoM y = ([+-][0-9.]+) mm")
+
+
+def _port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _children(pid: int) -> list[int]:
+    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True,
+                         text=True, check=False).stdout
+    return [int(x) for x in out.split()]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")
+    return not (stat.exists() and stat.read_text().split()[2] == "Z")
+
+
+@pytest.fixture()
+def voila(tmp_path):
+    port = _port()
+    env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(tmp_path / "rt"),
+               JUPYTER_CONFIG_DIR=str(tmp_path / "cfg"))
+    env.pop("ISMPC_EDU_TEST", None)  # the real dashboard, not the CI shortcut
+    nb = ROOT / "notebooks" / "dashboards" / "dart_live.ipynb"
+    log = open(tmp_path / "voila.log", "w")  # noqa: SIM115 - closed below
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "voila", "--no-browser", f"--Voila.port={port}",
+         "--Voila.ip=127.0.0.1", "--Voila.port_retries=0", str(nb)],
+        cwd=tmp_path, env=env, stdout=log, stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}/"
+    give_up = time.time() + 60
+    while True:
+        try:  # the port is open (a GET of the page would start a kernel)
+            socket.create_connection(("127.0.0.1", port), timeout=2).close()
+            break
+        except OSError:
+            if proc.poll() is not None or time.time() > give_up:
+                log.close()
+                proc.kill()
+                raise RuntimeError("Voila did not start:\n"
+                                   + (tmp_path / "voila.log").read_text()[-3000:]) from None
+            time.sleep(0.5)
+    info = {"proc": proc}
+    try:
+        yield url, info
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        log.close()
+
+
+def _robust_y(page) -> tuple[float, float] | None:
+    text = page.locator(".widget-html-content", has_text="lateral CoM").first.inner_text()
+    m = Y_RE.search(text.replace("\n", " "))
+    return (float(m.group(1)), float(m.group(2))) if m else None
+
+
+def _set_readout(page, label: str, value: str) -> None:
+    box = page.locator(".widget-hslider", has_text=label).first
+    box.locator(".widget-readout").click()
+    page.keyboard.press("Control+A")
+    page.keyboard.type(value)
+    page.keyboard.press("Enter")
+
+
+def test_push_the_live_nao_in_voila(voila, browser, tmp_path):
+    url, info = voila
+    page = browser.new_page(viewport={"width": 1500, "height": 1300})
+    page.goto(url, timeout=120_000)
+    walk = page.locator("button", has_text="walk").first
+    walk.wait_for(timeout=120_000)
+    page.locator(".ismpc-meshcat canvas").first.wait_for(timeout=60_000)
+    kernels = _children(info["proc"].pid)
+    _set_readout(page, "push force", "20")
+    _set_readout(page, "push duration", "0.5")
+    walk.click()
+    deadline = time.time() + 90
+    now = None
+    while time.time() < deadline:
+        now = _robust_y(page)
+        if now is not None and now[0] >= 1.5:
+            break
+        page.wait_for_timeout(200)
+    assert now is not None and now[0] >= 1.5, f"the robots did not walk: {now}"
+    assert abs(now[1]) < 40.0, f"before the push the sway is small: {now}"
+    page.locator("button", has_text="push left").first.click()
+    y_max, t_push = -1e9, now[0]
+    deadline = time.time() + 90
+    while time.time() < deadline:
+        cur = _robust_y(page)
+        if cur is not None and cur[0] > t_push:
+            y_max = max(y_max, cur[1])
+            if y_max > 60.0 or cur[0] > t_push + 2.0:
+                break
+        page.wait_for_timeout(150)
+    assert y_max > 60.0, f"the lateral CoM moved only to {y_max:+.1f} mm after the push"
+    events = page.locator(".widget-html-content", has_text="push left").first
+    assert "20.0 N" in events.inner_text()
+    commands = page.evaluate(
+        "() => Number(document.querySelector('.ismpc-meshcat').dataset.commands || 0)")
+    assert commands > 100, "the MeshCat widget received few commands"
+    page.screenshot(path=str(tmp_path / "dart_live.png"), full_page=True)
+    print(f"pushed at t = {t_push:.2f} s: lateral CoM up to {y_max:+.1f} mm; "
+          f"{commands} MeshCat commands; screenshot {tmp_path / 'dart_live.png'}")
+    page.close()
+    # stopping the server ends the kernel that ran the walk
+    proc = info["proc"]
+    proc.terminate()
+    proc.wait(timeout=30)
+    give_up = time.time() + 15
+    while time.time() < give_up and any(_alive(k) for k in kernels):
+        time.sleep(0.3)
+    assert kernels and not any(_alive(k) for k in kernels), "a kernel outlived Voila"
