@@ -1,6 +1,12 @@
-"""Real browser: the live DART walk as a Voilà dashboard, pushed from chromium.
+"""Real browser: the DART dashboards in Voilà, driven from chromium.
 
-Voilà serves ``notebooks/dashboards/dart_live.ipynb`` on a free port; chromium presses
+Voilà serves ``notebooks/dashboards/`` on a free port.
+
+``dart_push``: chromium sets the duration to 2 s and then r to 0.012 m/s through the
+sliders' readouts; the Props. 1-2 status changes at once, DART re-runs (the robust robot
+only, the nominal one is cached) and the status then reports the run for r = 0.012.
+
+``dart_live``: chromium presses
 *walk*, then *push left* with a 20 N, 0.5 s push, and reads the lateral CoM of the robust
 robot from the dashboard's status while the robots walk. Unpushed, the walk sways within
 about ±20 mm (a DART run of the same walk: -19.9 / +17.0 mm); the test asserts that after
@@ -50,19 +56,20 @@ def _alive(pid: int) -> bool:
     return not (stat.exists() and stat.read_text().split()[2] == "Z")
 
 
-@pytest.fixture()
-def voila(tmp_path):
+@pytest.fixture(scope="module")
+def voila(tmp_path_factory):
+    tmp_path = tmp_path_factory.mktemp("voila")
     port = _port()
     env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(tmp_path / "rt"),
                JUPYTER_CONFIG_DIR=str(tmp_path / "cfg"))
     env.pop("ISMPC_EDU_TEST", None)  # the real dashboard, not the CI shortcut
-    nb = ROOT / "notebooks" / "dashboards" / "dart_live.ipynb"
+    nb = ROOT / "notebooks" / "dashboards"
     log = open(tmp_path / "voila.log", "w")  # noqa: SIM115 - closed below
     proc = subprocess.Popen(
         [sys.executable, "-m", "voila", "--no-browser", f"--Voila.port={port}",
          "--Voila.ip=127.0.0.1", "--Voila.port_retries=0", str(nb)],
         cwd=tmp_path, env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}/"
+    url = f"http://127.0.0.1:{port}/voila/render/"
     give_up = time.time() + 60
     while True:
         try:  # the port is open (a GET of the page would start a kernel)
@@ -94,6 +101,7 @@ def _robust_y(page) -> tuple[float, float] | None:
 
 
 def _set_readout(page, label: str, value: str) -> None:
+    """Type a value into a slider's editable readout (what a student can do too)."""
     box = page.locator(".widget-hslider", has_text=label).first
     box.locator(".widget-readout").click()
     page.keyboard.press("Control+A")
@@ -101,10 +109,34 @@ def _set_readout(page, label: str, value: str) -> None:
     page.keyboard.press("Enter")
 
 
+def test_sliders_drive_dart_in_voila(voila, browser):
+    url, _info = voila
+    page = browser.new_page(viewport={"width": 1500, "height": 1300})
+    page.goto(url + "dart_push.ipynb", timeout=120_000)
+    bounds = page.locator(".widget-html-content", has_text="recursive feasibility").first
+    bounds.wait_for(timeout=120_000)
+    status = page.locator(".widget-html-content", has_text="DART").first
+    _set_readout(page, "duration", "2")  # both robots run (2 s of walk)
+    page.wait_for_selector("text=/done in/", timeout=120_000)
+    before = bounds.inner_text()
+    _set_readout(page, "r [m/s]", "0.012")
+    # immediate feedback: the bound status for r = 0.012 (Prop. 1 not met: r < r_min)
+    page.wait_for_function("(b) => document.body.innerText.includes('running')", arg=None,
+                           timeout=30_000)
+    assert bounds.inner_text() != before
+    page.wait_for_selector("text=/r = 0.012 m\\/s/", timeout=120_000)
+    text = page.locator(".widget-html-content", has_text="run for").first.inner_text()
+    assert "Δmax = 0.08" in text and "R(t) = linear" in text
+    assert re.search(r"robust: DART wall time\s*:?\s*[0-9.]+ s \(simulated now\)", text), text
+    assert re.search(r"nominal: DART wall time\s*:?\s*[0-9.]+ s \(cached\)", text), text
+    assert "done in" in status.inner_text() or "done in" in page.inner_text("body")
+    page.close()
+
+
 def test_push_the_live_nao_in_voila(voila, browser, tmp_path):
     url, info = voila
     page = browser.new_page(viewport={"width": 1500, "height": 1300})
-    page.goto(url, timeout=120_000)
+    page.goto(url + "dart_live.ipynb", timeout=120_000)
     walk = page.locator("button", has_text="walk").first
     walk.wait_for(timeout=120_000)
     page.locator(".ismpc-meshcat canvas").first.wait_for(timeout=60_000)
@@ -141,7 +173,7 @@ def test_push_the_live_nao_in_voila(voila, browser, tmp_path):
     print(f"pushed at t = {t_push:.2f} s: lateral CoM up to {y_max:+.1f} mm; "
           f"{commands} MeshCat commands; screenshot {tmp_path / 'dart_live.png'}")
     page.close()
-    # stopping the server ends the kernel that ran the walk
+    # stopping the server ends the kernel that ran the walk (this test runs last)
     proc = info["proc"]
     proc.terminate()
     proc.wait(timeout=30)
@@ -149,3 +181,4 @@ def test_push_the_live_nao_in_voila(voila, browser, tmp_path):
     while time.time() < give_up and any(_alive(k) for k in kernels):
         time.sleep(0.3)
     assert kernels and not any(_alive(k) for k in kernels), "a kernel outlived Voila"
+
