@@ -301,6 +301,18 @@ class DartComparison(Dashboard):
             self._task = loop.create_task(self._run_async())
 
     async def _run_async(self) -> None:
+        """The re-run as a kernel task; an error is shown in the dashboard (a task's
+        exception would otherwise only reach the kernel's log)."""
+        try:
+            await self._rerun_latest()
+        except Exception as exc:  # noqa: BLE001 - shown to the student, not swallowed
+            import html as _html
+
+            self.state.value = (f"<b>DART</b>: <span style='color:#cf222e'>failed: "
+                                f"{_html.escape(type(exc).__name__)}: "
+                                f"{_html.escape(str(exc))}</span>")
+
+    async def _rerun_latest(self) -> None:
         while True:
             gen = self._generation
             t0 = time.perf_counter()

@@ -373,6 +373,10 @@ class DartLive:
                     await asyncio.sleep(0)
                 self.stats.sim_s = (self.stats.ticks - sim0) * dt
                 self.stats.wall_s = time.perf_counter() - wall0
+        except Exception as exc:  # noqa: BLE001 - shown as an event, not lost in a log
+            self.stats.events.append(LiveEvent(self.stats.ticks * dt, "walk", "error",
+                                               f"stopped: {type(exc).__name__}: {exc}"))
+            self._show_events()
         finally:
             self._running = False
             self.scene.flush()
@@ -427,7 +431,7 @@ class DartLive:
     def _show_events(self) -> None:
         rows = []
         for e in reversed(self.stats.events[-30:]):
-            colour = "#cf222e" if e.kind == "fall" else "#24292f"
+            colour = "#cf222e" if e.kind in ("fall", "error") else "#24292f"
             rows.append(f"<div style='color:{colour};font-size:15px'>t = {e.t:5.2f} s · "
                         f"<b>{html.escape(e.robot)}</b>: {html.escape(e.text)}</div>")
         self.events_html.value = "".join(rows)
