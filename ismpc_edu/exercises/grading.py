@@ -91,7 +91,8 @@ def build_source_notebook():
             metadata=_meta(f"{ex.key}_intro", locked=True)))
         for i, st in enumerate(ex.steps, 1):
             cells.append(nbf.new_markdown_cell(
-                f"### Step {i}: {st.title} ({st.points:g} points)\n\n{st.prompt}\n\n"
+                f"### Step {i}: {st.title} ({st.points:g} point{'s' if st.points != 1 else ''})"
+                f"\n\n{st.prompt}\n\n"
                 + hints_html(st.hints),
                 metadata=_meta(f"{ex.key}_{st.key}_prompt", locked=True)))
             cells.append(nbf.new_code_cell(solution_source(ex.key, st.key),

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import html
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -551,7 +552,10 @@ class Hints:
 
 def hints_html(hints: tuple[str, ...]) -> str:
     """``<details>`` blocks, one per hint (JupyterLab renders them in Markdown too)."""
-    return "".join(f"<details><summary><b>Hint {i}</b></summary>{html.escape(h)}</details>"
+    def body(h: str) -> str:  # `code` as in Markdown (not rendered inside HTML blocks)
+        return re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(h))
+
+    return "".join(f"<details><summary><b>Hint {i}</b></summary>{body(h)}</details>"
                    for i, h in enumerate(hints, 1))
 
 
