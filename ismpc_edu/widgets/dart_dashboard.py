@@ -211,6 +211,8 @@ class DartComparison(Dashboard):
         b.set_xlabel("t [s]")
         b.set_ylabel("w [m/s$^2$]")
         b.legend(loc="upper left", fontsize=9)
+        for ax in (a, b):  # before the first run: the time axis of the run to come
+            ax.set_xlim(0.0, float(self.duration.value))
         fig.tight_layout()
         animated = [self.a_lo, self.a_hi, self.a_fall]
         for d in self.lines.values():

@@ -147,9 +147,11 @@ class DartLive:
         self.mode = widgets.ToggleButtons(options=list(MODES), value=mode,
                                           description="IS-MPC",
                                           style={"description_width": "60px"})
-        self.force = slider("push force [N]", 8.0, 0.0, 40.0, 0.5, ".1f", True)
-        self.push_duration = slider("push duration [s]", 0.3, 0.05, 2.0, 0.05, ".2f", True)
-        self.speed = slider("speed [× real time]", float(speed), 0.1, 1.0, 0.05, ".2f", True)
+        self.force = slider("push force [N]", 8.0, 0.0, 40.0, 0.5, ".1f", True, "330px")
+        self.push_duration = slider("push duration [s]", 0.3, 0.05, 2.0, 0.05, ".2f", True,
+                                     "330px")
+        self.speed = slider("speed [× real time]", float(speed), 0.1, 1.0, 0.05, ".2f", True,
+                            "330px")
         self.start_button = widgets.Button(description="walk", icon="play",
                                            button_style="success")
         self.stop_button = widgets.Button(description="stop", icon="stop")
