@@ -4,6 +4,7 @@ nbgrader workflow (student version without solutions, autograding) gives the rig
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -123,14 +124,19 @@ def _solution_code(exercise: str, step: str) -> str:
                      if "### BEGIN SOLUTION" not in line and "### END SOLUTION" not in line)
 
 
-def test_nbgrader_student_version_and_grading(tmp_path):
-    """generate: the student notebook has no solution code; grade: a correct submission
-    scores every point, a wrong one scores exactly the steps it got right."""
+# nbgrader's own gradebook code warns about SQLAlchemy session handling (not ours)
+@pytest.mark.filterwarnings("ignore:Object of type:Warning")
+def test_nbgrader_student_version_and_grading(tmp_path, capsys):
+    """generate (CLI): the student notebook has no solution code; grade: a correct
+    submission scores every point (API), a wrong one exactly the steps it got right
+    (CLI, JSON out)."""
     import nbformat
 
-    from ismpc_edu.exercises.grading import generate, grade
+    from ismpc_edu.cli import main
+    from ismpc_edu.exercises.grading import grade
 
-    student_nb = generate(tmp_path / "course")
+    assert main(["course", "generate", "--dir", str(tmp_path / "course"), "--json"]) == 0
+    student_nb = Path(json.loads(capsys.readouterr().out)["student_notebook"])
     text = student_nb.read_text()
     assert "raise NotImplementedError()" in text
     for exercise, step in STEPS:
@@ -158,15 +164,16 @@ def test_nbgrader_student_version_and_grading(tmp_path):
     wrong = _fill(nbformat.read(student_nb, as_version=4), answers)
     bad_path = tmp_path / "bad.ipynb"
     nbformat.write(wrong, bad_path)
-    bad = grade(tmp_path / "course", "bob", bad_path)
+    assert main(["course", "grade", "--dir", str(tmp_path / "course"), "--student", "bob",
+                 "--submission", str(bad_path), "--json"]) == 0
+    bad = json.loads(capsys.readouterr().out)
     lost = sum(ms.EXERCISES[e].step(s).points for e, s in
                [("restricted_zmp", "restricted_bounds"), ("tune_r", "choose_r"),
                 ("stability_constraint", "min_norm")])
-    assert bad.max_score == total
-    assert bad.score == total - lost, bad.steps
-    assert bad.steps["restricted_zmp_restricted_bounds"][0] == 0.0
-    assert bad.steps["restricted_zmp_linear_restriction"][0] > 0.0
-    json.dumps(bad.as_dict())
+    assert bad["student"] == "bob" and bad["max_score"] == total
+    assert bad["score"] == total - lost, bad["steps"]
+    assert bad["steps"]["restricted_zmp_restricted_bounds"]["score"] == 0.0
+    assert bad["steps"]["restricted_zmp_linear_restriction"]["score"] == 1.0
 
 
 def test_cli_grade_without_a_generated_course_is_a_clear_error(tmp_path, capsys):
