@@ -105,7 +105,12 @@ def compare_dart_page(scenario: str = "push", duration: float = 10.0, record_eve
     """:func:`ismpc_edu.dart.compare.compare_dart` with MeshCat recorders and the
     side-by-side page (nominal on the left, +y; robust on the right, -y)."""
     from ..dart.compare import compare_dart
+    from ..exceptions import ParameterError, check_range
     from .recording import animation_html
+
+    check_range("separation", separation, 0.0, 10.0, unit="m")
+    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
+        raise ParameterError(f"record_every must be an integer >= 1, got {record_every!r}")
 
     recs = {c: DartRecorder(every=record_every, name=c) for c in ("nominal", "robust")}
 
