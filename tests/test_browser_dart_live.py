@@ -9,8 +9,8 @@ only, the nominal one is cached) and the status then reports the run for r = 0.0
 ``dart_live``: chromium presses
 *walk*, then *push left* with a 20 N, 0.5 s push, and reads the lateral CoM of the robust
 robot from the dashboard's status while the robots walk. Unpushed, the walk sways within
-about ±20 mm (a DART run of the same walk: -19.9 / +17.0 mm); the test asserts that after
-the push the CoM went more than 60 mm to the left, that the push is listed as an event,
+-40.7 / +29.5 mm (8 s of the same walk in DART); the test asserts that after the push the
+CoM went more than 80 mm to the left, that the push is listed as an event,
 and that the MeshCat widget rendered and received commands over the kernel connection.
 Stopping Voilà must end the kernel that ran the walk (nothing left behind).
 """
@@ -152,7 +152,7 @@ def test_push_the_live_nao_in_voila(voila, browser, tmp_path):
             break
         page.wait_for_timeout(200)
     assert now is not None and now[0] >= 1.5, f"the robots did not walk: {now}"
-    assert abs(now[1]) < 40.0, f"before the push the sway is small: {now}"
+    assert abs(now[1]) < 50.0, f"before the push the sway is small: {now}"
     page.locator("button", has_text="push left").first.click()
     y_max, t_push = -1e9, now[0]
     deadline = time.time() + 90
@@ -160,10 +160,10 @@ def test_push_the_live_nao_in_voila(voila, browser, tmp_path):
         cur = _robust_y(page)
         if cur is not None and cur[0] > t_push:
             y_max = max(y_max, cur[1])
-            if y_max > 60.0 or cur[0] > t_push + 2.0:
+            if y_max > 80.0 or cur[0] > t_push + 2.0:
                 break
         page.wait_for_timeout(150)
-    assert y_max > 60.0, f"the lateral CoM moved only to {y_max:+.1f} mm after the push"
+    assert y_max > 80.0, f"the lateral CoM moved only to {y_max:+.1f} mm after the push"
     events = page.locator(".widget-html-content", has_text="push left").first
     assert "20.0 N" in events.inner_text()
     commands = page.evaluate(

@@ -119,19 +119,27 @@ def test_newer_slider_value_supersedes_a_run_in_progress():
 
 # ------------------------------------------------------------------------ live
 def test_push_moves_the_lateral_com_against_an_unpushed_twin():
+    """DART is deterministic (seeded sensor noise): the same walk without the push is the
+    reference. Measured (8 N for 0.3 s at t = 1.5 s): the nominal CoM goes 20-90 mm to
+    the left within 0.4 s and the robot falls; the robust one first moves a few mm to the
+    left, then its admittance to the observer's estimate brings it back."""
     from ismpc_edu.widgets.dart_live import DartLive
 
-    pushed, twin = DartLive("robust"), DartLive("robust")
+    pushed, twin = DartLive("both"), DartLive("both")
     for d in (pushed, twin):
-        d.walk_for(2.0)
+        d.walk_for(1.5)
     pushed.push("left", 8.0, 0.3)
-    for d in (pushed, twin):
-        d.walk_for(0.6)
-    dy = pushed.lateral_com()["robust"] - twin.lateral_com()["robust"]
-    assert dy > 0.005, f"a push to the left moved the CoM by {dy * 1e3:+.1f} mm"
-    assert any(e.kind == "push" for e in pushed.stats.events)
-    # the 3D view got the robot and frames over the widget's connection
-    assert "robust" in pushed.scene.robots
+    dy = {"nominal": [], "robust": []}
+    for _ in range(4):
+        for d in (pushed, twin):
+            d.walk_for(0.1)
+        for k in dy:
+            dy[k].append(pushed.lateral_com()[k] - twin.lateral_com()[k])
+    assert dy["nominal"][-1] > 0.01, f"nominal: {np.round(np.array(dy['nominal']) * 1e3, 1)} mm"
+    assert max(dy["robust"][:3]) > 0.0005, f"robust: {np.round(np.array(dy['robust']) * 1e3, 1)}"
+    assert sum(e.kind == "push" for e in pushed.stats.events) == 2  # both robots pushed
+    # the 3D view got both robots and frames over the widget's connection
+    assert set(pushed.scene.robots) == {"nominal", "robust"}
     assert pushed.stats.frames > 0 and pushed.scene.widget.throttle.commands_in > 100
     assert "lateral CoM y" in _text(pushed.status.value)
 
