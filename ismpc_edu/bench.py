@@ -124,6 +124,9 @@ def run_bench(duration: float = 10.0, include_dart: bool = False) -> dict[str, A
             from .dart.bench import bench_dart  # type: ignore[import-not-found]
 
             result["dart"] = bench_dart()
+            from .viz.dart_recording import bench_recorded_page
+
+            result["dart"]["recorded_page"] = bench_recorded_page()
         except ImportError as exc:  # the DART benchmark lands with the DART plant
             result["dart"] = {"error": f"not available: {exc}"}
     try:

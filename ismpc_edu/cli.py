@@ -1,4 +1,5 @@
-"""Command line: ismpc-edu {bounds, simulate, bench, course} (--json for plain data).
+"""Command line: ismpc-edu {bounds, simulate, bench, sweep, map, theorem, course} (--json
+for plain data).
 
 Every value is checked before any work; a bad one is an error naming the option or the
 --set name you gave, with its allowed range (exit code 2). "ismpc-edu SUBCOMMAND --help"
@@ -23,6 +24,7 @@ from .cli_args import (
     output_file,
     parameters_epilog,
     resolve_sets,
+    warn,
     warn_unused,
 )
 from .exceptions import ParameterError
@@ -53,7 +55,14 @@ def cmd_bounds(args: argparse.Namespace) -> int:
                           proposition=2 if args.constant_midrange else 1)
     sets = resolve_sets(args.set, gait, robust)
     gait, robust = sets.gait, sets.robust
-    b = restriction_slope_bounds(gait, robust.delta_max, robust.proposition, form=args.form)
+    # --set bound_form=... is --form; the restriction's own fields do not enter Eqs. (22)-(23)
+    form = robust.bound_form if "bound_form" in sets.given else args.form
+    unused = [item for name, item in sets.given.items()
+              if name in ("restriction", "r", "saturation", "time_constant", "robust_stability")]
+    if unused:
+        warn(f"--set {', '.join(unused)} has no effect on bounds (Eqs. (20), (22)-(23) "
+             "depend on the gait, delta_max, proposition and the form only)")
+    b = restriction_slope_bounds(gait, robust.delta_max, robust.proposition, form=form)
     data = b.as_dict()
     _print(data, args.json, f"Bounds on r (Prop. {b.proposition}, Eq. "
                             f"{22 if b.proposition == 1 else 23}), preset {args.preset}:")
@@ -66,6 +75,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     gait = preset(name)
     if args.html and args.plant != "dart":
         raise ParameterError("--html needs --plant dart (it records the DART robot)")
+    if args.figure and (args.plant != "dart" or args.scenario not in ("push", "ramps")):
+        raise ParameterError("--figure needs --plant dart and --scenario push (Fig. 3) or "
+                             "ramps (Fig. 4)")
     base = make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration).robust
     sets = resolve_sets(args.set, gait, base, scenario_knobs=True)
     gait, robust = sets.gait, sets.robust
@@ -73,6 +85,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration,
                   options=sets.scenario)
     warn_unused(sets, args.controller, args.scenario)
+    if args.preset == "certified" and not sets.robust_items():
+        # the certified r (exact Props. 1-2), unless --set gives robust parameters
+        from .certification import certified_robust
+
+        robust = certified_robust(args.scenario, gait)
     if args.plant == "lip":
         from .simulate import run_scenario
 
@@ -81,18 +98,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                            midrange_source=sets.midrange_source,
                            scenario_options=sets.scenario)
     else:
-        from .dart.simulate_dart import run_dart_scenario
+        from .dart.simulate_dart import DartOptions, run_dart_scenario
 
-        if sets.midrange_source is not None:
-            raise ParameterError("--set w_m=... applies to --plant lip only (the DART "
-                                 "scenarios use their own mid-range source)")
         kw = dict(gait=gait, robust=robust, duration=args.duration, seed=args.seed,
                   solver=args.solver, progress=not args.json,
+                  options=DartOptions(midrange_source=sets.midrange_source),
                   scenario_options=_dart_scenario_options(sets.scenario))
-        if args.preset == "certified" and robust is base:
-            from .certification import certified_robust
-
-            kw["robust"] = certified_robust(args.scenario, gait)
         if args.html:
             from .viz.dart_recording import record_dart_scenario
 
@@ -100,6 +111,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         else:
             res = run_dart_scenario(args.scenario, args.controller, **kw)
     say = _confirm(args.json)
+    if args.figure:
+        from .viz.paper_figures import save_paper_figure
+
+        other = "robust" if args.controller == "nominal" else "nominal"
+        runs = {args.controller: res, other: run_dart_scenario(args.scenario, other, **kw)}
+        loop_terrain = _dart_terrain(args.scenario, gait, args.seed, kw["scenario_options"])
+        save_paper_figure(args.figure, args.scenario, runs["nominal"], runs["robust"],
+                          terrain=loop_terrain)
+        say(f"wrote {args.figure}: Fig. {3 if args.scenario == 'push' else 4} from the DART "
+            f"runs, nominal and robust side by side")
     if args.html:
         from .viz.recording import write_html
 
@@ -113,12 +134,24 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             + (f" and {len(res.events)} infeasibility events" if args.save.endswith(".json")
                else ""))
     data = res.summary()
-    if args.events and not args.json:
+    if args.events and args.json:
+        data["events"] = [{"t": ev.t, "axis": ev.axis, "reason": ev.reason}
+                          for ev in res.events[:20]]
+    elif args.events:
         for ev in res.events[:20]:
             print(f"  infeasible t={ev.t:.2f} {ev.axis}: {ev.reason}")
     _print(data, args.json, f"{args.controller} IS-MPC, scenario {args.scenario}, "
                             f"plant {args.plant}:")
     return 0
+
+
+def _dart_terrain(scenario: str, gait, seed: int, options):
+    """The DART ramps of a scenario (for Fig. 4), None for flat ground."""
+    from .dart.simulate_dart import terrain_from_disturbance
+    from .scenarios import DART_DEFAULTS
+
+    sc = make_scenario(scenario, gait, seed=seed, options=options or DART_DEFAULTS)
+    return terrain_from_disturbance(sc.disturbance)
 
 
 def _dart_scenario_options(options):
@@ -148,6 +181,10 @@ def _save_result(res, path: str) -> None:
         res.to_json(path)
     elif path.endswith(".csv"):
         res.to_csv(path)
+    elif res.plant == "dart":
+        from .dart.simulate_dart import save_dart_npz
+
+        save_dart_npz(res, path)
     else:
         res.to_npz(path)
 
@@ -223,7 +260,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="change a parameter (repeatable; names below)")
     s.add_argument("--html", metavar="FILE", type=output_file(".html"),
                    help="write a MeshCat page of the run (--plant dart)")
-    s.add_argument("--events", action="store_true", help="list the first infeasibilities")
+    s.add_argument("--events", action="store_true",
+                   help="list the first 20 infeasibilities (with --json: an 'events' key)")
+    s.add_argument("--figure", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
+                   help="with --plant dart: write the paper's Fig. 3 (push) or Fig. 4 "
+                        "(ramps) from the DART runs of both controllers")
     s.add_argument("--save", metavar="FILE", type=output_file(".json", ".csv", ".npz"),
                    help="write the time series to FILE (.json with events, .csv or .npz)")
     s.add_argument("--json", action="store_true", help="print JSON")
@@ -246,8 +287,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.set_defaults(func=cmd_course)
 
     from .sweep.cli import add_sweep_commands
+    from .theorem import add_parser as add_theorem_parser
 
     add_sweep_commands(sub, c)  # sweep, map, bench --sweep
+    add_theorem_parser(sub)
     return finish_parser(p)
 
 

@@ -1,7 +1,11 @@
 """Gait and controller parameters, their validation, and presets.
 
 Every field is checked in ``__post_init__``; a bad value raises
-:class:`~ismpc_edu.exceptions.ParameterError` naming the field and its allowed range.
+:class:`~ismpc_edu.exceptions.ParameterError` naming the field and its allowed range, or
+the relation between two fields that failed, naming both (``control_dt <= delta``,
+``delta <= T_c <= T_p``, ``d <= sole_length``, horizons integer multiples of ``delta``).
+:func:`apply_overrides` (``--set``) also takes the paper's symbols (:data:`ALIASES`:
+``T_c``, ``T_p``, ``z_c``, ``d``, ``g``, ``Delta_max``) and names the key as it was typed.
 
 Presets
 -------
@@ -14,6 +18,10 @@ Presets
     Values consistent with the project's DART NAO model (``robots/nao``): with straight
     legs its CoM is only ~0.298 m above the soles, so 0.33 m is unreachable; we walk
     with bent knees at 0.26 m.
+``certified``
+    ``nao_dart`` with the control horizon for which Eq. (20) and the exact lower bounds of
+    (22)/(23) hold for both of the paper's disturbances (``ismpc_edu.certification``):
+    T_c = 0.25 s (C = 5), T_p = 1.25 s, r = 0.0951 m/s (issue 10's exact bound).
 """
 
 from __future__ import annotations
@@ -260,6 +268,17 @@ PRESETS: dict[str, Preset] = {
         "Consistent with robots/nao: CoM at 0.26 m with bent knees (0.298 m with straight "
         "legs), shorter steps; other values as in the paper.",
     ),
+    # found by ismpc_edu.certification.certified_gait(): the longest T_c (multiple of
+    # delta = 0.05 s) for which one r satisfies Eq. (20) and the exact (22) and (23)
+    "certified": Preset(
+        "certified",
+        GaitParams(com_height=0.26, step_length=0.04, step_width=0.10,
+                   control_horizon=0.25, preview_horizon=1.25),
+        "nao_dart with T_c 0.25 s (C = 5), T_p 1.25 s: Eq. (20) and the exact Props. 1-2 "
+        "hold for both paper disturbances with r = 0.0951 m/s (r_min 0.0951 push, 0.0881 "
+        "ramps, r_max 0.1); use ismpc_edu.certification.certified_robust for r.",
+        extra={"r": 0.0951},
+    ),
 }
 
 
@@ -433,11 +452,17 @@ def apply_overrides(
 
 
 def _name_what_was_set(message: str, given: dict[str, str], overrides: dict[str, str]) -> str:
-    """Prefix an error with the ``--set`` items it concerns (those whose field it names;
-    all of them if it names none), as the user spelled them."""
-    named = [n for n in given if re.search(rf"\b{re.escape(n)}\b", message)]
-    keys = [given[n] for n in (named or given)]
-    items = ", ".join(f"{k}={overrides[k]}" for k in keys)
-    aliases = [f"{given[n]} is {n}" for n in (named or given) if given[n] != n]
+    """Make an error name the overrides it concerns (those whose field it names; all of
+    them if it names none) as the user spelled them: unchanged if it already does, else
+    prefixed with ``key=value`` and what an alias stands for."""
+
+    def names(word: str) -> bool:
+        return re.search(rf"(?<![\w^]){re.escape(word)}(?![\w^])", message) is not None
+
+    concerned = [n for n in given if names(n)] or list(given)
+    if all(names(given[n]) for n in concerned):
+        return message
+    items = ", ".join(f"{given[n]}={overrides[given[n]]}" for n in concerned)
+    aliases = [f"{given[n]} is {n}" for n in concerned if given[n] != n]
     note = f" ({'; '.join(aliases)})" if aliases else ""
-    return f"--set {items}{note}: {message}"
+    return f"{items}{note}: {message}"
