@@ -8,8 +8,6 @@ import argparse
 import json
 from typing import Any
 
-from ..cli_args import bounded_int, output_file
-
 
 def _dump(data: dict[str, Any]) -> str:
     return json.dumps(data, default=lambda o: getattr(o, "item", lambda: str(o))())
@@ -81,9 +79,12 @@ def cmd_bench_sweep(args: argparse.Namespace) -> int:
 
 def add_sweep_commands(sub: Any, bench: argparse.ArgumentParser) -> None:
     """Add ``sweep`` and ``map`` to the sub-commands, and ``--sweep`` to ``bench``."""
+    from ..cli_args import bounded_int, output_file
+
     s = sub.add_parser("sweep", help="run a sweep spec (TOML) on Dask into a Parquet table")
     s.add_argument("spec", metavar="SPEC.toml", help="sweep spec (see ismpc_edu.sweep.spec)")
-    s.add_argument("--out", required=True, metavar="FILE.parquet", type=output_file(".parquet"),
+    s.add_argument("--out", required=True, metavar="FILE.parquet",
+                   type=output_file(".parquet"),
                    help="results table; runs already in it are skipped (resume)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="tcp://host:8786 of a running Dask scheduler, or 'serial' (no "
@@ -96,7 +97,7 @@ def add_sweep_commands(sub: Any, bench: argparse.ArgumentParser) -> None:
 
     m = sub.add_parser("map", help="draw a map of a metric from a sweep table")
     m.add_argument("table", metavar="TABLE.parquet",
-                   help="sweep table written by 'ismpc-edu sweep'")
+                   help="a sweep table (written by ismpc-edu sweep --out)")
     m.add_argument("--x", required=True, help="column on the x axis (e.g. delta_max)")
     m.add_argument("--y", required=True, help="column on the y axis (e.g. r)")
     m.add_argument("--metric", required=True,
@@ -104,8 +105,8 @@ def add_sweep_commands(sub: Any, bench: argparse.ArgumentParser) -> None:
     m.add_argument("--facet", default="controller",
                    help="one panel per value of this column ('none': one panel)")
     m.add_argument("--agg", default="mean", choices=["mean", "max", "min", "median", "sum"],
-                   help="how the runs of one map cell (seeds, other axes) are combined")
-    m.add_argument("--figure", metavar="FILE.png", type=output_file(".png", ".svg", ".pdf"),
+                   help="how the runs of a cell (seeds, other axes) are combined")
+    m.add_argument("--figure", metavar="FILE.png", type=output_file(".png", ".pdf", ".svg"),
                    help="write the figure")
     m.add_argument("--json", action="store_true", help="print the grids as JSON")
     m.set_defaults(func=cmd_map)

@@ -189,7 +189,7 @@ def _dask_text_bar(futures: list, address: str) -> threading.Thread:
 def connect(scheduler: Any = None, workers: int | None = None) -> Iterator[Any]:
     """A :class:`distributed.Client`: to ``scheduler`` (an address or a Client), or to an
     embedded LocalCluster of ``workers`` processes that is closed afterwards."""
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler is not None and not isinstance(scheduler, str):
         if isinstance(scheduler, Client):
@@ -208,12 +208,32 @@ def connect(scheduler: Any = None, workers: int | None = None) -> Iterator[Any]:
     n = workers or default_workers()
     if n < 1 or n > 1024:
         raise ParameterError(f"workers must be in [1, 1024], got {n!r}")
-    # ":0": the scheduler's HTTP server (health, metrics) on a free port, never 8787
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                      dashboard_address=":0", scheduler_kwargs={"dashboard": False},
-                      silence_logs=logging.ERROR) as cluster, \
-            Client(cluster, set_as_default=False) as client:
+    with local_cluster(n) as cluster, Client(cluster, set_as_default=False) as client:
         yield client
+
+
+#: Dask settings of the embedded cluster: no statistical profiler in the workers (it
+#: samples every 10 ms under the GIL; only a dashboard shows it) and slower bookkeeping
+#: ticks (event-loop check 20 ms -> 200 ms, system monitor 0.5 s -> 2 s, the nanny's
+#: memory check 0.1 s -> 1 s): measured here, an idle 1-worker cluster then burns 0.3 s
+#: of CPU per 10 s instead of 1.0 s, CPU that a loaded machine takes from the runs.
+QUIET = {"distributed.worker.profile.enabled": False,
+         "distributed.admin.tick.interval": "200ms",
+         "distributed.admin.system-monitor.interval": "2s",
+         "distributed.worker.memory.monitor-interval": "1s"}
+
+
+def local_cluster(n_workers: int) -> Any:
+    """The embedded cluster: ``n_workers`` single-threaded worker processes, no dashboard
+    (the scheduler's HTTP server, for health and metrics, on a free port: never 8787),
+    with the :data:`QUIET` settings."""
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set(QUIET):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                            dashboard_address=":0", scheduler_kwargs={"dashboard": False},
+                            silence_logs=logging.ERROR)
 
 
 @dataclass
@@ -228,8 +248,9 @@ class _Tally:
 
 
 def _run_dask(client: Any, todo: list[RunConfig], spec: SweepSpec, store: ResultStore,
-              tally: _Tally, bar: Any, text_bar: bool) -> int:
-    """Submit the batches, collect rows as tasks finish; returns the number of tasks."""
+              tally: _Tally, bar: Any, text_bar: bool) -> tuple[int, int]:
+    """Submit the batches, collect rows as tasks finish; returns the number of Dask tasks
+    and of pilot runs (run in this process to measure the cost of a run)."""
     from distributed import as_completed
 
     def on_rows(rows: list[dict[str, Any]]) -> None:
@@ -240,9 +261,11 @@ def _run_dask(client: Any, todo: list[RunConfig], spec: SweepSpec, store: Result
 
     client.register_plugin(ImportPackage(dart=any(r.plant == "dart" for r in todo)),
                            name=ImportPackage.name)
+    n_todo = len(todo)
     cost, todo = _pilot(todo, spec.metrics, store, on_rows)
+    pilot = n_todo - len(todo)
     if not todo:
-        return 0
+        return 0, pilot
     n_workers = max(len(client.scheduler_info().get("workers", {})), 1)
     batches = make_batches(todo, cost, spec.batch_seconds, n_workers)
     token = uuid.uuid4().hex[:8]
@@ -270,7 +293,7 @@ def _run_dask(client: Any, todo: list[RunConfig], spec: SweepSpec, store: Result
         if th is not None:
             th.join(timeout=2.0)
             print()
-    return len(batches)
+    return len(batches), pilot
 
 
 def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = None,
@@ -298,19 +321,21 @@ def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = N
     -------
     pandas.DataFrame
         The rows of this spec's runs, in the spec's order; ``.attrs["sweep"]`` says how
-        many runs there were, were skipped, ran, failed, and the tasks and wall time.
+        many runs there were, were skipped, ran, failed, the Dask tasks, the pilot runs
+        (run here to measure a LIP run's cost) and the wall time.
     """
     if not isinstance(spec, SweepSpec):
         raise ParameterError(f"spec must be a SweepSpec, got {type(spec).__name__}")
     runs = spec.runs()
     store = ResultStore(out, flush_every=flush_every)
     finished = store.finished()
-    todo = [r for r in runs if r.params_hash not in finished]
+    # (a value given twice on an axis gives the same run twice: it runs once)
+    todo = list({r.params_hash: r for r in runs if r.params_hash not in finished}.values())
     serial = scheduler == "serial"
     bar, text_bar = _make_progress(progress, serial)
     tally = _Tally(total=len(runs), done=len(runs) - len(todo))
     t0 = time.perf_counter()
-    tasks = 0
+    tasks = pilot = 0
     bar.start(len(runs), tally.done)
     try:
         if todo and serial:
@@ -322,7 +347,7 @@ def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = N
             tasks = len(todo)
         elif todo:
             with connect(scheduler, workers) as client:
-                tasks = _run_dask(client, todo, spec, store, tally, bar, text_bar)
+                tasks, pilot = _run_dask(client, todo, spec, store, tally, bar, text_bar)
     finally:
         store.order(r.params_hash for r in runs)
         store.flush(force=True)
@@ -331,6 +356,6 @@ def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = N
     failed = int((table["status"] != "ok").sum()) if len(table) else 0
     table.attrs["sweep"] = {"runs": len(runs), "skipped": len(runs) - len(todo),
                             "ran": len(todo), "failed": failed, "tasks": tasks,
-                            "wall_s": time.perf_counter() - t0,
-                            "runs_per_task": (len(todo) / tasks) if tasks else None}
+                            "pilot_runs": pilot, "wall_s": time.perf_counter() - t0,
+                            "runs_per_task": ((len(todo) - pilot) / tasks) if tasks else None}
     return table
