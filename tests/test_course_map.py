@@ -65,3 +65,4 @@ def test_glossary_widget_switches_presets():
 def test_notebooks_readme_points_to_00():
     text = (ROOT / "notebooks" / "README.md").read_text()
     assert re.search(r"`00_start_here`", text)
+

@@ -81,7 +81,7 @@ def plot_map(table: pd.DataFrame, x: str, y: str, metric: str,
     """
     import matplotlib.pyplot as plt
 
-    from ..viz.plots import PROJECTOR_STYLE
+    from ..viz.plots import PROJECTOR_STYLE, hide_figure_header
 
     grids = map_table(table, x, y, metric, facet, agg)
     boolean = metric in table.columns and is_boolean(table[metric])
@@ -99,6 +99,7 @@ def plot_map(table: pd.DataFrame, x: str, y: str, metric: str,
     with plt.rc_context(PROJECTOR_STYLE):
         fig, axes = plt.subplots(1, n, figsize=(5.2 * n + 1.2, 4.6), squeeze=False,
                                  layout="constrained")
+        hide_figure_header(fig)
         im = None
         for ax, (fv, g) in zip(axes[0], grids.items(), strict=True):
             data = g.to_numpy(dtype=float)

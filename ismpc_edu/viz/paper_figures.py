@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import COLOURS, PROJECTOR_STYLE, draw_footsteps
+from .plots import COLOURS, PROJECTOR_STYLE, draw_footsteps, hide_figure_header
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..result import SimulationResult
@@ -36,6 +36,7 @@ def _panels(fig, size: tuple[float, float]):
         return fig, np.array(fig.subplots(2, 2, squeeze=False))
     with plt.rc_context(PROJECTOR_STYLE):
         fig, axes = plt.subplots(2, 2, figsize=size, squeeze=False)
+    hide_figure_header(fig)
     return fig, axes
 
 

@@ -30,10 +30,15 @@ def _new_figure(nrows: int, ncols: int, figsize: tuple[float, float]):
 
     with plt.rc_context(PROJECTOR_STYLE):
         fig, axes = plt.subplots(nrows, ncols, figsize=figsize, squeeze=False)
-    # with ipympl the canvas would show a "Figure N" header above the figure
+    hide_figure_header(fig)
+    return fig, axes
+
+
+def hide_figure_header(fig) -> None:
+    """With ipympl (``%matplotlib widget``) a pyplot figure shows a "Figure N" header above
+    it (the stray "Figure 2" of notebook 07); hide it. No effect with other backends."""
     if getattr(fig.canvas, "header_visible", None) is not None:
         fig.canvas.header_visible = False
-    return fig, axes
 
 
 def draw_footsteps(ax, plan, size: float, colour: str = "#7f7f7f", label: str | None = None):
