@@ -292,3 +292,60 @@ def test_dart_comparison_push():
     assert s.summaries["nominal"]["fell"] and not s.summaries["robust"]["fell"]
     assert s.page_bytes > 100_000 and "<iframe" in d.view3d.value
     assert d.lines["robust"]["com"].get_xdata().size == s.results["robust"].t.size
+
+
+# ---------------------------------------------------------------- figures for a projector
+def test_moving_t_k_reuses_the_closed_loop_and_blits(restriction):
+    """t_k alone re-runs no simulation, and a small Delta^max move changes no axis limit:
+    both are drawn by blitting, not by a full redraw of the figure."""
+    d = restriction
+    _reset(d)
+    res, full = d.last.result, d.pane.full_renders
+    d.t_k.value = 2.0
+    assert d.last.result is res  # same closed loop object: not re-simulated
+    d.delta_max.value = 0.025
+    assert d.last.result is not res  # Delta^max re-runs the loop
+    assert d.pane.full_renders == full  # ... and neither move needed a full redraw
+
+
+def test_current_point_legend_marker_follows_the_point(restriction):
+    d = restriction
+    handles = dict(zip([t.get_text() for t in d.b_legend.get_texts()],
+                       d.b_legend.legend_handles, strict=True))
+    marker = handles["current (Δmax, r)"]
+    for r, colour in ((0.018, "#2ca02c"), (0.0, "#d62728")):  # r_min(0.02) = 0.0178
+        _reset(d, r=r)
+        assert d.last.guaranteed is (r > 0)
+        assert matplotlib.colors.same_color(d.b_point.get_color(), colour)
+        assert matplotlib.colors.same_color(marker.get_color(), colour)
+
+
+def test_infeasible_ticks_stay_off_the_legend_of_panel_c(restriction):
+    d = restriction
+    _reset(d, r=0.071, delta_max=0.08)  # the paper's r: the restricted box is empty
+    assert d.last.infeasible_steps > 0
+    ax = d.axes[1, 0]
+    d.pane.render_agg()
+    box = ax.get_legend().get_window_extent()
+    pts = ax.transData.transform(np.column_stack(d.c_bad.get_data()))
+    assert len(pts) > 0
+    inside = ((pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1) & (pts[:, 1] >= box.y0 - 8)
+              & (pts[:, 1] <= box.y1 + 8))
+    assert not inside.any()
+    # the legends are drawn after the moving lines (blitted on top of them)
+    assert d.pane.animated[-1] in [a.get_legend() for a in d.axes.ravel()]
+
+
+def test_comparison_figure_styles_and_band_follow_the_dashboard():
+    from ismpc_edu.simulate import run_scenario
+    from ismpc_edu.viz.plots import plot_comparison
+
+    nominal = run_scenario("push", "nominal", duration=6.0)
+    robust = run_scenario("push", "robust", duration=6.0)
+    assert nominal.t[-1] < robust.t[-1] - 0.5  # the nominal run diverges and stops early
+    fig = plot_comparison([nominal, robust], axis=1)
+    ax = fig.axes[0]
+    styles = {ln.get_label(): ln.get_linestyle() for ln in ax.get_lines()}
+    assert styles[f"CoM {nominal.label}"] == "--" and styles[f"CoM {robust.label}"] == "-"
+    band = ax.collections[0].get_paths()[0].vertices
+    assert band[:, 0].max() == pytest.approx(robust.t[-1])  # the band reaches the end

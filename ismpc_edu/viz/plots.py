@@ -21,7 +21,7 @@ PROJECTOR_STYLE = {
 
 COLOURS = {
     "com": "#1f77b4", "zmp": "#d62728", "bounds": "#7f7f7f", "region": "#2ca02c",
-    "xu": "#9467bd", "w": "#ff7f0e", "w_hat": "#17becf", "infeasible": "#e377c2",
+    "xu": "#6a3d9a", "w": "#ff7f0e", "w_hat": "#17becf", "infeasible": "#e377c2",
 }
 
 
@@ -30,6 +30,9 @@ def _new_figure(nrows: int, ncols: int, figsize: tuple[float, float]):
 
     with plt.rc_context(PROJECTOR_STYLE):
         fig, axes = plt.subplots(nrows, ncols, figsize=figsize, squeeze=False)
+    # ipympl titles each figure "Figure N" above it: a stray header on a slide
+    if hasattr(fig.canvas, "header_visible"):
+        fig.canvas.header_visible = False
     return fig, axes
 
 
@@ -81,7 +84,7 @@ def plot_result(result: SimulationResult, fig=None, axes=None, title: str | None
         ax.plot(r.t, r.region_upper[:, j], color=COLOURS["region"], lw=1, ls="--")
         ax.plot(r.t, r.zmp[:, j], color=COLOURS["zmp"], label="ZMP")
         ax.plot(r.t, r.com[:, j], color=COLOURS["com"], label="CoM")
-        ax.plot(r.t, r.x_u[:, j], color=COLOURS["xu"], lw=1, label="$x_u$")
+        ax.plot(r.t, r.x_u[:, j], color=COLOURS["xu"], lw=1.8, label="$x_u$")
         bad = ~r.feasible[:, j]
         if bad.any():
             lo, hi = np.nanmin(r.zmp_lower[:, j]), np.nanmax(r.zmp_upper[:, j])
@@ -114,20 +117,35 @@ def _clip_ylim(ax, r, j: int) -> None:
     ax.set_ylim(lo - 0.6 * span, hi + 0.6 * span)
 
 
+#: line style of a run in comparisons, as in the DART dashboards: nominal dashed,
+#: robust solid
+RUN_STYLES = {"nominal": "--", "robust": "-"}
+
+
+def comparison_style(label: str, index: int) -> str:
+    """Line style for a run labelled ``label`` (``nominal`` dashed, ``robust`` solid;
+    other labels by position)."""
+    for key, ls in RUN_STYLES.items():
+        if key in label.lower():
+            return ls
+    return [":", "-.", "--", "-"][index % 4]
+
+
 def plot_comparison(results: list[SimulationResult], axis: int = 1, fig=None, ax=None):
     """Overlay CoM and ZMP of several runs on one axis against time (e.g. nominal vs
-    robust), with the unrestricted ZMP bounds of the first."""
+    robust, the paper's Fig. 3-4 bottom), with the unrestricted ZMP bounds of the longest
+    run; nominal runs dashed, robust runs solid (as in the DART dashboards)."""
     if ax is None:
         fig, grid = _new_figure(1, 1, (12, 4.5))
         ax = grid[0, 0]
     else:
         ax.cla()
-    base = results[0]
+    # the ZMP band of the longest run: a run that stopped early (a fall) must not cut it
+    base = max(results, key=lambda r: float(r.t[-1]) if r.t.size else -1.0)
     ax.fill_between(base.t, base.zmp_lower[:, axis], base.zmp_upper[:, axis],
                     color=COLOURS["bounds"], alpha=0.25, label="ZMP bounds (5)")
-    styles = ["-", "--", ":", "-."]
     for i, r in enumerate(results):
-        ls = styles[i % len(styles)]
+        ls = comparison_style(r.label, i)
         ax.plot(r.t, r.com[:, axis], color=COLOURS["com"], ls=ls, label=f"CoM {r.label}")
         ax.plot(r.t, r.zmp[:, axis], color=COLOURS["zmp"], ls=ls, lw=1.2,
                 label=f"ZMP {r.label}")

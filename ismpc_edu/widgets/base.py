@@ -88,9 +88,12 @@ class FigurePane:
         Made by :func:`new_figure`.
     animated : list of matplotlib artists
         Artists changed by updates.
+    legends : bool
+        Draw the axes' legends on top of the animated artists (else the moving lines,
+        blitted over the cached background, cover them).
     """
 
-    def __init__(self, fig, animated: list[Any] | None = None) -> None:
+    def __init__(self, fig, animated: list[Any] | None = None, legends: bool = False) -> None:
         self.fig = fig
         self.interactive = isinstance(fig.canvas, widgets.DOMWidget)
         if self.interactive:
@@ -98,6 +101,9 @@ class FigurePane:
         else:
             self.widget = widgets.Image(format="png")
         self.animated = list(animated or [])
+        if legends:
+            # legends drawn after the moving lines: no line ever covers a legend
+            self.animated += [ax.get_legend() for ax in fig.axes if ax.get_legend()]
         for a in self.animated:
             a.set_animated(True)
         self._background = None
@@ -232,14 +238,44 @@ class UpdateTiming:
         return self.compute_ms + self.draw_ms + self.redraw_ms
 
 
+#: width of the controls column of every dashboard (sliders, buttons, status)
+CONTROLS_WIDTH = 330
+
+
 def slider(description: str, value: float, lo: float, hi: float, step: float,
-           fmt: str = ".3f", continuous: bool = True, width: str = "420px") -> widgets.FloatSlider:
-    """A wide float slider with a readable label (for projectors)."""
+           fmt: str = ".3f", continuous: bool = True,
+           width: str = f"{CONTROLS_WIDTH - 10}px") -> widgets.FloatSlider:
+    """A float slider with a readable label, sized for the controls column."""
     return widgets.FloatSlider(
         value=value, min=lo, max=hi, step=step, description=description,
         readout_format=fmt, continuous_update=continuous,
-        style={"description_width": "150px"}, layout=widgets.Layout(width=width),
+        style={"description_width": "105px"}, layout=widgets.Layout(width=width),
     )
+
+
+def dashboard_layout(controls: list[widgets.Widget], figure: widgets.Widget,
+                     status: widgets.Widget | None = None,
+                     below: list[widgets.Widget] | None = None) -> widgets.Box:
+    """Controls and status in a left column, the figure beside them (then ``below``).
+
+    Sized so that a dashboard with a figure of at most :data:`FIGURE_PX` fits a
+    1280 x 720 projector without horizontal scrolling (tests/test_browser_layout.py).
+    """
+    left = widgets.VBox([*controls, *([status] if status is not None else [])],
+                        layout=widgets.Layout(width=f"{CONTROLS_WIDTH}px",
+                                              min_width=f"{CONTROLS_WIDTH}px"))
+    right = widgets.VBox([figure, *(below or [])])
+    return widgets.HBox([left, right], layout=widgets.Layout(align_items="flex-start"))
+
+
+#: largest figure (pixels at :data:`DPI`) that fits beside the controls at 1280 x 720
+FIGURE_PX = (840, 560)
+
+
+def figure_size(width_px: int = FIGURE_PX[0], height_px: int = FIGURE_PX[1]
+                ) -> tuple[float, float]:
+    """Figure size in inches for a figure of ``width_px`` x ``height_px`` at :data:`DPI`."""
+    return (width_px / DPI, height_px / DPI)
 
 
 class Dashboard:
@@ -266,7 +302,7 @@ class Dashboard:
         self.n_updates = 0
         self._held = 0
         self._pending = False
-        self.status = widgets.HTML(layout=widgets.Layout(min_width="420px"))
+        self.status = widgets.HTML(layout=widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px"))
 
     # -------------------------------------------------------------- to implement
     def compute(self) -> None:  # pragma: no cover - abstract
@@ -274,6 +310,10 @@ class Dashboard:
 
     def draw(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def after_redraw(self) -> None:
+        """What follows the figure (e.g. a 3D view): sent after its frame, so the
+        browser paints the figure first."""
 
     # -------------------------------------------------------------- machinery
     def _run_from_button(self, button: widgets.Button) -> Any:
@@ -322,6 +362,7 @@ class Dashboard:
         self.draw()
         t2 = time.perf_counter()
         self.pane.redraw()
+        self.after_redraw()
         t3 = time.perf_counter()
         self.timing = UpdateTiming((t1 - t0) * 1e3, (t2 - t1) * 1e3, (t3 - t2) * 1e3)
         self.n_updates += 1
@@ -351,6 +392,6 @@ def html_status(items: list[tuple[str, str, bool | None]]) -> str:
     out = []
     for label, value, ok in items:
         colour = {True: "#1a7f37", False: "#cf222e", None: "#24292f"}[ok]
-        out.append(f"<div style='font-size:16px;line-height:1.5'><b>{label}</b>: "
+        out.append(f"<div style='font-size:14px;line-height:1.35'><b>{label}</b>: "
                    f"<span style='color:{colour}'>{value}</span></div>")
     return "".join(out)

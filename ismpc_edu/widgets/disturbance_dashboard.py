@@ -22,7 +22,18 @@ from ..params import GaitParams, RobustParams, preset
 from ..result import SimulationResult
 from ..simulate import LoopOptions, simulate_lip
 from ..viz.plots import COLOURS
-from .base import Dashboard, FigurePane, html_status, new_figure, nice_limits, set_limits, slider
+from .base import (
+    CONTROLS_WIDTH,
+    Dashboard,
+    FigurePane,
+    dashboard_layout,
+    figure_size,
+    html_status,
+    new_figure,
+    nice_limits,
+    set_limits,
+    slider,
+)
 
 AXIS = 1
 
@@ -93,7 +104,8 @@ class DisturbanceDashboard(Dashboard):
         self.delta_max = slider("Δmax [m/s²]", 0.08, 0.0, 0.5, 0.01, ".2f", continuous)
         self.seed = widgets.IntSlider(value=0, min=0, max=20, description="seed",
                                       continuous_update=continuous,
-                                      style={"description_width": "150px"})
+                                      style={"description_width": "105px"},
+                                      layout=widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px"))
         self.varying = widgets.Checkbox(value=True, description="varying w_m (12)",
                                         indent=False)
         self.worst_case = widgets.Checkbox(value=False, description="worst case",
@@ -101,15 +113,15 @@ class DisturbanceDashboard(Dashboard):
         self.w_m = slider("push w_m [m/s²]", 0.71, -1.5, 1.5, 0.01, ".2f", continuous)
         self.source = widgets.ToggleButtons(options=[("w_m known", "oracle"),
                                                      ("w_m from observer", "observer")],
-                                            value="oracle", style={"button_width": "160px"})
+                                            value="oracle",
+                                            style={"button_width": f"{CONTROLS_WIDTH // 2 - 12}px"})
         self._watch(self.delta_max, self.seed, self.varying, self.worst_case, self.w_m,
                     self.source)
         self._build()
-        self.widget = widgets.VBox([
-            widgets.HBox([self.delta_max, self.seed, self.varying, self.worst_case]),
-            widgets.HBox([self.w_m, self.source]),
-            self.pane.widget, self.status,
-        ])
+        self.widget = dashboard_layout(
+            [self.delta_max, self.seed, widgets.HBox([self.varying, self.worst_case]),
+             self.w_m, self.source], self.pane.widget, self.status)
+        self._push_key: tuple | None = None
         self.update()
 
     def _style_lateral(self, ax, half: float) -> None:
@@ -119,11 +131,11 @@ class DisturbanceDashboard(Dashboard):
         ax.set_ylim(-half - 0.08, half + 0.08)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("y [m]")
-        ax.legend(loc="upper left", fontsize=9, ncol=2)
+        ax.legend(loc="upper left", fontsize=8, ncol=2)
 
     def _build(self) -> None:
         g = self.gait
-        fig, axes = new_figure((13, 8.2), 2, 2)
+        fig, axes = new_figure(figure_size(840, 560), 2, 2)
         self.fig, self.axes = fig, axes
         a, b, c, d = axes.ravel()
         a.set_title("(a) a member of the class (11)-(12) (Fig. 1)")
@@ -135,7 +147,7 @@ class DisturbanceDashboard(Dashboard):
         a.set_xlim(0, 2.0)
         a.set_xlabel("t [s]")
         a.set_ylabel("w [m/s$^2$]")
-        a.legend(loc="upper left", fontsize=10)
+        a.legend(loc="upper left", fontsize=9, ncol=3)
         t = np.arange(0.0, self.duration, g.control_dt)
         lo, hi = self.plan.zmp_bounds(t)
         half = g.step_width / 2 + g.zmp_box
@@ -148,8 +160,8 @@ class DisturbanceDashboard(Dashboard):
         self.b_zr, = b.plot([], [], color=COLOURS["zmp"], lw=1.5, label="ZMP robust")
         self._style_lateral(b, half)
         c.set_title("(c) $x_u$ and its feasibility region (y)")
-        self.c_xn, = c.plot([], [], color=COLOURS["xu"], lw=1.5, ls="--", label="$x_u$ nominal")
-        self.c_xr, = c.plot([], [], color=COLOURS["xu"], lw=2, label="$x_u$ robust")
+        self.c_xn, = c.plot([], [], color=COLOURS["xu"], lw=1.8, ls="--", label="$x_u$ nominal")
+        self.c_xr, = c.plot([], [], color=COLOURS["xu"], lw=2.2, label="$x_u$ robust")
         self.c_nlo, = c.plot([], [], color="#7f7f7f", lw=1, ls="--", label="region (8) nominal")
         self.c_nhi, = c.plot([], [], color="#7f7f7f", lw=1, ls="--")
         self.c_rlo, = c.plot([], [], color=COLOURS["region"], lw=1.3,
@@ -165,12 +177,12 @@ class DisturbanceDashboard(Dashboard):
         d.set_ylim(-60, 60)
         d.set_xlabel("$w_m$ [m/s$^2$]")
         d.set_ylabel("mean CoM offset from box centre [mm]")
-        d.legend(loc="upper right", fontsize=10)
-        fig.tight_layout()
+        d.legend(loc="upper right", fontsize=9)
+        fig.tight_layout(pad=0.4)
         self.pane = FigurePane(fig, [
             self.a_lo, self.a_hi, self.a_w, self.a_wm, self.b_cn, self.b_cr, self.b_zn,
             self.b_zr, self.c_xn, self.c_xr, self.c_nlo, self.c_nhi, self.c_rlo, self.c_rhi,
-            self.d_r, self.d_n])
+            self.d_r, self.d_n], legends=True)
 
     def compute(self) -> None:
         g = self.gait
@@ -183,13 +195,18 @@ class DisturbanceDashboard(Dashboard):
         wc = np.array([member.value(x)[0] for x in tc])
         wmc = np.array([member.midrange(x)[0] for x in tc])
         report = check_membership(tc, wc, dm, g.delta, w_m=wmc)
-        push = ConstantPush(acceleration=float(self.w_m.value), start=self.push_start,
-                            axis=AXIS)
-        opts = LoopOptions(duration=self.duration, midrange_source=self.source.value)
-        nominal = simulate_lip(g, ISMPC(g, self.plan, None), push, opts, label="nominal (7)")
-        robust = simulate_lip(
-            g, ISMPC(g, self.plan, RobustParams(delta_max=0.0, restriction="none")), push,
-            opts, label="robust stability (15)")
+        key = (float(self.w_m.value), self.source.value)
+        if key != self._push_key:  # the push runs depend on w_m and the source only
+            push = ConstantPush(acceleration=key[0], start=self.push_start, axis=AXIS)
+            opts = LoopOptions(duration=self.duration, midrange_source=key[1])
+            nominal = simulate_lip(g, ISMPC(g, self.plan, None), push, opts,
+                                   label="nominal (7)")
+            robust = simulate_lip(
+                g, ISMPC(g, self.plan, RobustParams(delta_max=0.0, restriction="none")), push,
+                opts, label="robust stability (15)")
+            self._push_runs = (nominal, robust)
+            self._push_key = key
+        nominal, robust = self._push_runs
         self.last = DisturbanceSnapshot(
             t_class=tc, w_class=wc, wm_class=wmc, membership=report, nominal=nominal,
             robust=robust, lean_theory=-float(self.w_m.value) / g.eta**2,
@@ -203,9 +220,11 @@ class DisturbanceDashboard(Dashboard):
         self.a_wm.set_data(s.t_class, s.wm_class)
         self.a_lo.set_data(s.t_class, s.wm_class - dm)
         self.a_hi.set_data(s.t_class, s.wm_class + dm)
-        lo = min(float(np.min(s.wm_class)) - dm, -0.1)
-        hi = max(float(np.max(s.wm_class)) + dm, 0.1)
-        set_limits(self.pane, self.axes[0, 0], ylim=nice_limits(lo - 0.05, hi + 0.05, 0.1))
+        # symmetric, in steps of 0.5: Delta^max and the seed rarely change them (a limit
+        # change costs a full redraw instead of a blit)
+        wabs = max(float(np.max(np.abs(s.w_class))), float(np.max(np.abs(s.wm_class))) + dm,
+                   0.1) + 0.05
+        set_limits(self.pane, self.axes[0, 0], ylim=nice_limits(-wabs, wabs, 0.5))
         n, r = s.nominal, s.robust
         self.b_cn.set_data(n.t, n.com[:, AXIS])
         self.b_zn.set_data(n.t, n.zmp[:, AXIS])

@@ -17,7 +17,15 @@ import numpy as np
 
 from ..lip import DiscreteLIP, convergent_component, divergent_component, natural_frequency
 from ..viz.plots import COLOURS
-from .base import Dashboard, FigurePane, html_status, new_figure, slider
+from .base import (
+    Dashboard,
+    FigurePane,
+    dashboard_layout,
+    figure_size,
+    html_status,
+    new_figure,
+    slider,
+)
 
 
 @dataclass
@@ -69,19 +77,19 @@ class LipDashboard(Dashboard):
         self.capture = widgets.Button(description="x_z ← x_u(0)", button_style="info")
         self.capture.on_click(self._on_capture)
         self._watch(self.com_height, self.x_c0, self.xdot_c0, self.x_z)
-        fig, axes = new_figure((12.5, 4.8), 1, 2)
+        fig, axes = new_figure(figure_size(840, 360), 1, 2)
         self.fig, self.axes = fig, axes
         ax, ph = axes[0]
         ax.set_title("(a) LIP with the ZMP held still")
         self.l_xc, = ax.plot([], [], color=COLOURS["com"], lw=2.5, label="$x_c$ (CoM)")
-        self.l_xu, = ax.plot([], [], color=COLOURS["xu"], lw=2, label="$x_u$ (2)")
+        self.l_xu, = ax.plot([], [], color=COLOURS["xu"], lw=2.2, label="$x_u$ (2)")
         self.l_xs, = ax.plot([], [], color=COLOURS["region"], lw=2, ls="--", label="$x_s$ (3)")
         self.l_xz, = ax.plot([], [], color=COLOURS["zmp"], lw=2.5, label="$x_z$ (ZMP)")
         ax.set_xlim(0, self.horizon)
         ax.set_ylim(-0.3, 0.3)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("x [m]")
-        ax.legend(loc="upper left")
+        ax.legend(loc="upper left", fontsize=10)
         ph.set_title(r"(b) phase plane: $x_c - x_z$ vs $\dot x_c / \eta$")
         s = np.linspace(-0.3, 0.3, 2)
         ph.plot(s, -s, color=COLOURS["region"], lw=1.5, ls="--",
@@ -96,15 +104,13 @@ class LipDashboard(Dashboard):
         ph.set_yticks([-0.2, -0.1, 0.0, 0.1, 0.2])
         ph.set_xlabel("$x_c - x_z$ [m]")
         ph.set_ylabel(r"$\dot x_c / \eta$ [m]")
-        ph.legend(loc="upper left", fontsize=10)
-        fig.tight_layout()
+        ph.legend(loc="upper left", fontsize=9)
+        fig.tight_layout(pad=0.4)
         self.pane = FigurePane(fig, [self.l_xc, self.l_xu, self.l_xs, self.l_xz, self.l_ph,
-                                     self.l_ph0])
-        self.widget = widgets.VBox([
-            widgets.HBox([self.com_height, self.x_z, self.capture]),
-            widgets.HBox([self.x_c0, self.xdot_c0]),
-            self.pane.widget, self.status,
-        ])
+                                     self.l_ph0], legends=True)
+        self.widget = dashboard_layout(
+            [self.com_height, self.x_z, self.capture, self.x_c0, self.xdot_c0],
+            self.pane.widget, self.status)
         self.update()
 
     def _on_capture(self, _b: Any = None) -> None:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import ipywidgets as widgets
 import numpy as np
 
 from ..disturbances import Disturbance
@@ -22,7 +21,16 @@ from ..qp import stability_rhs
 from ..result import SimulationResult
 from ..simulate import LoopOptions, simulate_lip
 from ..viz.plots import COLOURS, draw_footsteps
-from .base import Dashboard, FigurePane, html_status, new_figure, set_limits, slider
+from .base import (
+    Dashboard,
+    FigurePane,
+    dashboard_layout,
+    figure_size,
+    html_status,
+    new_figure,
+    set_limits,
+    slider,
+)
 
 
 @dataclass
@@ -85,16 +93,14 @@ class NominalDashboard(Dashboard):
         self._watch(self.control_horizon, self.preview_horizon, self.single_support,
                     self.double_support, self.t_k)
         self._build()
-        self.widget = widgets.VBox([
-            widgets.HBox([self.control_horizon, self.preview_horizon]),
-            widgets.HBox([self.single_support, self.double_support]),
-            self.t_k,
-            self.pane.widget, self.status,
-        ])
+        self.widget = dashboard_layout(
+            [self.control_horizon, self.preview_horizon, self.single_support,
+             self.double_support, self.t_k], self.pane.widget, self.status)
+        self._loop_key: GaitParams | None = None
         self.update()
 
     def _build(self) -> None:
-        fig, axes = new_figure((13, 8.2), 2, 2)
+        fig, axes = new_figure(figure_size(840, 560), 2, 2)
         self.fig, self.axes = fig, axes
         a, b, c, d = axes.ravel()
         a.set_title("(a) QP at $t_k$ (y): prediction in $T_c$, tail to $T_p$")
@@ -110,7 +116,7 @@ class NominalDashboard(Dashboard):
         a.set_ylim(-half - 0.01, half + 0.04)
         a.set_xlabel(r"$t - t_k$ [s]   (dashed: $T_c$ black, $T_p$ orange)")
         a.set_ylabel("y [m]")
-        a.legend(loc="upper right", fontsize=10, ncol=2)
+        a.legend(loc="upper right", fontsize=8, ncol=2)
         self.axis_lines = {}
         for ax, j, name in ((b, 1, "y"), (d, 0, "x")):
             ax.set_title(f"({'b' if j else 'd'}) closed loop ({name}): $x_u$ in region (8)")
@@ -122,8 +128,8 @@ class NominalDashboard(Dashboard):
                 "rhi": ax.plot([], [], color=COLOURS["region"], lw=1.3, ls="--")[0],
                 "zmp": ax.plot([], [], color=COLOURS["zmp"], lw=2, label="ZMP")[0],
                 "com": ax.plot([], [], color=COLOURS["com"], lw=2, label="CoM")[0],
-                "xu": ax.plot([], [], color=COLOURS["xu"], lw=1.2, label="$x_u$")[0],
-                "bad": ax.plot([], [], "|", color=COLOURS["infeasible"], ms=14, mew=2,
+                "xu": ax.plot([], [], color=COLOURS["xu"], lw=1.8, label="$x_u$")[0],
+                "bad": ax.plot([], [], "|", color=COLOURS["infeasible"], ms=10, mew=2,
                                label="infeasible QP")[0],
                 "tk": ax.axvline(0.0, color="k", lw=1, alpha=0.6),
             }
@@ -132,7 +138,7 @@ class NominalDashboard(Dashboard):
             ax.set_xlabel("t [s]")
             ax.set_ylabel(f"{name} [m]")
         b.set_ylim(-half - 0.06, half + 0.06)
-        b.legend(loc="upper left", ncol=3, fontsize=10)
+        b.legend(loc="upper left", ncol=3, fontsize=8)
         x_end = self.base.step_length * self.base.n_steps
         d.set_ylim(-0.1, min(x_end, 0.5) + 0.1)
         c.set_title("(c) ground plane")
@@ -144,13 +150,13 @@ class NominalDashboard(Dashboard):
         c.set_ylim(-half - 0.05, half + 0.05)
         c.set_xlabel("x [m]")
         c.set_ylabel("y [m]")
-        c.legend(loc="upper left", fontsize=10)
-        fig.tight_layout()
+        c.legend(loc="upper left", fontsize=9)
+        fig.tight_layout(pad=0.4)
         animated = [self.a_lo, self.a_hi, self.a_pred, self.a_tail, self.a_tc, self.a_tp,
                     self.c_zmp, self.c_com]
         for lines in self.axis_lines.values():
             animated.extend(lines.values())
-        self.pane = FigurePane(fig, animated)
+        self.pane = FigurePane(fig, animated, legends=True)
 
     def gait(self) -> GaitParams:
         """The GaitParams the sliders describe (validated; may raise ParameterError)."""
@@ -167,11 +173,15 @@ class NominalDashboard(Dashboard):
             self.error = str(exc)
             return
         self.error = None
-        plan = FootstepPlan.generate(g)
-        ctrl = ISMPC(g, plan, None)
-        res = simulate_lip(g, ctrl, Disturbance(),
-                           LoopOptions(duration=self.duration, midrange_source="zero"),
-                           label="nominal")
+        if g != self._loop_key:  # moving t_k alone re-runs no simulation
+            plan = FootstepPlan.generate(g)
+            ctrl = ISMPC(g, plan, None)
+            res = simulate_lip(g, ctrl, Disturbance(),
+                               LoopOptions(duration=self.duration, midrange_source="zero"),
+                               label="nominal")
+            self._loop = (plan, ctrl, res)
+            self._loop_key = g
+        plan, ctrl, res = self._loop
         k = int(np.clip(round(float(self.t_k.value) / g.control_dt), 0, res.t.size - 1))
         tk = k * g.control_dt
         state = np.array([res.com[k], res.com_velocity[k], res.zmp[k]])
@@ -220,13 +230,17 @@ class NominalDashboard(Dashboard):
             lines["xu"].set_data(t, res.x_u[:, j])
             bad = ~res.feasible[:, j]
             ax = lines["zmp"].axes
-            lines["bad"].set_data(t[bad], np.full(int(bad.sum()), ax.get_ylim()[1] - 0.01))
+            # along the bottom edge, away from the legend
+            lines["bad"].set_data(t[bad], np.full(int(bad.sum()), ax.get_ylim()[0] + 0.01))
             lines["tk"].set_xdata([tk, tk])
         self.c_zmp.set_data(res.zmp[:, 0], res.zmp[:, 1])
         self.c_com.set_data(res.com[:, 0], res.com[:, 1])
+        # in steps of 0.5 m: a timing slider rarely changes them (a limit change costs a
+        # full redraw instead of a blit)
         x_hi = max(float(np.nanmax(res.com[:, 0])) if res.t.size else 0.0, 0.3) + 0.1
-        set_limits(self.pane, self.axes[1, 0], xlim=(-0.1, round(x_hi, 1)))
-        set_limits(self.pane, self.axes[1, 1], ylim=(-0.1, round(x_hi, 1)))
+        x_hi = float(np.ceil(x_hi / 0.5) * 0.5)
+        set_limits(self.pane, self.axes[1, 0], xlim=(-0.1, x_hi))
+        set_limits(self.pane, self.axes[1, 1], ylim=(-0.1, x_hi))
         summ = res.summary()
         self.status.value = html_status([
             ("C = T_c/δ, P = T_p/δ", f"{g.C}, {g.P}", None),

@@ -14,7 +14,7 @@ import ipywidgets as widgets
 from ..experiments import checks_html
 from ..feasibility import restriction_slope_bounds
 from ..params import GaitParams, preset
-from .base import html_status, slider
+from .base import CONTROLS_WIDTH, dashboard_layout, html_status, slider
 
 
 @dataclass
@@ -45,16 +45,16 @@ class PaperCheckExplorer:
                                       False)
         self.delta = widgets.Dropdown(options=[0.025, 0.05, 0.1], value=base.delta,
                                       description="δ [s]",
-                                      style={"description_width": "150px"})
+                                      style={"description_width": "105px"},
+                                      layout=widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px"))
         self.table = widgets.HTML()
         self.status = widgets.HTML()
         self.error: str | None = None
         self.n_updates = 0
         for c in (self.zmp_box, self.control_horizon, self.delta):
             c.observe(lambda _ch: self.update(), names="value")
-        self.widget = widgets.VBox([
-            widgets.HBox([self.zmp_box, self.control_horizon, self.delta]), self.status,
-            self.table])
+        self.widget = dashboard_layout([self.zmp_box, self.control_horizon, self.delta],
+                                       self.table, self.status)
         self.update()
 
     def gait(self) -> GaitParams:

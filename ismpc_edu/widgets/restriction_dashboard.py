@@ -37,9 +37,22 @@ from ..params import GaitParams, RobustParams, preset
 from ..result import SimulationResult
 from ..simulate import LoopOptions, simulate_lip
 from ..viz.plots import COLOURS
-from .base import Dashboard, FigurePane, html_status, new_figure, nice_limits, set_limits, slider
+from .base import (
+    CONTROLS_WIDTH,
+    Dashboard,
+    FigurePane,
+    dashboard_layout,
+    figure_size,
+    html_status,
+    new_figure,
+    nice_limits,
+    set_limits,
+    slider,
+)
 
 AXIS = 1  # the lateral (y) axis: the push of Sim. 1 acts on it
+FIGURE_W = 840  # figure width in pixels (fits beside the controls at 1280 x 720)
+GOOD, BAD = "#2ca02c", "#d62728"  # the current point: guarantee holds / does not
 
 
 @dataclass
@@ -129,16 +142,18 @@ class RestrictionDashboard(Dashboard):
                           continuous)
         self.kind = widgets.Dropdown(options=["linear", "saturated", "exponential", "none"],
                                      value="linear", description="R(t)",
-                                     style={"description_width": "150px"})
+                                     style={"description_width": "105px"},
+                                     layout=widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px"))
+        half = {"button_width": f"{CONTROLS_WIDTH // 2 - 12}px"}
         self.proposition = widgets.ToggleButtons(
-            options=[("Prop. 1 (varying w_m, Eq. 22)", 1),
-                     ("Prop. 2 (constant w_m, Eq. 23)", 2)], value=1,
-            style={"button_width": "230px"})
+            options=[("Prop. 1 · Eq. 22", 1), ("Prop. 2 · Eq. 23", 2)], value=1,
+            tooltips=["varying mid-range w_m", "constant mid-range w_m"], style=half)
         self.worst_case = widgets.Checkbox(value=True, description="worst-case Δw",
                                            indent=False)
         self.form = widgets.ToggleButtons(
-            options=[("bound as printed", "paper"), ("exact bound (x_z^k a state)", "exact")],
-            value="paper", style={"button_width": "210px"})
+            options=[("bound as printed", "paper"), ("exact bound", "exact")],
+            tooltips=["Eqs. (22)-(23) as printed", "x_z^k a state of the QP "
+                      "(docs/paper_check.md)"], value="paper", style=half)
         self.set_r_min = widgets.Button(description="r ← r_min", button_style="info")
         self.set_r_min.on_click(self._on_set_r_min)
         self._watch(self.delta_max, self.r, self.w_m, self.t_k, self.kind, self.proposition,
@@ -150,23 +165,20 @@ class RestrictionDashboard(Dashboard):
 
             self.scene3d = LipScene(backend=meshcat_backend)
             self.scene3d.set_plan(self.plan, g)
-        controls = widgets.VBox([
-            widgets.HBox([self.delta_max, self.r, self.set_r_min]),
-            widgets.HBox([self.w_m, self.t_k]),
-            widgets.HBox([self.kind, self.worst_case]),
-            widgets.HBox([self.proposition, self.form]),
-        ])
-        below = [self.status]
+        controls = [self.delta_max, self.r, self.set_r_min, self.w_m, self.t_k, self.kind,
+                    self.worst_case, self.proposition, self.form]
+        below = []
         if self.scene3d is not None and meshcat_backend == "widget":
-            self.scene3d.widget.layout = widgets.Layout(width="620px")
+            self.scene3d.widget.layout = widgets.Layout(width=f"{FIGURE_W}px")
             below.append(self.scene3d.widget)
-        self.widget = widgets.VBox([controls, self.pane.widget, widgets.HBox(below)])
+        self.widget = dashboard_layout(controls, self.pane.widget, self.status, below)
+        self._loop_key: tuple | None = None
         self.update()
 
     # ------------------------------------------------------------------ figure
     def _build_figure(self) -> None:
         g = self.gait
-        fig, axes = new_figure((13, 8.2), 2, 2)
+        fig, axes = new_figure(figure_size(FIGURE_W, 560), 2, 2)
         self.fig, self.axes = fig, axes
         ax_a, ax_b, ax_c, ax_d = axes.ravel()
         # (a) Fig. 2
@@ -184,7 +196,7 @@ class RestrictionDashboard(Dashboard):
         ax_a.set_xlim(-0.2, g.control_horizon + 0.3)
         half = g.step_width / 2 + g.zmp_box / 2
         ax_a.set_ylim(-half - 0.015, half + 0.03)
-        ax_a.legend(loc="upper right", fontsize=9, ncol=2)
+        ax_a.legend(loc="upper right", fontsize=8, ncol=2)
         # (b) bounds of Props. 1-2
         self._dm_grid = np.linspace(0.0, 0.3, 61)
         ax_b.set_title("(b) bounds on r: Props. 1-2")
@@ -193,12 +205,13 @@ class RestrictionDashboard(Dashboard):
         ax_b.axhline(self.r_max, color="k", ls="--", label="$r_{max}=d/(2T_c)$ (20)")
         self.b_tol = ax_b.axvline(0.0, color="#7f7f7f", ls=":", lw=2,
                                   label="tolerable Δmax")
-        self.b_point, = ax_b.plot([], [], "o", ms=13, mec="k", label="current (Δmax, r)")
+        self.b_point, = ax_b.plot([], [], "o", ms=12, mec="k", color=GOOD,
+                                  label="current (Δmax, r)")
         ax_b.set_xlim(0, 0.3)
         ax_b.set_ylim(0, 0.08)
         ax_b.set_xlabel(r"$\Delta^{max}$ [m/s$^2$]")
         ax_b.set_ylabel("r [m/s]")
-        ax_b.legend(loc="upper left", fontsize=10)
+        self.b_legend = ax_b.legend(loc="upper left", fontsize=9)
         # (c) closed loop, lateral axis
         t = np.arange(0.0, self.duration, g.control_dt)
         lo, hi = self.plan.zmp_bounds(t)
@@ -210,8 +223,9 @@ class RestrictionDashboard(Dashboard):
         self.c_rhi, = ax_c.plot([], [], color=COLOURS["region"], lw=1.5, ls="--")
         self.c_zmp, = ax_c.plot([], [], color=COLOURS["zmp"], lw=2, label="ZMP")
         self.c_com, = ax_c.plot([], [], color=COLOURS["com"], lw=2, label="CoM")
-        self.c_xu, = ax_c.plot([], [], color=COLOURS["xu"], lw=1.2, label="$x_u$")
-        self.c_bad, = ax_c.plot([], [], "|", color=COLOURS["infeasible"], ms=14, mew=2,
+        self.c_xu, = ax_c.plot([], [], color=COLOURS["xu"], lw=1.8, label="$x_u$")
+        # infeasible QPs: ticks along the bottom edge, away from the legend (top)
+        self.c_bad, = ax_c.plot([], [], "|", color=COLOURS["infeasible"], ms=10, mew=2,
                                 label="infeasible QP")
         self.c_tk = ax_c.axvline(0.0, color="k", lw=1, alpha=0.6)
         span = g.step_width / 2 + g.zmp_box
@@ -219,7 +233,7 @@ class RestrictionDashboard(Dashboard):
         ax_c.set_xlim(0, self.duration)
         ax_c.set_xlabel("t [s]")
         ax_c.set_ylabel("y [m]")
-        ax_c.legend(loc="upper left", ncol=3, fontsize=10)
+        ax_c.legend(loc="upper left", ncol=3, fontsize=8)
         # (d) disturbance
         ax_d.set_title("(d) disturbance (11)-(12) on y")
         self.d_band_lo, = ax_d.plot([], [], color=COLOURS["w_hat"], lw=1, ls=":")
@@ -230,13 +244,14 @@ class RestrictionDashboard(Dashboard):
         ax_d.set_xlim(0, self.duration)
         ax_d.set_xlabel("t [s]")
         ax_d.set_ylabel("w [m/s$^2$]")
-        ax_d.legend(loc="upper left", fontsize=10)
-        fig.tight_layout()
+        ax_d.set_ylim(-0.5, 0.5)
+        ax_d.legend(loc="upper left", fontsize=9, ncol=3)
+        fig.tight_layout(pad=0.4)
         self.pane = FigurePane(fig, [
             self.a_lo, self.a_hi, self.a_rlo, self.a_rhi, self.a_rlo1, self.a_rhi1,
             self.a_pred, self.b_p1, self.b_p2, self.b_tol, self.b_point, self.c_rlo,
             self.c_rhi, self.c_zmp, self.c_com, self.c_xu, self.c_bad, self.c_tk,
-            self.d_band_lo, self.d_band_hi, self.d_w, self.d_wm])
+            self.d_band_lo, self.d_band_hi, self.d_w, self.d_wm], legends=True)
 
     # ------------------------------------------------------------------ callbacks
     def _on_set_r_min(self, _button: Any = None) -> None:
@@ -257,7 +272,14 @@ class RestrictionDashboard(Dashboard):
             worst_case=bool(self.worst_case.value), varying=self.proposition.value == 1,
             seed=self.seed, duration=self.duration + 1.0, midrange_bound=0.5)
 
-    def compute(self) -> None:
+    def _loop_inputs(self) -> tuple:
+        """Everything the closed loop depends on (all controls but t_k)."""
+        return (float(self.delta_max.value), float(self.r.value), float(self.w_m.value),
+                self.kind.value, int(self.proposition.value), bool(self.worst_case.value),
+                self.form.value)
+
+    def _compute_loop(self) -> None:
+        """Bounds (22)/(23), margin (24) and the LIP closed loop for the current controls."""
         g = self.gait
         prop = int(self.proposition.value)
         dmax = float(self.delta_max.value)
@@ -291,6 +313,19 @@ class RestrictionDashboard(Dashboard):
         res = simulate_lip(g, ctrl, self.disturbance(),
                            LoopOptions(duration=self.duration, midrange_source="oracle"),
                            label="robust")
+        self._loop = (bounds, margin, guaranteed, res, ctrl)
+        self._loop_changed = True
+
+    def compute(self) -> None:
+        """The closed loop (only when a control other than t_k changed), then the QPs at
+        t_k and t_{k+1}: moving t_k alone re-runs no simulation."""
+        g = self.gait
+        key = self._loop_inputs()
+        self._loop_changed = False
+        if key != self._loop_key:
+            self._compute_loop()
+            self._loop_key = key
+        bounds, margin, guaranteed, res, ctrl = self._loop
         tk = float(self.t_k.value)
         k = int(np.clip(round(tk / g.control_dt), 0, res.t.size - 1))
         tk = float(k * g.control_dt)
@@ -343,7 +378,14 @@ class RestrictionDashboard(Dashboard):
         self.b_p2.set_linewidth(4 if prop == 2 else 1.5)
         self.b_tol.set_xdata([s.bounds.delta_max_tolerable] * 2)
         self.b_point.set_data([self.delta_max.value], [min(self.r.value, 0.079)])
-        self.b_point.set_color("#2ca02c" if s.guaranteed else "#d62728")
+        colour = GOOD if s.guaranteed else BAD
+        self.b_point.set_color(colour)
+        self.b_point.set_markeredgecolor("k")
+        for handle, text in zip(self.b_legend.legend_handles, self.b_legend.get_texts(),
+                                strict=True):
+            if text.get_text().startswith("current"):  # the legend marker follows the point
+                handle.set_color(colour)
+                handle.set_markeredgecolor("k")
         # (c)
         t = res.t
         self.c_rlo.set_data(t, res.region_lower[:, AXIS])
@@ -352,8 +394,8 @@ class RestrictionDashboard(Dashboard):
         self.c_com.set_data(t, res.com[:, AXIS])
         self.c_xu.set_data(t, res.x_u[:, AXIS])
         bad = ~res.feasible[:, AXIS]
-        ytop = self.axes[1, 0].get_ylim()[1] - 0.02
-        self.c_bad.set_data(t[bad], np.full(int(bad.sum()), ytop))
+        ybottom = self.axes[1, 0].get_ylim()[0] + 0.012
+        self.c_bad.set_data(t[bad], np.full(int(bad.sum()), ybottom))
         self.c_tk.set_xdata([tk, tk])
         # (d)
         wm = res.w_m[:, AXIS]
@@ -362,9 +404,11 @@ class RestrictionDashboard(Dashboard):
         self.d_wm.set_data(t, wm)
         self.d_band_lo.set_data(t, wm - dm)
         self.d_band_hi.set_data(t, wm + dm)
-        wlo = min(np.nanmin(res.w[:, AXIS]), -dm) - 0.05
-        whi = max(np.nanmax(res.w[:, AXIS]), dm) + 0.05
-        set_limits(self.pane, self.axes[1, 1], ylim=nice_limits(wlo, whi, 0.25))
+        # symmetric limits in steps of 0.5: moving Delta^max or w_m rarely changes them
+        # (a limit change costs a full redraw of the figure instead of a blit)
+        wabs = max(abs(np.nanmin(res.w[:, AXIS])), abs(np.nanmax(res.w[:, AXIS])),
+                   abs(float(self.w_m.value)) + dm) + 0.05
+        set_limits(self.pane, self.axes[1, 1], ylim=nice_limits(-wabs, wabs, 0.5))
         # status
         b = s.bounds
         summ = res.summary()
@@ -387,10 +431,17 @@ class RestrictionDashboard(Dashboard):
              bool(summ["internally_stable"])),
             ("update", f"{self.timing.total_ms:.0f} ms (previous)", None),
         ])
-        if self.scene3d is not None:
-            restricted = (self._ctrl.builder.at(tk).lower[0], self._ctrl.builder.at(tk).upper[0])
+
+    def after_redraw(self) -> None:
+        """The MeshCat view at t_k (after the figure's frame; the CoM path only when the
+        closed loop changed)."""
+        if self.scene3d is None:
+            return
+        res, tk = self.last.result, self._tk
+        hz = self._ctrl.builder.at(tk)
+        if self._loop_changed or self.scene3d.shown_time is None:
             self.scene3d.set_path(res)
-            self.scene3d.show(res, tk, restricted)
+        self.scene3d.show(res, tk, (hz.lower[0], hz.upper[0]))
 
 
 def restriction_dashboard(**kwargs: Any) -> RestrictionDashboard:

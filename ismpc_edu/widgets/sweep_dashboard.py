@@ -18,7 +18,16 @@ import numpy as np
 from ..experiments import SweepResult, infeasibility_sweep, rows_html
 from ..feasibility import restriction_slope_bounds
 from ..params import GaitParams, preset
-from .base import Dashboard, FigurePane, html_status, new_figure, set_limits
+from .base import (
+    CONTROLS_WIDTH,
+    Dashboard,
+    FigurePane,
+    dashboard_layout,
+    figure_size,
+    html_status,
+    new_figure,
+    set_limits,
+)
 
 #: The settings a teacher can pick: the paper's, and the one where (22)-(23) can be met
 #: and the MPC is re-solved every delta as in the proof (see ismpc_edu.paper_check).
@@ -70,15 +79,18 @@ class SweepDashboard(Dashboard):
         self.setting = widgets.Dropdown(options=list(SETTINGS), value=list(SETTINGS)[1],
                                         description="setting",
                                         style={"description_width": "80px"},
-                                        layout=widgets.Layout(width="420px"))
+                                        layout=widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px"))
+        half = {"button_width": f"{CONTROLS_WIDTH // 2 - 12}px"}
         self.proposition = widgets.ToggleButtons(
-            options=[("Prop. 1 (varying w_m)", 1), ("Prop. 2 (constant w_m)", 2)], value=2,
-            style={"button_width": "190px"})
+            options=[("Prop. 1", 1), ("Prop. 2", 2)], value=2,
+            tooltips=["varying mid-range w_m (Eq. 22)", "constant mid-range w_m (Eq. 23)"],
+            style=half)
         self.form = widgets.ToggleButtons(options=[("r_min as printed", "paper"),
                                                    ("r_min exact", "exact")], value="paper",
-                                           style={"button_width": "150px"})
+                                           style=half)
         self.n_seeds = widgets.IntSlider(value=int(seeds), min=1, max=10, description="seeds",
-                                         style={"description_width": "80px"})
+                                         style={"description_width": "80px"},
+                                         layout=widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px"))
         self.run_button = widgets.Button(description="Run sweep", button_style="success",
                                          icon="play")
         self.run_button.on_click(lambda _b: self.run())
@@ -86,7 +98,7 @@ class SweepDashboard(Dashboard):
                                             style={"description_width": "50px"})
         self.table = widgets.HTML()
         self.last: SweepResult | None = None
-        fig, axes = new_figure((13, 5.2), 1, 2)
+        fig, axes = new_figure(figure_size(840, 360), 1, 2)
         self.fig, self.axes = fig, axes
         self.scatters = {}
         self.rmin_lines = {}
@@ -102,18 +114,15 @@ class SweepDashboard(Dashboard):
             ax.set_title(f"{kind} class members: runs with an infeasible QP")
             ax.set_xlabel(r"$\Delta^{max}$ [m/s$^2$]")
             ax.set_ylabel("r [m/s]")
-            ax.legend(loc="upper left", fontsize=10)
+            ax.legend(loc="upper left", fontsize=8)
         fig.colorbar(self.scatters["worst"], ax=axes[0, 1], label="fraction of runs")
-        fig.tight_layout()
+        fig.tight_layout(pad=0.4)
         self.pane = FigurePane(fig, [*self.scatters.values(), *self.rmin_lines.values(),
-                                     *self.rmax_lines.values()])
-        self.widget = widgets.VBox([
-            widgets.HBox([self.setting, self.n_seeds]),
-            widgets.HBox([self.proposition, self.form]),
-            widgets.HBox([self.run_button, self.progress]),
-            self.pane.widget, self.status,
-            self.table,
-        ])
+                                     *self.rmax_lines.values()], legends=True)
+        self.progress.layout = widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px")
+        self.widget = dashboard_layout(
+            [self.setting, self.n_seeds, self.proposition, self.form, self.run_button,
+             self.progress], self.pane.widget, self.status, [self.table])
         self.status.value = html_status([("sweep", "press Run sweep", None)])
 
     def grid(self) -> tuple[GaitParams, np.ndarray]:

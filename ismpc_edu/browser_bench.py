@@ -1,0 +1,258 @@
+"""Real-browser benchmark of the LIP-level dashboards: key press / drag -> redrawn figure.
+
+``ismpc-edu bench --browser --json`` starts JupyterLab (free port, token, a temporary
+folder) and Debian chromium, opens one small notebook per dashboard (``%matplotlib
+widget``, the dashboard exactly as the course notebooks build it), runs it, and then for
+every slider of the dashboard:
+
+* focuses the slider's handle and presses the arrow keys (``presses`` times, half
+  right, half left, so the value comes back), and measures in the page, with the page's
+  own clock, from the ``keydown`` event to the last repaint of the figure that follows
+  (a ``drawImage`` onto the figure's on-screen canvas; for the dashboard without a
+  figure, the paper-check explorer, the last change of its status/table HTML), waiting
+  until nothing has changed for ``quiet_ms``;
+* for a few sliders, drags the handle (pointer down, ``drag_steps`` moves 25 ms apart,
+  up) and measures from the ``pointerup`` to the last repaint: how long the figure
+  takes to settle after the release (if updates piled up, this grows with the drag).
+
+For notebook 04 (restriction) the MeshCat view's update is also timed (the last change
+of its received-commands counter), reported as ``lip3d.<slider>``.
+
+It is a benchmark (numbers to read, on a machine whose load is reported beside them),
+not a test.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+#: the dashboards as the course notebooks build them: (module, class, arguments)
+DASHBOARDS: dict[str, tuple[str, str, str]] = {
+    "restriction": ("restriction_dashboard", "RestrictionDashboard", "duration=5.0"),
+    "lip": ("lip_dashboard", "LipDashboard", ""),
+    "nominal": ("nominal_dashboard", "NominalDashboard", "duration=6.0"),
+    "disturbance": ("disturbance_dashboard", "DisturbanceDashboard", "duration=6.0"),
+    "paper_check": ("paper_check_dashboard", "PaperCheckExplorer", ""),
+    "sweep": ("sweep_dashboard", "SweepDashboard", ""),
+}
+
+#: sliders that are dragged as well as pressed
+DRAGGED = {"restriction": ("delta_max", "r"), "lip": ("x_z",), "disturbance": ("w_m",)}
+
+#: instrumentation installed in the page before any of JupyterLab's scripts
+PAGE_HOOKS = r"""
+(() => {
+  const B = window.__bench = {draws: [], keys: [], ups: [], html: [], d3: []};
+  const draw = CanvasRenderingContext2D.prototype.drawImage;
+  CanvasRenderingContext2D.prototype.drawImage = function (...args) {
+    const out = draw.apply(this, args);
+    const c = this.canvas;
+    if (c && c.isConnected && c.closest && c.closest('.bench-dashboard')) {
+      B.draws.push(performance.now());
+    }
+    return out;
+  };
+  // the non-ipympl figure (an ipywidgets.Image): a new PNG loaded into the <img>
+  document.addEventListener('load', (e) => {
+    const t = e.target;
+    if (t && t.tagName === 'IMG' && t.closest && t.closest('.bench-dashboard')) {
+      B.draws.push(performance.now());
+    }
+  }, true);
+  document.addEventListener('keydown', () => B.keys.push(performance.now()), true);
+  document.addEventListener('pointerup', () => B.ups.push(performance.now()), true);
+  const watch = () => {
+    const root = document.querySelector('.bench-dashboard');
+    if (!root) { setTimeout(watch, 200); return; }
+    new MutationObserver((records) => {
+      const now = performance.now();
+      for (const r of records) {
+        const el = r.target.nodeType === 1 ? r.target : r.target.parentElement;
+        if (!el) continue;
+        if (el.closest('.ismpc-meshcat')) {
+          if (r.attributeName === 'data-commands') B.d3.push(now);
+        } else if (el.closest('.widget-html')) B.html.push(now);
+      }
+    }).observe(root, {subtree: true, childList: true, characterData: true, attributes: true,
+                      attributeFilter: ['data-commands']});
+  };
+  watch();
+})();
+"""
+
+#: wait in the page until nothing changed for `quiet` ms after the reference event
+SETTLE = r"""
+async ([kind, quiet, timeout]) => {
+  const B = window.__bench;
+  const ref = (kind === 'key' ? B.keys : B.ups).at(-1);
+  const after = (xs) => xs.filter((t) => t > ref);
+  const start = performance.now();
+  for (;;) {
+    await new Promise((r) => setTimeout(r, 15));
+    const events = [...after(B.draws), ...after(B.html), ...after(B.d3)];
+    const last = events.length ? Math.max(...events) : null;
+    const now = performance.now();
+    if (last !== null && now - last > quiet) break;
+    if (now - start > timeout) break;
+  }
+  const last = (xs) => { const a = after(xs); return a.length ? a.at(-1) - ref : null; };
+  return {draw: last(B.draws), html: last(B.html), d3: last(B.d3),
+          n_draws: after(B.draws).length};
+}
+"""
+
+
+def _notebook(module: str, cls: str, args: str, backend: str = "ipympl") -> dict[str, Any]:
+    import nbformat
+
+    magic = "%matplotlib widget" if backend == "ipympl" else "%matplotlib inline"
+    code = f"""{magic}
+import ipywidgets as W
+from ismpc_edu.widgets.{module} import {cls}
+dash = {cls}({args})
+for _name, _w in vars(dash).items():
+    if isinstance(_w, (W.FloatSlider, W.IntSlider)):
+        _w.add_class("bench-slider-" + _name)
+dash.widget.add_class("bench-dashboard")
+dash.widget"""
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(code)]
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                 "language": "python"}
+    return nb
+
+
+def _stats(values: list[float]) -> dict[str, Any]:
+    vals = sorted(v for v in values if v is not None)
+    if not vals:
+        return {"p50": None, "p90": None, "n": 0}
+    p90 = vals[min(len(vals) - 1, int(round(0.9 * (len(vals) - 1))))]
+    return {"p50": round(statistics.median(vals), 1), "p90": round(p90, 1), "n": len(vals),
+            "max": round(vals[-1], 1)}
+
+
+@dataclass
+class BrowserBench:
+    """Settings of the benchmark (see the module docstring)."""
+
+    dashboards: tuple[str, ...] = ("restriction", "lip", "nominal", "disturbance",
+                                   "paper_check", "sweep")
+    presses: int = 8
+    drags: int = 3
+    drag_steps: int = 16
+    quiet_ms: float = 350.0
+    timeout_ms: float = 6000.0
+    viewport: tuple[int, int] = (1600, 1000)
+    backend: str = "ipympl"
+    raw: dict[str, list[float]] = field(default_factory=dict)
+
+    def run(self) -> dict[str, Any]:
+        from .browser_session import chromium, jupyter_server
+
+        unknown = set(self.dashboards) - set(DASHBOARDS)
+        if unknown:
+            from .exceptions import ParameterError
+
+            raise ParameterError(f"dashboards must be among {sorted(DASHBOARDS)}, "
+                                 f"got {sorted(unknown)}")
+        import nbformat
+
+        load0 = os.getloadavg()
+        t_start = time.perf_counter()
+        slider_ms: dict[str, list[float]] = {}
+        drag_ms: dict[str, list[float]] = {}
+        notes: dict[str, str] = {}
+        with tempfile.TemporaryDirectory(prefix="ismpc-bench-") as tmp:
+            root = Path(tmp) / "nb"
+            root.mkdir()
+            for name in self.dashboards:
+                nbformat.write(_notebook(*DASHBOARDS[name], backend=self.backend),
+                               root / f"bench_{name}.ipynb")
+            with jupyter_server(root, "lab") as server, chromium() as browser:
+                for name in self.dashboards:
+                    print(f"[bench --browser] {name}", file=sys.stderr, flush=True)
+                    page = browser.new_page(viewport={"width": self.viewport[0],
+                                                      "height": self.viewport[1]})
+                    try:
+                        notes.update(self._measure(page, server, name, slider_ms, drag_ms))
+                    except Exception as exc:  # noqa: BLE001 - reported, the others still run
+                        notes[name] = f"failed: {type(exc).__name__}: {str(exc)[:300]}"
+                    finally:
+                        page.close()
+                        server.shutdown_kernels()
+        self.raw = {**{f"press:{k}": v for k, v in slider_ms.items()},
+                    **{f"drag:{k}": v for k, v in drag_ms.items()}}
+        return {
+            "front_end": f"JupyterLab, figures by {self.backend}, Debian chromium (headless)",
+            "slider_ms": {k: _stats(v) for k, v in slider_ms.items()},
+            "drag_settle_ms": {k: _stats(v) for k, v in drag_ms.items()},
+            "presses_per_slider": self.presses,
+            "drags_per_slider": self.drags,
+            "load_avg_1min": {"start": round(load0[0], 2),
+                              "end": round(os.getloadavg()[0], 2)},
+            "cpus": os.cpu_count(),
+            "wall_s": round(time.perf_counter() - t_start, 1),
+            "notes": notes,
+        }
+
+    def _measure(self, page: Any, server: Any, name: str, slider_ms: dict[str, list[float]],
+                 drag_ms: dict[str, list[float]]) -> dict[str, str]:
+        """Open the dashboard's notebook, run it, press and drag its sliders."""
+        from .browser_session import run_all_cells
+
+        page.add_init_script(PAGE_HOOKS)
+        page.goto(server.page(f"lab/tree/bench_{name}.ipynb?reset"))
+        run_all_cells(page)
+        page.wait_for_selector(".bench-dashboard", timeout=60_000)
+        page.wait_for_timeout(3000)  # the first frames, the resent full frame
+        handles = page.locator(".bench-dashboard [class*='bench-slider-']")
+        names = [c.split("bench-slider-")[1].split()[0]
+                 for c in handles.evaluate_all("els => els.map(e => e.className)")]
+        if name == "sweep":
+            return {name: (f"sliders {names}: they set the next sweep's size; the figure is "
+                           "redrawn by the Run button, not by a slider")}
+        for i, sl in enumerate(names):
+            handle = handles.nth(i).locator(".noUi-handle")
+            handle.scroll_into_view_if_needed()
+            handle.focus()
+            for j in range(self.presses):
+                key = "ArrowRight" if j < self.presses // 2 else "ArrowLeft"
+                handle.press(key)
+                out = page.evaluate(SETTLE, ["key", self.quiet_ms, self.timeout_ms])
+                fig = out["draw"] if out["draw"] is not None else out["html"]
+                slider_ms.setdefault(f"{name}.{sl}", []).append(fig)
+                if out["d3"] is not None:
+                    slider_ms.setdefault(f"lip3d.{sl}", []).append(out["d3"])
+            if sl in DRAGGED.get(name, ()):
+                box = handle.bounding_box()
+                x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+                for d in range(self.drags):
+                    sign = 1 if d % 2 == 0 else -1
+                    page.mouse.move(x, y)
+                    page.mouse.down()
+                    for s in range(1, self.drag_steps + 1):
+                        page.mouse.move(x + sign * 6 * s, y)
+                        page.wait_for_timeout(25)
+                    page.mouse.up()
+                    x += sign * 6 * self.drag_steps
+                    out = page.evaluate(SETTLE, ["up", 600.0, 15_000.0])
+                    fig = out["draw"] if out["draw"] is not None else out["html"]
+                    drag_ms.setdefault(f"{name}.{sl}", []).append(fig)
+        return {}
+
+
+def run_browser_bench(**kwargs: Any) -> dict[str, Any]:
+    """Run :class:`BrowserBench` with ``kwargs`` and return its figures."""
+    return BrowserBench(**kwargs).run()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print(json.dumps(run_browser_bench(), indent=2))

@@ -1,0 +1,152 @@
+"""A Jupyter server (JupyterLab or Voila) and Debian chromium, for benchmarks and tests.
+
+Both the real-browser benchmark (:mod:`ismpc_edu.browser_bench`) and the browser tests
+start the front ends the same way: the server on a free port of 127.0.0.1 with a random
+token, in its own runtime/config directories, and chromium headless from
+``/usr/bin/chromium`` through playwright (nothing is downloaded).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+CHROMIUM = "/usr/bin/chromium"
+#: flags measured in shared/GUIDE.md (software WebGL works with these)
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                  "--no-first-run", "--disable-background-networking",
+                  "--disable-component-update", "--disable-sync"]
+
+
+def free_port() -> int:
+    """A TCP port that was free a moment ago on 127.0.0.1."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@dataclass
+class JupyterServer:
+    """A running server: ``url`` (http://127.0.0.1:PORT), ``token``, ``root`` and its log."""
+
+    url: str
+    token: str
+    root: Path
+    log: Path
+    app: str
+
+    def page(self, path: str) -> str:
+        """URL of ``path`` (e.g. ``lab/tree/x.ipynb`` or ``voila/render/x.ipynb``)."""
+        sep = "&" if "?" in path else "?"
+        return f"{self.url}/{path}{sep}token={self.token}"
+
+    def shutdown_kernels(self) -> None:
+        """Stop every kernel of the server (REST API), so they load the machine no more."""
+        import json
+
+        req = urllib.request.Request(f"{self.url}/api/kernels?token={self.token}")
+        with urllib.request.urlopen(req, timeout=10) as resp:
+            kernels = json.loads(resp.read())
+        for k in kernels:
+            req = urllib.request.Request(f"{self.url}/api/kernels/{k['id']}?token={self.token}",
+                                         method="DELETE")
+            with contextlib.suppress(OSError):
+                urllib.request.urlopen(req, timeout=10).close()
+
+
+def _server_command(app: str, root: Path, port: int, token: str) -> list[str]:
+    common = [f"--ServerApp.port={port}", "--ServerApp.ip=127.0.0.1",
+              "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",
+              f"--ServerApp.root_dir={root}", "--no-browser"]
+    if app == "lab":
+        cmd = [sys.executable, "-m", "jupyterlab", *common, "--LabApp.news_url=",
+               "--LabApp.extension_manager=readonly",
+               "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
+    elif app == "voila":
+        # Voila as a server extension: /voila/render/<notebook>, the same Jupyter server
+        # (voila.server_extension is enabled by voila's own sys-prefix config)
+        cmd = [sys.executable, "-m", "jupyter_server", *common]
+    else:
+        raise ValueError(f"app must be 'lab' or 'voila', got {app!r}")
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        cmd.append("--allow-root")
+    return cmd
+
+
+@contextlib.contextmanager
+def jupyter_server(root: Path, app: str = "lab", env: dict[str, str] | None = None,
+                   timeout: float = 90.0) -> Iterator[JupyterServer]:
+    """Start JupyterLab (``app="lab"``) or Voila (``"voila"``) on ``root``; stop it after.
+
+    ``env`` is added to the server's (and so the kernels') environment, e.g.
+    ``{"ISMPC_EDU_TEST": "1"}``.
+    """
+    root = Path(root)
+    work = root.parent / f".{root.name}-{app}-state"
+    work.mkdir(parents=True, exist_ok=True)
+    port, token = free_port(), secrets.token_hex(16)
+    full_env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(work / "runtime"),
+                    JUPYTERLAB_WORKSPACES_DIR=str(work / "workspaces"),
+                    JUPYTER_CONFIG_DIR=str(work / "config"), **(env or {}))
+    log_path = work / "server.log"
+    with open(log_path, "w") as log:
+        proc = subprocess.Popen(_server_command(app, root, port, token), cwd=root,
+                                env=full_env, stdout=log, stderr=subprocess.STDOUT)
+        url = f"http://127.0.0.1:{port}"
+        try:
+            deadline = time.time() + timeout
+            while True:
+                try:
+                    with urllib.request.urlopen(f"{url}/api/status?token={token}", timeout=2):
+                        break
+                except OSError:
+                    if proc.poll() is not None or time.time() > deadline:
+                        log.flush()
+                        raise RuntimeError(f"{app} did not start:\n"
+                                           + log_path.read_text()[-3000:]) from None
+                    time.sleep(0.3)
+            yield JupyterServer(url, token, root, log_path, app)
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
+@contextlib.contextmanager
+def chromium() -> Iterator[Any]:
+    """Debian chromium (headless) driven by playwright; yields the playwright Browser."""
+    from playwright.sync_api import sync_playwright
+
+    if not os.path.exists(CHROMIUM):
+        raise RuntimeError(f"Debian chromium not found at {CHROMIUM} (apt-get install chromium)")
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_FLAGS)
+        try:
+            yield browser
+        finally:
+            browser.close()
+
+
+def run_all_cells(page: Any, timeout_ms: int = 180_000) -> None:
+    """In an open JupyterLab notebook: wait for the kernel, then Run > Run All Cells."""
+    page.wait_for_selector(".jp-NotebookPanel .jp-Cell", timeout=90_000)
+    page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']",
+                           timeout=90_000)
+    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+    page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+    page.wait_for_timeout(500)
+    page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']",
+                           timeout=timeout_ms)
