@@ -303,7 +303,7 @@ def test_moving_t_k_reuses_the_closed_loop_and_blits(restriction):
     res, full = d.last.result, d.pane.full_renders
     d.t_k.value = 2.0
     assert d.last.result is res  # same closed loop object: not re-simulated
-    d.delta_max.value = 0.025
+    d.delta_max.value = 0.015  # r_min(0.015) < r = 0.018: the guarantee still holds
     assert d.last.result is not res  # Delta^max re-runs the loop
     assert d.pane.full_renders == full  # ... and neither move needed a full redraw
 
@@ -332,8 +332,21 @@ def test_infeasible_ticks_stay_off_the_legend_of_panel_c(restriction):
     inside = ((pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1) & (pts[:, 1] >= box.y0 - 8)
               & (pts[:, 1] <= box.y1 + 8))
     assert not inside.any()
-    # the legends are drawn after the moving lines (blitted on top of them)
-    assert d.pane.animated[-1] in [a.get_legend() for a in d.axes.ravel()]
+    # the legend's pixels are put back over the moving lines: after a blit they are the
+    # cached background's (drawn under no moving line), though the ZMP/CoM lines run there
+    d.delta_max.value = 0.085
+    rendered = d.pane.pixels()
+    background = np.asarray(d.pane._background)
+    h = rendered.shape[0]
+    rows = slice(h - int(box.y1) + 2, h - int(box.y0) - 2)
+    cols = slice(int(box.x0) + 2, int(box.x1) - 2)
+    assert np.array_equal(rendered[rows, cols], background[rows, cols])
+    d.pane.legends = []
+    d.pane._legend_pixels = []
+    d.t_k.value = 1.5  # without the legend pass, the moving lines do cover the legend
+    assert not np.array_equal(d.pane.pixels()[rows, cols], background[rows, cols])
+    d.pane.legends = [ax.get_legend() for ax in d.fig.axes if ax.get_legend()]
+    d.pane.invalidate()
 
 
 def test_comparison_figure_styles_and_band_follow_the_dashboard():

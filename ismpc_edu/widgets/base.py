@@ -89,8 +89,10 @@ class FigurePane:
     animated : list of matplotlib artists
         Artists changed by updates.
     legends : bool
-        Draw the axes' legends on top of the animated artists (else the moving lines,
-        blitted over the cached background, cover them).
+        Keep the axes' legends on top of the animated artists (else the moving lines,
+        blitted over the cached background, cover them): their pixels are cached with
+        the background and put back after the moving artists (drawing them again would
+        cost ~25 ms each: mathtext).
     """
 
     def __init__(self, fig, animated: list[Any] | None = None, legends: bool = False) -> None:
@@ -101,9 +103,8 @@ class FigurePane:
         else:
             self.widget = widgets.Image(format="png")
         self.animated = list(animated or [])
-        if legends:
-            # legends drawn after the moving lines: no line ever covers a legend
-            self.animated += [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+        self.legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()] if legends else []
+        self._legend_pixels: list[Any] = []
         for a in self.animated:
             a.set_animated(True)
         self._background = None
@@ -139,12 +140,16 @@ class FigurePane:
     def _on_draw(self, _event: Any = None) -> None:
         canvas = self.fig.canvas
         self._background = canvas.copy_from_bbox(self.fig.bbox)
+        self._legend_pixels = [canvas.copy_from_bbox(leg.get_window_extent())
+                               for leg in self.legends]
         self._draw_animated()
 
     def _draw_animated(self) -> None:
         for a in self.animated:
             if a.get_visible():
                 self.fig.draw_artist(a)
+        for pixels in self._legend_pixels:  # legends back on top of the moving lines
+            self.fig.canvas.restore_region(pixels)
 
     def invalidate(self) -> None:
         """The background changed (limits, static artists): next redraw is full."""

@@ -383,9 +383,11 @@ class RestrictionDashboard(Dashboard):
         self.b_point.set_markeredgecolor("k")
         for handle, text in zip(self.b_legend.legend_handles, self.b_legend.get_texts(),
                                 strict=True):
-            if text.get_text().startswith("current"):  # the legend marker follows the point
+            if text.get_text().startswith("current") and handle.get_color() != colour:
+                # the legend marker follows the point (the legend is in the background)
                 handle.set_color(colour)
                 handle.set_markeredgecolor("k")
+                self.pane.invalidate()
         # (c)
         t = res.t
         self.c_rlo.set_data(t, res.region_lower[:, AXIS])
