@@ -64,21 +64,25 @@ class JupyterServer:
                 urllib.request.urlopen(req, timeout=10).close()
 
 
+#: ismpc_edu's Voila templates (``voila/templates/ismpc-offline``) as a Jupyter data dir
+TEMPLATES = Path(__file__).resolve().parent / "share"
+
+
 def _server_command(app: str, root: Path, port: int, token: str) -> list[str]:
-    common = [f"--ServerApp.port={port}", "--ServerApp.ip=127.0.0.1",
-              "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",
-              f"--ServerApp.root_dir={root}", "--no-browser"]
     if app == "lab":
-        cmd = [sys.executable, "-m", "jupyterlab", *common, "--LabApp.news_url=",
-               "--LabApp.extension_manager=readonly",
+        cmd = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
+               f"--ServerApp.port={port}", "--ServerApp.port_retries=0",
+               f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={root}",
+               "--LabApp.news_url=", "--LabApp.extension_manager=readonly",
                "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
     elif app == "voila":
-        # Voila as a server extension: /voila/render/<notebook>, the same Jupyter server
-        # (voila.server_extension is enabled by voila's own sys-prefix config)
-        cmd = [sys.executable, "-m", "jupyter_server", *common]
+        # stand-alone Voila, as a lecturer runs it, with the offline template
+        cmd = [sys.executable, "-m", "voila", str(root), "--no-browser", f"--port={port}",
+               "--Voila.ip=127.0.0.1", "--Voila.port_retries=0", f"--token={token}",
+               "--template=ismpc-offline"]
     else:
         raise ValueError(f"app must be 'lab' or 'voila', got {app!r}")
-    if hasattr(os, "geteuid") and os.geteuid() == 0:
+    if app == "lab" and hasattr(os, "geteuid") and os.geteuid() == 0:
         cmd.append("--allow-root")
     return cmd
 
@@ -88,6 +92,9 @@ def jupyter_server(root: Path, app: str = "lab", env: dict[str, str] | None = No
                    timeout: float = 90.0) -> Iterator[JupyterServer]:
     """Start JupyterLab (``app="lab"``) or Voila (``"voila"``) on ``root``; stop it after.
 
+    Voila pages are ``voila/render/<notebook>``; its template is ``ismpc-offline`` (no
+    CDN request; found through ``JUPYTER_PATH``).
+
     ``env`` is added to the server's (and so the kernels') environment, e.g.
     ``{"ISMPC_EDU_TEST": "1"}``.
     """
@@ -95,9 +102,12 @@ def jupyter_server(root: Path, app: str = "lab", env: dict[str, str] | None = No
     work = root.parent / f".{root.name}-{app}-state"
     work.mkdir(parents=True, exist_ok=True)
     port, token = free_port(), secrets.token_hex(16)
+    data_path = os.pathsep.join(p for p in (str(TEMPLATES), os.environ.get("JUPYTER_PATH"))
+                                if p)
     full_env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(work / "runtime"),
                     JUPYTERLAB_WORKSPACES_DIR=str(work / "workspaces"),
-                    JUPYTER_CONFIG_DIR=str(work / "config"), **(env or {}))
+                    JUPYTER_CONFIG_DIR=str(work / "config"), JUPYTER_PATH=data_path,
+                    **(env or {}))
     log_path = work / "server.log"
     with open(log_path, "w") as log:
         proc = subprocess.Popen(_server_command(app, root, port, token), cwd=root,
@@ -107,7 +117,8 @@ def jupyter_server(root: Path, app: str = "lab", env: dict[str, str] | None = No
             deadline = time.time() + timeout
             while True:
                 try:
-                    with urllib.request.urlopen(f"{url}/api/status?token={token}", timeout=2):
+                    probe = "api/status" if app == "lab" else ""
+                    with urllib.request.urlopen(f"{url}/{probe}?token={token}", timeout=2):
                         break
                 except OSError:
                     if proc.poll() is not None or time.time() > deadline:

@@ -92,6 +92,13 @@ def _save_result(res, path: str) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    if args.browser:
+        from .browser_bench import run_browser_bench
+
+        data = run_browser_bench()
+        _print(data, args.json, "Browser benchmark (JupyterLab + chromium, key press -> "
+                                "redrawn figure, ms):")
+        return 0
     from .bench import run_bench
 
     data = run_bench(duration=args.duration, include_dart=args.dart)
@@ -135,6 +142,9 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("bench", help="benchmarks (medians side by side)")
     c.add_argument("--duration", type=float, default=10.0)
     c.add_argument("--dart", action="store_true", help="include the DART benchmark")
+    c.add_argument("--browser", action="store_true",
+                   help="real-browser benchmark of the dashboards' sliders (JupyterLab + "
+                        "Debian chromium; a few minutes)")
     c.add_argument("--json", action="store_true")
     c.set_defaults(func=cmd_bench)
     return p

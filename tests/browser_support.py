@@ -7,9 +7,10 @@ import os
 
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+from ismpc_edu.browser_session import CHROMIUM, CHROMIUM_FLAGS
+
+FLAGS = CHROMIUM_FLAGS
+
 MARKS = [
     pytest.mark.browser,
     pytest.mark.skipif(not os.path.exists(CHROMIUM),

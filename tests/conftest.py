@@ -4,7 +4,7 @@ import pytest
 from browser_support import CHROMIUM, FLAGS
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def browser():
     """Debian chromium driven by playwright (system binary: nothing is downloaded)."""
     sync_api = pytest.importorskip("playwright.sync_api")

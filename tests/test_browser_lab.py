@@ -8,72 +8,28 @@ the live MeshCat view (the anywidget) rendered a WebGL canvas and received comma
 
 from __future__ import annotations
 
-import os
-import secrets
 import shutil
-import socket
-import subprocess
-import sys
 import time
-import urllib.request
 from pathlib import Path
 
 import pytest
 from browser_support import MARKS
+
+from ismpc_edu.browser_session import jupyter_server
 
 ROOT = Path(__file__).resolve().parents[1]
 
 pytestmark = MARKS
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
     """A JupyterLab server on a temporary copy of the notebooks; yields (url, token)."""
-    work = tmp_path_factory.mktemp("lab")
-    nbdir = work / "notebooks"
+    nbdir = tmp_path_factory.mktemp("lab") / "notebooks"
     shutil.copytree(ROOT / "notebooks", nbdir,
                     ignore=shutil.ignore_patterns(".ipynb_checkpoints", "*.py"))
-    port, token = _free_port(), secrets.token_hex(16)
-    env = dict(os.environ, ISMPC_EDU_TEST="1",
-               JUPYTER_RUNTIME_DIR=str(work / "runtime"),
-               JUPYTERLAB_WORKSPACES_DIR=str(work / "workspaces"),
-               JUPYTER_CONFIG_DIR=str(work / "config"))
-    cmd = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
-           f"--ServerApp.port={port}", f"--IdentityProvider.token={token}",
-           f"--ServerApp.root_dir={nbdir}", "--ServerApp.port_retries=0",
-           "--LabApp.news_url=", "--LabApp.extension_manager=readonly",
-           "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
-    if hasattr(os, "geteuid") and os.geteuid() == 0:
-        cmd.append("--allow-root")
-    log = open(work / "lab.log", "w")  # noqa: SIM115 - closed below
-    proc = subprocess.Popen(cmd, cwd=nbdir, env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.time() + 60
-        while True:
-            try:
-                with urllib.request.urlopen(f"{url}/api/status?token={token}", timeout=2):
-                    break
-            except OSError:
-                if proc.poll() is not None or time.time() > deadline:
-                    log.flush()
-                    raise RuntimeError("JupyterLab did not start:\n"
-                                       + (work / "lab.log").read_text()[-3000:]) from None
-                time.sleep(0.5)
-        yield url, token
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        log.close()
+    with jupyter_server(nbdir, "lab", env={"ISMPC_EDU_TEST": "1"}) as server:
+        yield server.url, server.token
 
 
 def _figure_png(page) -> bytes:

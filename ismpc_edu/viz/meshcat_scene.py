@@ -24,6 +24,7 @@ from __future__ import annotations
 import base64
 import html
 import importlib.util
+import weakref
 from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -174,6 +175,11 @@ def camera_eye(distance: float, azimuth_deg: float, elevation_deg: float) -> np.
     return distance * np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
 
 
+#: the live (widget) scenes of this kernel: the static course site records each as a
+#: stand-alone page (ismpc_edu.course_site)
+LIVE_SCENES: weakref.WeakSet = weakref.WeakSet()
+
+
 class MeshcatScene:
     """A MeshCat scene mirroring dartpy skeletons, plus teaching overlays.
 
@@ -209,6 +215,7 @@ class MeshcatScene:
             from .meshcat_widget import MeshcatWidget
 
             self._live = MeshcatWidget(self.state.commands, max_rate=max_rate, height=height)
+            LIVE_SCENES.add(self)
         elif backend == "server":
             from .meshcat_widget import ServerSink
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import io
 import time
+import weakref
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -69,6 +70,10 @@ def new_figure(figsize: tuple[float, float], nrows: int = 1, ncols: int = 1,
     return fig, axes
 
 
+#: every figure pane of this kernel (the static course site renders each one last)
+PANES: weakref.WeakSet = weakref.WeakSet()
+
+
 class FigurePane:
     """The displayable side of a figure, with blitting of the artists that move.
 
@@ -111,6 +116,7 @@ class FigurePane:
         self._stale = True
         self.renders = 0
         self.full_renders = 0
+        PANES.add(self)
         fig.canvas.mpl_connect("draw_event", self._on_draw)
         if self.interactive:
             fig.canvas.on_msg(self._on_front_end)
@@ -190,6 +196,25 @@ class FigurePane:
             mimage.imsave(buf, np.asarray(canvas.buffer_rgba()), format="png")
             self.widget.value = buf.getvalue()
         self.renders += 1
+
+    def snapshot(self) -> None:
+        """Render the figure in full and publish it (the ipympl canvas's ``_data_url`` or
+        the image), also when no front end is connected (an executed notebook's state)."""
+        canvas = self.fig.canvas
+        if self.interactive:
+            with canvas.hold_sync():
+                canvas._force_full = True
+                canvas.draw()
+                if not getattr(canvas, "_data_url", None):
+                    import base64
+
+                    buf = io.BytesIO()
+                    self.fig.savefig(buf, format="png", dpi=self.fig.dpi)
+                    canvas._data_url = base64.b64encode(buf.getvalue()).decode()
+                _fix_ipympl_data_url(canvas)
+        else:
+            self._stale = True
+            self._render()
 
     def render_agg(self) -> None:
         """A full Agg render now (what a fresh view of the figure costs)."""

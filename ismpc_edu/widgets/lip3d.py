@@ -42,8 +42,20 @@ class LipScene:
 
     ROBOT = "lip"
 
+    #: camera distance (m) and angles: close enough that the CoM, its leg and the
+    #: current support box fill the view
+    CAMERA = {"distance": 0.5, "azimuth_deg": -65.0, "elevation_deg": 25.0}
+
     def __init__(self, backend: str = "widget", height: int = 360) -> None:
         self.scene = MeshcatScene(backend=backend, height=height)
+        # a light background: the coloured overlays stand out (MeshCat's default blue
+        # gradient swallows the blue footsteps and the dark CoM path on a projector)
+        self.scene.set_property("/Background", "top_color", [1.0, 1.0, 1.0])
+        self.scene.set_property("/Background", "bottom_color", [0.80, 0.84, 0.90])
+        # the footsteps are the ground reference: MeshCat's grid and axes only clutter
+        self.scene.set_property("/Grid", "visible", False)
+        self.scene.set_property("/Axes", "visible", False)
+        self.caption = _caption(None)
         self._plan_id: int | None = None
         self._path_version = 0
         self.shown_time: float | None = None
@@ -54,6 +66,13 @@ class LipScene:
         """The live widget (``backend="widget"``)."""
         return self.scene.widget
 
+    @property
+    def panel(self) -> Any:
+        """The live widget under its caption (what each colour is, the instant shown)."""
+        import ipywidgets as widgets
+
+        return widgets.VBox([self.caption, self.scene.widget])
+
     def set_plan(self, plan, gait) -> None:
         """Draw the footstep plan (once per plan)."""
         if self._plan_id == id(plan):
@@ -63,8 +82,7 @@ class LipScene:
         rects = [ov.Rect(f.x, f.y, d, d) for f in feet]
         self.scene.show_footsteps(rects, robot=self.ROBOT)
         centre = plan.zmp_centre(min(3.0, plan.duration))
-        self.scene.frame_camera((float(centre[0]), float(centre[1]), 0.15), distance=0.9,
-                                azimuth_deg=-70.0, elevation_deg=25.0)
+        self.scene.frame_camera((float(centre[0]), float(centre[1]), 0.15), **self.CAMERA)
         self._plan_id = id(plan)
 
     def set_path(self, result: SimulationResult) -> None:
@@ -119,6 +137,29 @@ class LipScene:
         self.scene.show_zmp_bounds(bounds, rect, robot=self.ROBOT)
         force = np.array([*result.w[k], 0.0]) * ARROW_MASS
         self.scene.show_push(com, force, scale=0.05, robot=self.ROBOT)
+        # framed on the robot: the camera follows the CoM (half-way down to the ground)
+        self.scene.frame_camera((float(com[0]), float(com[1]), z / 2), **self.CAMERA)
         self.scene.flush()
         self.shown_time = float(result.t[k])
         self.shown_com = com
+        self.caption.value = _caption(self.shown_time).value
+
+
+def _css(name: str) -> str:
+    r, g, b, _a = ov.COLORS[name]
+    return f"rgb({int(255 * r)},{int(255 * g)},{int(255 * b)})"
+
+
+def _caption(t: float | None) -> Any:
+    """The 3D view's legend: what each colour is (and the instant shown)."""
+    import ipywidgets as widgets
+
+    when = "" if t is None else f" at t<sub>k</sub> = {t:.2f} s"
+    items = [("com", "● CoM at z<sub>c</sub>"), ("zmp", "● ZMP"),
+             ("zmp_bounds", "□ ZMP bounds (5)"), ("zmp_restricted", "□ restricted box (18)"),
+             ("footstep_edge", "□ footsteps"), ("push", "→ disturbance m·w")]
+    legend = " &nbsp; ".join(f"<span style='color:{_css(k)};font-size:18px'>{label[0]}</span>"
+                             f"<span style='color:#24292f'>{label[1:]}</span>"
+                             for k, label in items)
+    return widgets.HTML(f"<div style='font-size:14px'><b>3D view (MeshCat){when}</b>: "
+                        f"{legend}</div>")

@@ -170,7 +170,7 @@ class RestrictionDashboard(Dashboard):
         below = []
         if self.scene3d is not None and meshcat_backend == "widget":
             self.scene3d.widget.layout = widgets.Layout(width=f"{FIGURE_W}px")
-            below.append(self.scene3d.widget)
+            below.append(self.scene3d.panel)
         self.widget = dashboard_layout(controls, self.pane.widget, self.status, below)
         self._loop_key: tuple | None = None
         self.update()

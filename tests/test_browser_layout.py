@@ -1,0 +1,89 @@
+"""Voila dashboards on a 1280 x 720 projector, offline (Debian chromium, real Voila).
+
+Stand-alone Voila (as in README: ``voila notebooks/dashboards/<name>.ipynb``, template
+``ismpc-offline``) serves a copy of ``notebooks/dashboards``; chromium opens each LIP-level
+dashboard at 1280 x 720 and checks that
+
+* the page does not scroll horizontally and the whole figure (all its panels) lies inside
+  the 1280 x 720 viewport, every panel drawn (ink in each quadrant of the figure);
+* every request the page made went to the Voila server on 127.0.0.1 (no CDN: Font
+  Awesome, MathJax, widget managers are all served locally).
+
+Screenshots go to ``$ISMPC_SCREENSHOTS`` when set.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import shutil
+from pathlib import Path
+from urllib.parse import urlparse
+
+import numpy as np
+import pytest
+from browser_support import MARKS
+
+from ismpc_edu.browser_session import jupyter_server
+
+pytestmark = MARKS
+
+ROOT = Path(__file__).resolve().parents[1]
+#: Voila dashboard -> number of figure panels (rows, columns)
+DASHBOARDS = {"restriction": (2, 2), "lip": (1, 2), "nominal": (2, 2),
+              "disturbance": (2, 2), "sweep": (1, 2)}
+LOCAL = {"127.0.0.1", "localhost"}
+
+
+@pytest.fixture(scope="module")
+def voila(tmp_path_factory):
+    root = tmp_path_factory.mktemp("voila") / "dashboards"
+    shutil.copytree(ROOT / "notebooks" / "dashboards", root,
+                    ignore=shutil.ignore_patterns(".ipynb_checkpoints", "*.py", "dart_*"))
+    with jupyter_server(root, "voila", env={"ISMPC_EDU_TEST": "1"}) as server:
+        yield server
+
+
+def _quadrant_ink(png: bytes, rows: int, cols: int) -> np.ndarray:
+    """Number of drawn (non-white) pixels in each panel cell of a figure screenshot."""
+    from PIL import Image
+
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("L"))
+    h, w = img.shape
+    return np.array([[int((img[i * h // rows:(i + 1) * h // rows,
+                               j * w // cols:(j + 1) * w // cols] < 200).sum())
+                      for j in range(cols)] for i in range(rows)])
+
+
+@pytest.mark.parametrize("name", list(DASHBOARDS))
+def test_dashboard_fits_a_projector_offline(voila, browser, name):
+    page = browser.new_page(viewport={"width": 1280, "height": 720})
+    requests: list[str] = []
+    page.on("request", lambda r: requests.append(r.url))
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(voila.page(f"voila/render/{name}.ipynb"), timeout=120_000)
+    canvas = page.locator(".jupyter-matplotlib-canvas-div canvas").first
+    canvas.wait_for(timeout=120_000)
+    page.wait_for_function(
+        "() => { const c = document.querySelector('.jupyter-matplotlib-canvas-div canvas');"
+        " return c && c.width > 100; }", timeout=60_000)
+    page.wait_for_timeout(2500)  # the first frame and the full frame resent on connect
+    shot = page.screenshot()
+    if os.environ.get("ISMPC_SCREENSHOTS"):
+        Path(os.environ["ISMPC_SCREENSHOTS"], f"voila_{name}_1280x720.png").write_bytes(shot)
+    scroll = page.evaluate("() => [document.documentElement.scrollWidth,"
+                           " document.documentElement.clientWidth]")
+    box = canvas.bounding_box()
+    ink = _quadrant_ink(canvas.screenshot(), *DASHBOARDS[name])
+    page.close()
+    assert scroll[0] <= scroll[1], f"horizontal scroll: content {scroll[0]} > {scroll[1]} px"
+    assert box["x"] >= 0 and box["x"] + box["width"] <= 1280, box
+    assert box["y"] >= 0 and box["y"] + box["height"] <= 720, box
+    assert (ink > 2000).all(), f"a panel is blank: ink per panel {ink.tolist()}"
+    remote = sorted({u for u in requests
+                     if urlparse(u).scheme in ("http", "https", "ws", "wss")
+                     and urlparse(u).hostname not in LOCAL})
+    assert not remote, f"requests that leave the machine: {remote}"
+    assert any(urlparse(u).hostname in LOCAL for u in requests)  # the recorder works
+    assert not [e for e in errors if "matplotlib" in e.lower()], errors
