@@ -23,6 +23,7 @@ import base64
 import html
 import json
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -156,6 +157,25 @@ def _widget_html(model_id: str, state: dict[str, Any], pages_3d: dict[str, str],
     return ""
 
 
+_SRCDOC = re.compile(r'<iframe([^>]*?)\ssrcdoc="([^"]*)"')
+
+
+def _extract_recorded_pages(body: str, folder: Path, stem: str) -> tuple[str, list[str]]:
+    """Move each recorded MeshCat page embedded as ``<iframe srcdoc>`` (finished runs,
+    :func:`ismpc_edu.viz.meshcat_scene.iframe_srcdoc`) to ``folder/stem-run-K.html`` and
+    point the iframe at it, with a link to open it alone."""
+    names: list[str] = []
+
+    def move(m: re.Match) -> str:
+        name = f"{stem}-run-{len(names) + 1}.html"
+        (folder / name).write_text(html.unescape(m.group(2)), encoding="utf-8")
+        names.append(name)
+        return (f"<a class='ismpc-3d-link' href='3d/{name}'>3D view (MeshCat): open the "
+                f"recorded page</a><iframe{m.group(1)} src=\"3d/{name}\"")
+
+    return _SRCDOC.sub(move, body), names
+
+
 def _render_widget_outputs(nb: Any, pages_3d: dict[str, str]) -> None:
     """Replace each widget output by its HTML (from the state nbclient stored)."""
     state = nb.metadata.get("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
@@ -229,9 +249,11 @@ def build_site(out_dir: str | Path, notebooks: Sequence[str | Path] | None = Non
                 title = _title(nb, stem)
                 body, _ = exporter.from_notebook_node(
                     nb, resources={"metadata": {"name": title}})
+                body, recorded = _extract_recorded_pages(body, out / "3d", stem)
                 (out / f"{stem}.html").write_text(body, encoding="utf-8")
                 pages.append(SitePage(path.name, f"{stem}.html", title,
-                                      sorted(pages_3d.values()), time.perf_counter() - t0))
+                                      sorted([*pages_3d.values(), *recorded]),
+                                      time.perf_counter() - t0))
     finally:
         if old_env is None:
             os.environ.pop("ISMPC_EDU_TEST", None)

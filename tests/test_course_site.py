@@ -1,0 +1,113 @@
+"""The static course site (``./dev site``): built for a reduced set of notebooks in
+TEST_MODE (same code, shortened runs), then checked page by page.
+
+* every notebook given has its page, linked from ``index.html`` with its title;
+* the dashboard of notebook 04 is there as HTML: its figure as an image with all four
+  panels drawn, its slider values and status text as they stood;
+* every live MeshCat view (notebook 04) and every recorded run embedded in a page
+  (notebook 07's DART runs) became a page under ``3d/`` that is linked and is a
+  self-contained MeshCat page (viewer inlined, the scene's commands embedded);
+* nothing is fetched from outside: no ``src``/``href`` to http(s) in any page but plain
+  links in the text (and in chromium, when installed, every request stays on file://).
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ismpc_edu.course_site import build_site, course_notebooks
+
+ROOT = Path(__file__).resolve().parents[1]
+#: a live MeshCat view (04) and recorded DART runs (07)
+NOTEBOOKS = ["04_zmp_restriction.ipynb", "07_nao_dart_push.ipynb"]
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    out = tmp_path_factory.mktemp("site")
+    report = build_site(out, [ROOT / "notebooks" / n for n in NOTEBOOKS], test_mode=True)
+    return out, report
+
+
+def test_course_notebooks_are_the_numbered_ones():
+    names = [p.name for p in course_notebooks()]
+    assert names == sorted(names) and len(names) >= 8
+    assert all(re.match(r"\d\d_", n) for n in names)
+
+
+def test_every_page_and_3d_page_is_there_and_linked(site):
+    out, report = site
+    index = (out / "index.html").read_text()
+    assert [p.notebook for p in report.pages] == NOTEBOOKS
+    for page in report.pages:
+        body = (out / page.html).read_text()
+        assert f"href='{page.html}'" in index and page.title.split("·")[-1].strip() in index
+        assert page.title in body
+        for p3 in page.pages_3d:
+            assert f"3d/{p3}" in body and f"3d/{p3}" in index
+            html3d = (out / "3d" / p3).read_text()
+            # MeshCat's viewer inlined and the recorded scene embedded: readable offline
+            assert "MeshCat.Viewer" in html3d and "handle_command" in html3d
+            assert len(html3d) > 100_000
+    by_name = {p.notebook: p for p in report.pages}
+    assert by_name["04_zmp_restriction.ipynb"].pages_3d == ["04_zmp_restriction-1.html"]
+    # the DART runs of 07, recorded and embedded in the notebook, moved to their own page
+    assert any("-run-" in q for q in by_name["07_nao_dart_push.ipynb"].pages_3d)
+    assert sorted(q.name for q in (out / "3d").iterdir()) == sorted(
+        q for p in report.pages for q in p.pages_3d)
+
+
+def test_dashboard_rendered_as_it_stood(site):
+    out, _ = site
+    body = (out / "04_zmp_restriction.html").read_text()
+    dash = body[body.index("ismpc-dashboard"):]
+    assert "Δmax [m/s²] = <b>" in dash and "r_min (Eq. 22" in dash
+    assert "application/vnd.jupyter.widget-view+json" not in body  # no widget left behind
+    m = re.search(r"src=['\"]data:image/png;base64,([A-Za-z0-9+/=]+)['\"]", dash)
+    assert m, "the dashboard figure is not in the page"
+    from PIL import Image
+
+    img = np.asarray(Image.open(io.BytesIO(base64.b64decode(m.group(1)))).convert("L"))
+    h, w = img.shape
+    ink = [int((img[i * h // 2:(i + 1) * h // 2, j * w // 2:(j + 1) * w // 2] < 200).sum())
+           for i in (0, 1) for j in (0, 1)]
+    assert min(ink) > 2000, f"a panel of the figure is blank: {ink}"
+
+
+def test_nothing_is_fetched_from_outside(site):
+    out, report = site
+    for path in [out / "index.html", *(out / p.html for p in report.pages)]:
+        text = path.read_text()
+        fetched = re.findall(r"<(?:script|link|img|iframe)[^>]+(?:src|href)=['\"](https?:[^'\"]+)",
+                             text)
+        assert not fetched, f"{path.name} fetches {fetched[:3]}"
+
+
+@pytest.mark.browser
+def test_pages_open_offline_in_chromium(site, request):
+    from browser_support import CHROMIUM
+
+    if not Path(CHROMIUM).exists():
+        pytest.skip(f"Debian chromium not installed at {CHROMIUM}")
+    browser = request.getfixturevalue("browser")
+    out, _ = site
+    page = browser.new_page(viewport={"width": 1280, "height": 900})
+    urls: list[str] = []
+    page.on("request", lambda r: urls.append(r.url))
+    page.goto((out / "04_zmp_restriction.html").as_uri())
+    page.wait_for_timeout(1500)
+    frames = page.locator(".ismpc-3d iframe")
+    assert frames.count() == 1
+    frames.first.scroll_into_view_if_needed()
+    page.wait_for_timeout(2000)
+    canvases = page.frames[-1].locator("canvas").count()
+    page.close()
+    assert canvases >= 1  # the recorded MeshCat page drew its WebGL canvas
+    assert all(u.startswith(("file:", "data:", "blob:", "about:")) for u in urls), \
+        [u for u in urls if not u.startswith(("file:", "data:", "blob:"))][:5]
