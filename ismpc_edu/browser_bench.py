@@ -24,6 +24,7 @@ not a test.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import statistics
@@ -184,7 +185,11 @@ class BrowserBench:
                     try:
                         notes.update(self._measure(page, server, name, slider_ms, drag_ms))
                     except Exception as exc:  # noqa: BLE001 - reported, the others still run
-                        notes[name] = f"failed: {type(exc).__name__}: {str(exc)[:300]}"
+                        shot = Path(tempfile.gettempdir()) / f"ismpc-bench-{name}-failed.png"
+                        with contextlib.suppress(Exception):
+                            page.screenshot(path=str(shot))
+                        notes[name] = (f"failed: {type(exc).__name__}: {str(exc)[:200]} "
+                                       f"(screenshot {shot})")
                     finally:
                         page.close()
                         server.shutdown_kernels()

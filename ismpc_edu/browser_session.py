@@ -151,13 +151,24 @@ def chromium() -> Iterator[Any]:
             browser.close()
 
 
-def run_all_cells(page: Any, timeout_ms: int = 180_000) -> None:
-    """In an open JupyterLab notebook: wait for the kernel, then Run > Run All Cells."""
+def run_all_cells(page: Any, timeout_ms: int = 180_000, tries: int = 4) -> None:
+    """In an open JupyterLab notebook: wait for the kernel, Run > Run All Cells, and wait
+    until the kernel is idle again. A click that did not start the run (the menu can be
+    clicked before the notebook is wired to its kernel) is retried."""
     page.wait_for_selector(".jp-NotebookPanel .jp-Cell", timeout=90_000)
     page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']",
                            timeout=90_000)
-    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-    page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
-    page.wait_for_timeout(500)
+    started = ("() => Array.from(document.querySelectorAll('.jp-InputPrompt'))"
+               ".some(e => /\\[(\\*|\\d+)\\]/.test(e.textContent))")
+    for attempt in range(tries):
+        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+        page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+        try:
+            page.wait_for_function(started, timeout=10_000)
+            break
+        except Exception:  # noqa: BLE001 - not started: try again
+            if attempt == tries - 1:
+                raise
+            page.keyboard.press("Escape")
     page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']",
                            timeout=timeout_ms)

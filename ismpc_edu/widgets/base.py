@@ -190,11 +190,7 @@ class FigurePane:
             self._draw_animated()
             canvas.blit(self.fig.bbox)
         if not self.interactive:
-            import matplotlib.image as mimage
-
-            buf = io.BytesIO()
-            mimage.imsave(buf, np.asarray(canvas.buffer_rgba()), format="png")
-            self.widget.value = buf.getvalue()
+            self.widget.value = png_bytes(np.asarray(canvas.buffer_rgba()))
         self.renders += 1
 
     def snapshot(self) -> None:
@@ -223,6 +219,18 @@ class FigurePane:
     def pixels(self) -> np.ndarray:
         """Copy of the rendered RGBA buffer (for tests)."""
         return np.asarray(self.fig.canvas.buffer_rgba()).copy()
+
+
+def png_bytes(rgba: np.ndarray) -> bytes:
+    """PNG of an opaque RGBA frame, encoded for speed: RGB, zlib level 1 (measured on an
+    840 x 560 dashboard frame: about 3x faster than the default level 6, files ~1.5x
+    larger; a frame crosses a local socket, so speed wins)."""
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(rgba[..., :3])).save(buf, format="png",
+                                                                compress_level=1)
+    return buf.getvalue()
 
 
 def _fix_ipympl_data_url(canvas: Any) -> None:
@@ -332,6 +340,7 @@ class Dashboard:
         self.n_updates = 0
         self._held = 0
         self._pending = False
+        self._after_handle: Any = None
         self.status = widgets.HTML(layout=widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px"))
 
     # -------------------------------------------------------------- to implement
@@ -342,8 +351,33 @@ class Dashboard:
         raise NotImplementedError
 
     def after_redraw(self) -> None:
-        """What follows the figure (e.g. a 3D view): sent after its frame, so the
-        browser paints the figure first."""
+        """What follows the figure (e.g. a 3D view): see :attr:`after_delay`."""
+
+    #: seconds the controls must rest before :meth:`after_redraw` runs, inside a kernel
+    #: (0: right after the figure). While a slider moves, only the figure is redrawn;
+    #: the slower extras (a 3D view rendered in software by the browser) follow once.
+    after_delay = 0.0
+
+    def _schedule_after(self) -> None:
+        if self.after_delay <= 0:
+            self.after_redraw()
+            return
+        try:
+            import asyncio
+
+            loop = asyncio.get_event_loop()
+            if not loop.is_running():
+                raise RuntimeError("no running loop")
+        except RuntimeError:  # tests and scripts: no kernel loop, run it now
+            self.after_redraw()
+            return
+        if self._after_handle is not None:
+            self._after_handle.cancel()
+        self._after_handle = loop.call_later(self.after_delay, self._run_after)
+
+    def _run_after(self) -> None:
+        self._after_handle = None
+        self.after_redraw()
 
     # -------------------------------------------------------------- machinery
     def _run_from_button(self, button: widgets.Button) -> Any:
@@ -392,7 +426,7 @@ class Dashboard:
         self.draw()
         t2 = time.perf_counter()
         self.pane.redraw()
-        self.after_redraw()
+        self._schedule_after()
         t3 = time.perf_counter()
         self.timing = UpdateTiming((t1 - t0) * 1e3, (t2 - t1) * 1e3, (t3 - t2) * 1e3)
         self.n_updates += 1

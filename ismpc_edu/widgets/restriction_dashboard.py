@@ -173,6 +173,7 @@ class RestrictionDashboard(Dashboard):
             below.append(self.scene3d.panel)
         self.widget = dashboard_layout(controls, self.pane.widget, self.status, below)
         self._loop_key: tuple | None = None
+        self._path_stale = True
         self.update()
 
     # ------------------------------------------------------------------ figure
@@ -314,14 +315,13 @@ class RestrictionDashboard(Dashboard):
                            LoopOptions(duration=self.duration, midrange_source="oracle"),
                            label="robust")
         self._loop = (bounds, margin, guaranteed, res, ctrl)
-        self._loop_changed = True
+        self._path_stale = True  # the 3D view's CoM path must be sent again
 
     def compute(self) -> None:
         """The closed loop (only when a control other than t_k changed), then the QPs at
         t_k and t_{k+1}: moving t_k alone re-runs no simulation."""
         g = self.gait
         key = self._loop_inputs()
-        self._loop_changed = False
         if key != self._loop_key:
             self._compute_loop()
             self._loop_key = key
@@ -434,6 +434,10 @@ class RestrictionDashboard(Dashboard):
             ("update", f"{self.timing.total_ms:.0f} ms (previous)", None),
         ])
 
+    #: the 3D view follows once the controls rest for 60 ms (measured in chromium: the
+    #: browser renders MeshCat's WebGL in software, which delayed the figure's frame)
+    after_delay = 0.06
+
     def after_redraw(self) -> None:
         """The MeshCat view at t_k (after the figure's frame; the CoM path only when the
         closed loop changed)."""
@@ -441,8 +445,9 @@ class RestrictionDashboard(Dashboard):
             return
         res, tk = self.last.result, self._tk
         hz = self._ctrl.builder.at(tk)
-        if self._loop_changed or self.scene3d.shown_time is None:
+        if self._path_stale:
             self.scene3d.set_path(res)
+            self._path_stale = False
         self.scene3d.show(res, tk, (hz.lower[0], hz.upper[0]))
 
 
