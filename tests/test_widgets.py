@@ -362,3 +362,24 @@ def test_comparison_figure_styles_and_band_follow_the_dashboard():
     assert styles[f"CoM {nominal.label}"] == "--" and styles[f"CoM {robust.label}"] == "-"
     band = ax.collections[0].get_paths()[0].vertices
     assert band[:, 0].max() == pytest.approx(robust.t[-1])  # the band reaches the end
+
+
+def test_3d_view_is_framed_on_the_robot_labelled_and_light(restriction):
+    """Notebook 04's MeshCat view: the camera aims at the CoM shown at t_k (it follows the
+    robot), the background is light (contrast for the coloured overlays), grid and axes
+    hidden, and the caption names the instant and every colour."""
+    d = restriction
+    _reset(d)
+    scene = d.scene3d
+    for tk in (1.5, 3.5):
+        d.t_k.value = tk
+        com = scene.shown_com
+        assert scene.shown_time == pytest.approx(tk, abs=0.011)
+        assert scene.scene.camera_target[:2] == pytest.approx(com[:2])
+        assert f"= {scene.shown_time:.2f} s" in scene.caption.value
+    props = scene.scene.state.properties
+    assert props[("/Background", "top_color")]["value"] == [1.0, 1.0, 1.0]
+    assert min(props[("/Background", "bottom_color")]["value"]) >= 0.75
+    assert props[("/Grid", "visible")]["value"] is False
+    for label in ("CoM", "ZMP", "ZMP bounds", "restricted box", "footsteps", "disturbance"):
+        assert label in scene.caption.value
