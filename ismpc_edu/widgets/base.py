@@ -340,7 +340,6 @@ class Dashboard:
         self.n_updates = 0
         self._held = 0
         self._pending = False
-        self._after_handle: Any = None
         self.status = widgets.HTML(layout=widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px"))
 
     # -------------------------------------------------------------- to implement
@@ -351,33 +350,8 @@ class Dashboard:
         raise NotImplementedError
 
     def after_redraw(self) -> None:
-        """What follows the figure (e.g. a 3D view): see :attr:`after_delay`."""
-
-    #: seconds the controls must rest before :meth:`after_redraw` runs, inside a kernel
-    #: (0: right after the figure). While a slider moves, only the figure is redrawn;
-    #: the slower extras (a 3D view rendered in software by the browser) follow once.
-    after_delay = 0.0
-
-    def _schedule_after(self) -> None:
-        if self.after_delay <= 0:
-            self.after_redraw()
-            return
-        try:
-            import asyncio
-
-            loop = asyncio.get_event_loop()
-            if not loop.is_running():
-                raise RuntimeError("no running loop")
-        except RuntimeError:  # tests and scripts: no kernel loop, run it now
-            self.after_redraw()
-            return
-        if self._after_handle is not None:
-            self._after_handle.cancel()
-        self._after_handle = loop.call_later(self.after_delay, self._run_after)
-
-    def _run_after(self) -> None:
-        self._after_handle = None
-        self.after_redraw()
+        """What follows the figure (e.g. a 3D view): sent after the figure's frame, so
+        the browser paints the figure first."""
 
     # -------------------------------------------------------------- machinery
     def _run_from_button(self, button: widgets.Button) -> Any:
@@ -426,7 +400,7 @@ class Dashboard:
         self.draw()
         t2 = time.perf_counter()
         self.pane.redraw()
-        self._schedule_after()
+        self.after_redraw()
         t3 = time.perf_counter()
         self.timing = UpdateTiming((t1 - t0) * 1e3, (t2 - t1) * 1e3, (t3 - t2) * 1e3)
         self.n_updates += 1

@@ -434,10 +434,6 @@ class RestrictionDashboard(Dashboard):
             ("update", f"{self.timing.total_ms:.0f} ms (previous)", None),
         ])
 
-    #: the 3D view follows once the controls rest for 60 ms (measured in chromium: the
-    #: browser renders MeshCat's WebGL in software, which delayed the figure's frame)
-    after_delay = 0.06
-
     def after_redraw(self) -> None:
         """The MeshCat view at t_k (after the figure's frame; the CoM path only when the
         closed loop changed)."""
