@@ -315,16 +315,25 @@ def test_moving_t_k_reuses_the_closed_loop_and_blits(restriction):
     assert d.pane.full_renders == full  # ... and neither move needed a full redraw
 
 
-def test_current_point_legend_marker_follows_the_point(restriction):
+def test_current_point_colour_matches_its_legend_entry(restriction):
+    """The point is green when the guarantee holds and red when not; each colour has its
+    legend entry, so the legend never shows a marker of another colour (and flipping the
+    guarantee needs no full redraw)."""
     d = restriction
-    handles = dict(zip([t.get_text() for t in d.b_legend.get_texts()],
-                       d.b_legend.legend_handles, strict=True))
-    marker = handles["current (Δmax, r)"]
-    for r, colour in ((0.018, "#2ca02c"), (0.0, "#d62728")):  # r_min(0.02) = 0.0178
-        _reset(d, r=r)
+    entries = {t.get_text(): h.get_color() for t, h in
+               zip(d.b_legend.get_texts(), d.b_legend.legend_handles, strict=True)}
+    holds = entries["current (Δmax, r): guarantee holds"]
+    fails = entries["current (Δmax, r): guarantee fails"]
+    assert matplotlib.colors.same_color(holds, "#2ca02c")
+    assert matplotlib.colors.same_color(fails, "#d62728")
+    _reset(d)
+    full = d.pane.full_renders
+    for r in (0.018, 0.0, 0.018):  # r_min(0.02) = 0.0178
+        d.r.value = r
         assert d.last.guaranteed is (r > 0)
-        assert matplotlib.colors.same_color(d.b_point.get_color(), colour)
-        assert matplotlib.colors.same_color(marker.get_color(), colour)
+        assert matplotlib.colors.same_color(d.b_point.get_color(),
+                                            holds if d.last.guaranteed else fails)
+    assert d.pane.full_renders == full
 
 
 def test_infeasible_ticks_stay_off_the_legend_of_panel_c(restriction):

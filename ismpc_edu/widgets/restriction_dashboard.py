@@ -206,13 +206,18 @@ class RestrictionDashboard(Dashboard):
         ax_b.axhline(self.r_max, color="k", ls="--", label="$r_{max}=d/(2T_c)$ (20)")
         self.b_tol = ax_b.axvline(0.0, color="#7f7f7f", ls=":", lw=2,
                                   label="tolerable Δmax")
-        self.b_point, = ax_b.plot([], [], "o", ms=12, mec="k", color=GOOD,
-                                  label="current (Δmax, r)")
+        # the current (Delta^max, r) is green when the guarantee holds, red when not: one
+        # legend entry for each colour (a legend in the cached background cannot change
+        # colour without a full redraw)
+        for colour, what in ((GOOD, "holds"), (BAD, "fails")):
+            ax_b.plot([], [], "o", ms=11, mec="k", color=colour,
+                      label=f"current (Δmax, r): guarantee {what}")
+        self.b_point, = ax_b.plot([], [], "o", ms=12, mec="k", color=GOOD)
         ax_b.set_xlim(0, 0.3)
         ax_b.set_ylim(0, 0.08)
         ax_b.set_xlabel(r"$\Delta^{max}$ [m/s$^2$]")
         ax_b.set_ylabel("r [m/s]")
-        self.b_legend = ax_b.legend(loc="upper left", fontsize=9)
+        self.b_legend = ax_b.legend(loc="upper left", fontsize=8)
         # (c) closed loop, lateral axis
         t = np.arange(0.0, self.duration, g.control_dt)
         lo, hi = self.plan.zmp_bounds(t)
@@ -378,16 +383,8 @@ class RestrictionDashboard(Dashboard):
         self.b_p2.set_linewidth(4 if prop == 2 else 1.5)
         self.b_tol.set_xdata([s.bounds.delta_max_tolerable] * 2)
         self.b_point.set_data([self.delta_max.value], [min(self.r.value, 0.079)])
-        colour = GOOD if s.guaranteed else BAD
-        self.b_point.set_color(colour)
+        self.b_point.set_color(GOOD if s.guaranteed else BAD)
         self.b_point.set_markeredgecolor("k")
-        for handle, text in zip(self.b_legend.legend_handles, self.b_legend.get_texts(),
-                                strict=True):
-            if text.get_text().startswith("current") and handle.get_color() != colour:
-                # the legend marker follows the point (the legend is in the background)
-                handle.set_color(colour)
-                handle.set_markeredgecolor("k")
-                self.pane.invalidate()
         # (c)
         t = res.t
         self.c_rlo.set_data(t, res.region_lower[:, AXIS])
