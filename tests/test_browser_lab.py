@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from browser_support import MARKS
 
-from ismpc_edu.browser_session import jupyter_server
+from ismpc_edu.browser_session import jupyter_server, run_all_cells
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -55,12 +55,7 @@ def test_notebook_04_in_jupyterlab(lab, browser):
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.goto(f"{url}/lab/tree/04_zmp_restriction.ipynb?token={token}")
-    page.wait_for_selector(".jp-NotebookPanel .jp-Cell", timeout=90_000)
-    # wait for the kernel, then Run > Run All Cells
-    page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']",
-                           timeout=90_000)
-    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-    page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+    run_all_cells(page)  # wait for the kernel, then Run > Run All Cells (retried)
     # the last code cell prints the second scenario once everything above ran
     page.wait_for_selector("text=Delta^max = 0.02, r =", timeout=180_000)
     page.wait_for_selector(".jupyter-matplotlib-figure canvas", timeout=60_000)

@@ -399,3 +399,12 @@ def test_3d_view_is_framed_on_the_robot_labelled_and_light(restriction):
     assert props[("/Grid", "visible")]["value"] is False
     for label in ("CoM", "ZMP", "ZMP bounds", "restricted box", "footsteps", "disturbance"):
         assert label in scene.caption.value
+
+
+def test_lip_status_reads_metres_once_the_com_runs_away():
+    from ismpc_edu.widgets.lip_dashboard import LipDashboard
+
+    d = LipDashboard()  # default start: x_u(0) - x_z = +18 mm, runs away
+    assert d.last.final_gap > 1.0
+    assert f"{d.last.final_gap:.1f} m<" in d.status.value and "mm" in d.status.value
+    assert f"{d.last.final_gap * 1e3:.1f} mm" not in d.status.value

@@ -110,7 +110,7 @@ class DisturbanceDashboard(Dashboard):
                                         indent=False)
         self.worst_case = widgets.Checkbox(value=False, description="worst case",
                                            indent=False)
-        self.w_m = slider("push w_m [m/s²]", 0.71, -1.5, 1.5, 0.01, ".2f", continuous)
+        self.w_m = slider("w_m [m/s²]", 0.71, -1.5, 1.5, 0.01, ".2f", continuous)
         self.source = widgets.ToggleButtons(options=[("w_m known", "oracle"),
                                                      ("w_m from observer", "observer")],
                                             value="oracle",

@@ -152,8 +152,17 @@ class LipDashboard(Dashboard):
         self.status.value = html_status([
             ("η = √(g/z_c)", f"{s.eta:.3f} 1/s", None),
             ("x_u(0) − x_z", f"{gap0 * 1e3:+.1f} mm, grows as e^(ηt)", abs(gap0) < 1e-3),
-            (f"x_u({self.horizon:g} s) − x_z", f"{(s.x_u[-1] - xz) * 1e3:+.1f} mm", None),
+            (f"x_u({self.horizon:g} s) − x_z", _length(s.x_u[-1] - xz, signed=True), None),
             ("x_s − x_z", f"{(s.x_s0 - xz) * 1e3:+.1f} mm → 0 as e^(−ηt)", None),
-            (f"|x_c({self.horizon:g} s) − x_z|", f"{s.final_gap * 1e3:.1f} mm",
+            (f"|x_c({self.horizon:g} s) − x_z|", _length(s.final_gap),
              s.final_gap < 5e-3),
         ])
+
+
+def _length(x: float, signed: bool = False) -> str:
+    """A length for the status: mm below 1 m, m above (a diverging CoM reads "32.7 m",
+    not "32676.1 mm")."""
+    sign = "+" if signed else ""
+    if abs(x) < 1.0:
+        return f"{x * 1e3:{sign}.1f} mm"
+    return f"{x:{sign}.1f} m"
