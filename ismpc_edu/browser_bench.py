@@ -43,6 +43,9 @@ DASHBOARDS: dict[str, tuple[str, str, str]] = {
     "disturbance": ("disturbance_dashboard", "DisturbanceDashboard", "duration=6.0"),
     "paper_check": ("paper_check_dashboard", "PaperCheckExplorer", ""),
     "sweep": ("sweep_dashboard", "SweepDashboard", ""),
+    # for diagnosis (not in the default set): notebook 04's dashboard without its 3D view
+    "restriction_no3d": ("restriction_dashboard", "RestrictionDashboard",
+                         "duration=5.0, show_3d=False"),
 }
 
 #: sliders that are dragged as well as pressed
@@ -154,6 +157,7 @@ class BrowserBench:
     viewport: tuple[int, int] = (1600, 1000)
     backend: str = "ipympl"
     raw: dict[str, list[float]] = field(default_factory=dict)
+    frames: dict[str, list[int]] = field(default_factory=dict)
 
     def run(self) -> dict[str, Any]:
         from .browser_session import chromium, jupyter_server
@@ -199,6 +203,8 @@ class BrowserBench:
             "front_end": f"JupyterLab, figures by {self.backend}, Debian chromium (headless)",
             "slider_ms": {k: _stats(v) for k, v in slider_ms.items()},
             "drag_settle_ms": {k: _stats(v) for k, v in drag_ms.items()},
+            # figure repaints per key press (1 = one frame per update, nothing redrawn twice)
+            "frames_per_press": {k: statistics.median(v) for k, v in self.frames.items()},
             "presses_per_slider": self.presses,
             "drags_per_slider": self.drags,
             "load_avg_1min": {"start": round(load0[0], 2),
@@ -234,6 +240,7 @@ class BrowserBench:
                 out = page.evaluate(SETTLE, ["key", self.quiet_ms, self.timeout_ms])
                 fig = out["draw"] if out["draw"] is not None else out["html"]
                 slider_ms.setdefault(f"{name}.{sl}", []).append(fig)
+                self.frames.setdefault(f"{name}.{sl}", []).append(out["n_draws"])
                 if out["d3"] is not None:
                     slider_ms.setdefault(f"lip3d.{sl}", []).append(out["d3"])
             if sl in DRAGGED.get(name, ()):

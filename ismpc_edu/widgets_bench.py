@@ -8,11 +8,13 @@ recomputed (``compute``), the existing artists are moved (``draw``), and the mov
 artists are blitted onto the cached background (``redraw``). The PNG encoding that the
 non-ipympl fallback adds is measured apart (ipympl encodes a diff image in the same way
 when the front end asks for the frame).
+
+This is the kernel's share only; what a student sees (slider -> redrawn figure in the
+browser) is measured by ``ismpc-edu bench --browser`` (:mod:`ismpc_edu.browser_bench`).
 """
 
 from __future__ import annotations
 
-import io
 import statistics
 import time
 from typing import Any
@@ -31,8 +33,8 @@ def bench_widget_update(n: int = 15, duration: float = 5.0) -> dict[str, Any]:
         after a resize), ``n`` and the dashboard name.
     """
     import matplotlib
-    import matplotlib.image as mimage
 
+    from .widgets.base import png_bytes
     from .widgets.restriction_dashboard import RestrictionDashboard
 
     if "ipympl" in matplotlib.get_backend().lower():  # pragma: no cover - inside a kernel
@@ -60,8 +62,7 @@ def bench_widget_update(n: int = 15, duration: float = 5.0) -> dict[str, Any]:
             pane._draw_animated()
             canvas.blit(pane.fig.bbox)
         t3 = time.perf_counter()
-        buf = io.BytesIO()
-        mimage.imsave(buf, np.asarray(canvas.buffer_rgba()), format="png")
+        png_bytes(np.asarray(canvas.buffer_rgba()))
         t4 = time.perf_counter()
         compute.append((t1 - t0) * 1e3)
         draw.append((t2 - t1) * 1e3)

@@ -39,10 +39,22 @@ function render({ model, el }) {
   const observer = new ResizeObserver(() => viewer.set_3d_pane_size());
   observer.observe(pane);
 
+  // Render only once the commands have paused for QUIET_MS: a browser without a GPU
+  // renders WebGL in software, and a frame rendered while a dashboard's figure frame is
+  // being decoded delays that figure (measured in chromium: ismpc-edu bench --browser).
+  const QUIET_MS = 40;
+  let lastCommand = 0;
+  viewer.animate = () => {
+    requestAnimationFrame(() => viewer.animate());
+    viewer.animator.update();
+    if (viewer.needs_render && performance.now() - lastCommand >= QUIET_MS) viewer.render();
+  };
+
   let received = 0;
   const onMessage = (msg, buffers) => {
     if (!msg || msg.type !== "meshcat") return;
     if (msg.view && msg.view !== viewId) return; // a replay addressed to another view
+    lastCommand = performance.now();
     for (const buffer of buffers || []) {
       try {
         viewer.handle_command_bytearray(toBytes(buffer));

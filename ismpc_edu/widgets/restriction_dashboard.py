@@ -163,13 +163,15 @@ class RestrictionDashboard(Dashboard):
         if show_3d:
             from .lip3d import LipScene
 
-            self.scene3d = LipScene(backend=meshcat_backend)
+            self.scene3d = LipScene(backend=meshcat_backend, height=320)
             self.scene3d.set_plan(self.plan, g)
         controls = [self.delta_max, self.r, self.set_r_min, self.w_m, self.t_k, self.kind,
                     self.worst_case, self.proposition, self.form]
         below = []
         if self.scene3d is not None and meshcat_backend == "widget":
-            self.scene3d.widget.layout = widgets.Layout(width=f"{FIGURE_W}px")
+            # 560 x 320: the browser renders it in software where there is no GPU, and
+            # its cost grows with the pixels (measured: 840 px wide delayed the figure)
+            self.scene3d.widget.layout = widgets.Layout(width="560px")
             below.append(self.scene3d.panel)
         self.widget = dashboard_layout(controls, self.pane.widget, self.status, below)
         self._loop_key: tuple | None = None
