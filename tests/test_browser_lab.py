@@ -79,7 +79,9 @@ def test_notebook_04_in_jupyterlab(lab, browser):
             changed = True
             break
     assert changed, "the figure or the status did not change after moving the slider"
-    assert page.evaluate(f"({INK})()") > 20000, "the updated figure is blank"
+    # the updated figure is drawn (a full frame, after an axis limit changed, may be
+    # mid-swap at the instant of the change on a loaded machine: wait for it)
+    page.wait_for_function(f"({INK})() > 20000", timeout=15_000)
     assert "0.1775" in status.inner_text()  # r_min of (22) for Delta^max = 0.2
     # the live MeshCat view: a WebGL canvas inside the widget, fed with commands
     meshcat = page.locator(".ismpc-meshcat").first
