@@ -1,6 +1,7 @@
 """Every bad input of issue 13 is a clear error (exit code 2) naming what the user gave,
 before any work; aliases, help texts and the --save confirmation."""
 
+import dataclasses
 import json
 
 import pytest
@@ -34,14 +35,15 @@ def run(capsys, *args):
     (["simulate", "--set", "n_steps=abc"], ["n_steps must be an integer", "'abc'"]),
     (["simulate", "--set", "n_steps=2.5"], ["n_steps must be an integer", "'2.5'"]),
     (["simulate", "--set", "robust_stability=maybe"], ["robust_stability must be a boolean"]),
-    (["simulate", "--set", "delta=0.003"], ["--set delta=0.003", "control_dt = 0.01 s must be "
-                                            "<= delta = 0.003 s"]),
+    (["simulate", "--set", "delta=0.003"], ["control_dt = 0.01 s must be <= delta = 0.003 s"]),
     (["simulate", "--set", "control_horizon=5"],
-     ["--set control_horizon=5", "preview_horizon (T_p) = 2 s must be >= control_horizon"]),
+     ["preview_horizon (T_p) = 2 s must be >= control_horizon (T_c) = 5 s"]),
     (["simulate", "--set", "zmp_box=0.5"],
-     ["--set zmp_box=0.5", "zmp_box (d) = 0.5 m must be <= sole_length = 0.14 m"]),
-    (["simulate", "--set", "T_c=5"], ["--set T_c=5 (T_c is control_horizon)"]),
-    (["bounds", "--set", "d=0"], ["d is zmp_box", "zmp_box must be in (0, 0.5] m"]),
+     ["zmp_box (d) = 0.5 m must be <= sole_length = 0.14 m"]),
+    (["simulate", "--set", "T_c=5"], ["control_horizon (T_c) = 5 s"]),
+    (["simulate", "--set", "Delta_max=-1"], ["Delta_max=-1 (Delta_max is delta_max)",
+                                             "delta_max must be in [0, 20] m/s^2"]),
+    (["bounds", "--set", "d=0"], ["d=0 (d is zmp_box)", "zmp_box must be in (0, 0.5] m"]),
     (["simulate", "--set", "nonsense=1"], ["unknown parameter 'nonsense'", "T_c"]),
     (["simulate", "--set", "eta=3"], ["eta = sqrt(g / z_c) is derived"]),
     (["simulate", "--set", "=3"], ["--set", "NAME=VALUE"]),
@@ -54,6 +56,17 @@ def run(capsys, *args):
     (["simulate", "--html", "x.html"], ["--html needs --plant dart"]),
     (["simulate", "--plant", "dart", "--set", "z_c=0.3"], ["com_height 0.3 m is not reachable",
                                                           "--set z_c=0.3 sets com_height"]),
+    (["simulate", "--plant", "dart", "--set", "control_dt=0.005"],
+     ["control_dt = 0.005 s must be a multiple of the DART physics time step 0.002 s"]),
+    (["simulate", "--plant", "dart", "--set", "com_height=0.165"],
+     ["com_height (walking height) 0.165 m with the feet 0.1 m apart (step_width) is not "
+      "reachable"]),
+    (["simulate", "--plant", "dart", "--set", "step_width=0.5"],
+     ["with the feet 0.5 m apart (step_width) is not reachable"]),
+    (["sweep", "spec.toml", "--out", "x.txt"], ["--out", "must end in .parquet"]),
+    (["sweep", "spec.toml", "--out", "x.parquet", "--workers", "0"],
+     ["--workers", "[1, 1024]"]),
+    (["bench", "--sweep-repeats", "-2"], ["--sweep-repeats", "[1, 100]"]),
 ])
 def test_bad_input_is_an_error_naming_it(capsys, args, fragments):
     code, out, err = run(capsys, *args, "--duration", "0.05") if args[0] == "simulate" \
@@ -121,7 +134,9 @@ def test_help_lists_defaults_units_aliases_and_no_rst(capsys):
     assert "(default: 0)" in sim  # --seed
     assert "control_horizon [T_c] = 1.0 s" in sim and "com_height [z_c, zbar_c] = 0.33 m" in sim
     assert "delta_max [Delta_max" in sim and "push 0.08, ramps 0.28" in sim
-    for field in PARAMETER_HELP:
+    fields = [f.name for cls in (GaitParams, RobustParams) for f in dataclasses.fields(cls)]
+    assert set(PARAMETER_HELP) == set(fields)  # a new field needs its unit and meaning
+    for field in fields:
         assert f"  {field}" in sim
     assert "``" not in parser.format_help()
     code, out, _ = run(capsys, "simulate", "--help")
@@ -137,3 +152,46 @@ def test_save_confirms_what_it_wrote(capsys, tmp_path, ext):
     assert ("infeasibility events" in out) == (ext == "json")
     code, out, err = run(capsys, "simulate", "--duration", "0.5", "--save", str(path), "--json")
     assert code == 0 and json.loads(out) and f"wrote {path}" in err
+
+
+def test_library_entry_points_validate_before_running():
+    from ismpc_edu.dart.simulate_dart import DartOptions, run_dart_scenario
+    from ismpc_edu.scenarios import make_scenario
+    from ismpc_edu.simulate import run_scenario
+
+    with pytest.raises(ParameterError, match=r"seed must be an integer in \[0, 4294967295\]"):
+        run_scenario("ramps", "robust", seed=-1, duration=0.1)
+    with pytest.raises(ParameterError, match="seed must be an integer"):
+        make_scenario("random", preset("paper"), seed=2.5)
+    with pytest.raises(ParameterError, match=r"duration must be in \[0.01, 600\] s"):
+        run_dart_scenario("push", "robust", duration=-1)
+    with pytest.raises(ParameterError, match="record_every must be an integer >= 0"):
+        DartOptions(record_every=-1)
+
+
+def test_bounds_takes_bound_form_and_warns_about_unused_sets(capsys):
+    code, out, err = run(capsys, "bounds", "--set", "bound_form=exact", "--json")
+    exact = json.loads(out)["r_min"]
+    code2, out2, _ = run(capsys, "bounds", "--form", "exact", "--json")
+    assert code == code2 == 0 and exact == json.loads(out2)["r_min"]
+    assert exact == pytest.approx(0.0710026 * 1.144, rel=1e-3)  # README: larger by 1.144
+    code, out, err = run(capsys, "bounds", "--set", "r=0.1", "--json")
+    assert code == 0 and "--set r=0.1 has no effect on bounds" in err
+
+
+def test_events_in_json(capsys):
+    code, out, _ = run(capsys, "simulate", "--duration", "0.1", "--events", "--json")
+    events = json.loads(out)["events"]
+    assert code == 0 and len(events) == 20  # 10 ticks, both axes: the first 20 events
+    assert {e["axis"] for e in events} == {"x", "y"}
+    assert "restricted box empty" in events[0]["reason"]
+
+
+def test_midrange_source_alias_reaches_both_plants(capsys):
+    from ismpc_edu.cli_args import resolve_sets
+
+    sets = resolve_sets(["w_m=zero"], preset("paper"), RobustParams(), scenario_knobs=True)
+    assert sets.midrange_source == "zero" and sets.robust_items() == ["w_m=zero"]
+    code, out, _ = run(capsys, "simulate", "--plant", "dart", "--set", "w_m=oracle",
+                       "--duration", "0.05", "--json")
+    assert code == 0 and json.loads(out)["midrange_source"] == "oracle"
