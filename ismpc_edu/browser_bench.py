@@ -54,7 +54,7 @@ DRAGGED = {"restriction": ("delta_max", "r"), "lip": ("x_z",), "disturbance": ("
 #: instrumentation installed in the page before any of JupyterLab's scripts
 PAGE_HOOKS = r"""
 (() => {
-  const B = window.__bench = {draws: [], keys: [], ups: [], html: [], d3: []};
+  const B = window.__bench = {draws: [], keys: [], downs: [], ups: [], html: [], d3: []};
   const draw = CanvasRenderingContext2D.prototype.drawImage;
   CanvasRenderingContext2D.prototype.drawImage = function (...args) {
     const out = draw.apply(this, args);
@@ -72,6 +72,7 @@ PAGE_HOOKS = r"""
     }
   }, true);
   document.addEventListener('keydown', () => B.keys.push(performance.now()), true);
+  document.addEventListener('pointerdown', () => B.downs.push(performance.now()), true);
   document.addEventListener('pointerup', () => B.ups.push(performance.now()), true);
   const watch = () => {
     const root = document.querySelector('.bench-dashboard');
@@ -108,8 +109,10 @@ async ([kind, quiet, timeout]) => {
     if (now - start > timeout) break;
   }
   const last = (xs) => { const a = after(xs); return a.length ? a.at(-1) - ref : null; };
+  const down = B.downs.length ? B.downs.at(-1) : ref;
   return {draw: last(B.draws), html: last(B.html), d3: last(B.d3),
-          n_draws: after(B.draws).length};
+          n_draws: after(B.draws).length,
+          n_during: [...B.draws, ...B.html].filter((t) => t > down && t <= ref).length};
 }
 """
 
@@ -257,6 +260,8 @@ class BrowserBench:
                     x += sign * 6 * self.drag_steps
                     out = page.evaluate(SETTLE, ["up", 600.0, 15_000.0])
                     fig = out["draw"] if out["draw"] is not None else out["html"]
+                    if fig is None and out["n_during"] > 0:
+                        fig = 0.0  # the last frame came before the release: settled
                     drag_ms.setdefault(f"{name}.{sl}", []).append(fig)
         return {}
 
