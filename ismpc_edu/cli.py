@@ -194,6 +194,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from .sweep.cli import cmd_bench_sweep
 
         return cmd_bench_sweep(args)
+    if getattr(args, "browser", False):
+        from .browser_bench import run_browser_bench
+
+        data = run_browser_bench()
+        _print(data, args.json, "Browser benchmark (JupyterLab + chromium, key press -> "
+                                "redrawn figure, ms):")
+        return 0
     from .bench import run_bench
 
     data = run_bench(duration=args.duration, include_dart=args.dart)
@@ -274,6 +281,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--duration", type=bounded_float(0.1, 600.0, "s"), default=10.0,
                    help="simulated time of the recorded and timed closed loops (s)")
     c.add_argument("--dart", action="store_true", help="include the DART benchmark")
+    c.add_argument("--browser", action="store_true",
+                   help="real-browser benchmark of the dashboards' sliders (JupyterLab + "
+                        "Debian chromium; a few minutes)")
     c.add_argument("--json", action="store_true", help="print JSON")
     c.set_defaults(func=cmd_bench)
 

@@ -7,7 +7,7 @@ from browser_support import CHROMIUM, FLAGS
 pytest_plugins = ["skip_guard"]
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def browser():
     """Debian chromium driven by playwright (system binary: nothing is downloaded)."""
     from playwright import sync_api  # required (test extra): a missing one fails

@@ -299,3 +299,112 @@ def test_dart_comparison_push():
     assert s.summaries["nominal"]["fell"] and not s.summaries["robust"]["fell"]
     assert s.page_bytes > 100_000 and "<iframe" in d.view3d.value
     assert d.lines["robust"]["com"].get_xdata().size == s.results["robust"].t.size
+
+
+# ---------------------------------------------------------------- figures for a projector
+def test_moving_t_k_reuses_the_closed_loop_and_blits(restriction):
+    """t_k alone re-runs no simulation, and a small Delta^max move changes no axis limit:
+    both are drawn by blitting, not by a full redraw of the figure."""
+    d = restriction
+    _reset(d)
+    res, full = d.last.result, d.pane.full_renders
+    d.t_k.value = 2.0
+    assert d.last.result is res  # same closed loop object: not re-simulated
+    d.delta_max.value = 0.015  # r_min(0.015) < r = 0.018: the guarantee still holds
+    assert d.last.result is not res  # Delta^max re-runs the loop
+    assert d.pane.full_renders == full  # ... and neither move needed a full redraw
+
+
+def test_current_point_colour_matches_its_legend_entry(restriction):
+    """The point is green when the guarantee holds and red when not; each colour has its
+    legend entry, so the legend never shows a marker of another colour (and flipping the
+    guarantee needs no full redraw)."""
+    d = restriction
+    entries = {t.get_text(): h.get_color() for t, h in
+               zip(d.b_legend.get_texts(), d.b_legend.legend_handles, strict=True)}
+    holds = entries["current (Δmax, r): guarantee holds"]
+    fails = entries["current (Δmax, r): guarantee fails"]
+    assert matplotlib.colors.same_color(holds, "#2ca02c")
+    assert matplotlib.colors.same_color(fails, "#d62728")
+    _reset(d)
+    full = d.pane.full_renders
+    for r in (0.018, 0.0, 0.018):  # r_min(0.02) = 0.0178
+        d.r.value = r
+        assert d.last.guaranteed is (r > 0)
+        assert matplotlib.colors.same_color(d.b_point.get_color(),
+                                            holds if d.last.guaranteed else fails)
+    assert d.pane.full_renders == full
+
+
+def test_infeasible_ticks_stay_off_the_legend_of_panel_c(restriction):
+    d = restriction
+    _reset(d, r=0.071, delta_max=0.08)  # the paper's r: the restricted box is empty
+    assert d.last.infeasible_steps > 0
+    ax = d.axes[1, 0]
+    d.pane.render_agg()
+    box = ax.get_legend().get_window_extent()
+    pts = ax.transData.transform(np.column_stack(d.c_bad.get_data()))
+    assert len(pts) > 0
+    inside = ((pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1) & (pts[:, 1] >= box.y0 - 8)
+              & (pts[:, 1] <= box.y1 + 8))
+    assert not inside.any()
+    # the legend's pixels are put back over the moving lines: after a blit they are the
+    # cached background's (drawn under no moving line), though the ZMP/CoM lines run there
+    d.delta_max.value = 0.085
+    rendered = d.pane.pixels()
+    background = np.asarray(d.pane._background)
+    h = rendered.shape[0]
+    rows = slice(h - int(box.y1) + 2, h - int(box.y0) - 2)
+    cols = slice(int(box.x0) + 2, int(box.x1) - 2)
+    assert np.array_equal(rendered[rows, cols], background[rows, cols])
+    d.pane.legends = []
+    d.pane._legend_pixels = []
+    d.t_k.value = 1.5  # without the legend pass, the moving lines do cover the legend
+    assert not np.array_equal(d.pane.pixels()[rows, cols], background[rows, cols])
+    d.pane.legends = [ax.get_legend() for ax in d.fig.axes if ax.get_legend()]
+    d.pane.invalidate()
+
+
+def test_comparison_figure_styles_and_band_follow_the_dashboard():
+    from ismpc_edu.simulate import run_scenario
+    from ismpc_edu.viz.plots import plot_comparison
+
+    nominal = run_scenario("push", "nominal", duration=6.0)
+    robust = run_scenario("push", "robust", duration=6.0)
+    assert nominal.t[-1] < robust.t[-1] - 0.5  # the nominal run diverges and stops early
+    fig = plot_comparison([nominal, robust], axis=1)
+    ax = fig.axes[0]
+    styles = {ln.get_label(): ln.get_linestyle() for ln in ax.get_lines()}
+    assert styles[f"CoM {nominal.label}"] == "--" and styles[f"CoM {robust.label}"] == "-"
+    band = ax.collections[0].get_paths()[0].vertices
+    assert band[:, 0].max() == pytest.approx(robust.t[-1])  # the band reaches the end
+
+
+def test_3d_view_is_framed_on_the_robot_labelled_and_light(restriction):
+    """Notebook 04's MeshCat view: the camera aims at the CoM shown at t_k (it follows the
+    robot), the background is light (contrast for the coloured overlays), grid and axes
+    hidden, and the caption names the instant and every colour."""
+    d = restriction
+    _reset(d)
+    scene = d.scene3d
+    for tk in (1.5, 3.5):
+        d.t_k.value = tk
+        com = scene.shown_com
+        assert scene.shown_time == pytest.approx(tk, abs=0.011)
+        assert scene.scene.camera_target[:2] == pytest.approx(com[:2])
+        assert f"= {scene.shown_time:.2f} s" in scene.caption.value
+    props = scene.scene.state.properties
+    assert props[("/Background", "top_color")]["value"] == [1.0, 1.0, 1.0]
+    assert min(props[("/Background", "bottom_color")]["value"]) >= 0.75
+    assert props[("/Grid", "visible")]["value"] is False
+    for label in ("CoM", "ZMP", "ZMP bounds", "restricted box", "footsteps", "disturbance"):
+        assert label in scene.caption.value
+
+
+def test_lip_status_reads_metres_once_the_com_runs_away():
+    from ismpc_edu.widgets.lip_dashboard import LipDashboard
+
+    d = LipDashboard()  # default start: x_u(0) - x_z = +18 mm, runs away
+    assert d.last.final_gap > 1.0
+    assert f"{d.last.final_gap:.1f} m<" in d.status.value and "mm" in d.status.value
+    assert f"{d.last.final_gap * 1e3:.1f} mm" not in d.status.value
