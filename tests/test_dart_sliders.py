@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import re
+import threading
 
 import numpy as np
 import pytest
@@ -22,6 +23,25 @@ pytestmark = pytest.mark.dart
 
 def _text(html: str) -> str:
     return re.sub(r"<[^>]+>", " ", html)
+
+
+def _run_in_loop(coro) -> None:
+    """``asyncio.run`` in a thread of its own (this thread may already run a loop, e.g.
+    playwright's for the browser tests of the same session)."""
+    errors: list[BaseException] = []
+
+    def target() -> None:
+        try:
+            asyncio.run(coro)
+        except BaseException as exc:  # noqa: BLE001 - re-raised in the test's thread
+            errors.append(exc)
+
+    t = threading.Thread(target=target)
+    t.start()
+    t.join(timeout=120)
+    assert not t.is_alive(), "the event loop did not finish"
+    if errors:
+        raise errors[0]
 
 
 @pytest.fixture(scope="module")
@@ -103,6 +123,7 @@ def test_newer_slider_value_supersedes_a_run_in_progress():
     from ismpc_edu.widgets.dart_dashboard import DartComparison
 
     d = DartComparison("ramps", duration=1.5, show_3d=False)
+    d.background = True  # what a kernel does (here: a plain asyncio loop)
 
     async def drive():
         d.r.value = 0.01
@@ -111,7 +132,7 @@ def test_newer_slider_value_supersedes_a_run_in_progress():
         while d._task is not None and not d._task.done():
             await asyncio.sleep(0.02)
 
-    asyncio.run(drive())
+    _run_in_loop(drive())
     assert d.runs_superseded >= 1
     assert d.last.params["r"] == pytest.approx(0.02)
     assert d.last.results["robust"].extra["r"] == pytest.approx(0.02)
@@ -163,6 +184,7 @@ def test_live_walk_runs_as_a_task_and_stops():
     from ismpc_edu.widgets.dart_live import DartLive
 
     d = DartLive("robust", speed=1.0)
+    d.background = True
 
     async def drive():
         d.start()
@@ -172,12 +194,26 @@ def test_live_walk_runs_as_a_task_and_stops():
         d.stop()
         await asyncio.sleep(0.05)
 
-    asyncio.run(drive())
+    _run_in_loop(drive())
     assert d.stats.ticks > 0
     assert d._task.done() and not d._running
     # paced: never faster than asked (it may be slower on a loaded machine)
     assert d.stats.realtime_factor <= 1.0 * 1.05 + 0.05
     assert "stopped" in _text(d.status.value)
+
+
+def test_no_background_run_outside_a_kernel_even_with_a_running_loop():
+    """A running loop that is not a Jupyter kernel's (playwright's, asyncio.run's) must
+    not get the DART run: nobody may drive it, so the run happens at once."""
+    from ismpc_edu.widgets.dart_dashboard import running_loop
+
+    seen = []
+
+    async def probe():
+        seen.append((running_loop(), running_loop(True) is not None, running_loop(False)))
+
+    _run_in_loop(probe())
+    assert seen == [(None, True, None)]
 
 
 def test_bad_push_direction_and_mode_are_parameter_errors():

@@ -75,12 +75,29 @@ class DartSnapshot:
     update_s: float = 0.0
 
 
-def running_loop() -> asyncio.AbstractEventLoop | None:
-    """The running asyncio loop (a kernel handling a widget message), else None."""
+def running_loop(background: bool | None = None) -> asyncio.AbstractEventLoop | None:
+    """The event loop to run DART in the background on, else None (run at once).
+
+    ``background=None``: the running loop when this is a Jupyter kernel (which handles
+    widget messages on that loop), else None. Another running loop in the same thread is
+    not a kernel's (e.g. playwright's sync API keeps one running), so it is not used.
+    ``True``: the running loop whatever it is (tests driving ``asyncio.run``); ``False``:
+    None.
+    """
+    if background is False:
+        return None
     try:
-        return asyncio.get_running_loop()
+        loop = asyncio.get_running_loop()
     except RuntimeError:
         return None
+    if background:
+        return loop
+    try:
+        from IPython import get_ipython
+    except ImportError:  # pragma: no cover - IPython comes with ipywidgets
+        return None
+    shell = get_ipython()
+    return loop if shell is not None and getattr(shell, "kernel", None) is not None else None
 
 
 class DartComparison(Dashboard):
@@ -167,6 +184,8 @@ class DartComparison(Dashboard):
         self._cache: dict[tuple, tuple[SimulationResult, Any]] = {}
         self._generation = 0
         self._task: asyncio.Task | None = None
+        #: run DART in the background (None: when in a Jupyter kernel; see running_loop)
+        self.background: bool | None = None
         self.runs_started = 0
         self.runs_superseded = 0
         self._build()
@@ -295,7 +314,7 @@ class DartComparison(Dashboard):
         supersedes a run in progress), at once elsewhere."""
         self._generation += 1
         self.state.value = "<b>DART</b>: running…"
-        loop = running_loop()
+        loop = running_loop(self.background)
         if loop is None:
             self.update()
             return

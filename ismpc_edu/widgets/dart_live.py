@@ -173,6 +173,8 @@ class DartLive:
         self.history: dict[str, deque] = {}
         self.stats = LiveStats()
         self._task: asyncio.Task | None = None
+        #: walk on the running loop (None: only in a Jupyter kernel; see running_loop)
+        self.background: bool | None = None
         self._running = False
         self._fall_marked: dict[str, float] = {}
         self._build_figure()
@@ -334,10 +336,10 @@ class DartLive:
         loop; without a running loop (a script), use :meth:`walk_for`."""
         if self.done:
             self.reset()
-        loop = running_loop()
+        loop = running_loop(self.background)
         if loop is None:
-            raise RuntimeError("no running event loop: start() is for a kernel; use "
-                               "walk_for(seconds) in a script")
+            raise RuntimeError("not in a Jupyter kernel: start() walks live in the kernel's "
+                               "event loop; use walk_for(seconds) in a script")
         if self._task is not None and not self._task.done():
             return
         self._running = True
