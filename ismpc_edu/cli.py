@@ -1,5 +1,5 @@
-"""Command line: ismpc-edu {bounds, simulate, bench, sweep, map, theorem} (--json for plain
-data).
+"""Command line: ismpc-edu {bounds, simulate, bench, sweep, map, theorem, course} (--json
+for plain data).
 
 Every value is checked before any work; a bad one is an error naming the option or the
 --set name you gave, with its allowed range (exit code 2). "ismpc-edu SUBCOMMAND --help"
@@ -12,6 +12,7 @@ import argparse
 import json
 import os
 import sys
+from pathlib import Path
 from typing import Any
 
 from .cli_args import (
@@ -193,10 +194,35 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from .sweep.cli import cmd_bench_sweep
 
         return cmd_bench_sweep(args)
+    if getattr(args, "browser", False):
+        from .browser_bench import run_browser_bench
+
+        data = run_browser_bench()
+        _print(data, args.json, "Browser benchmark (JupyterLab + chromium, key press -> "
+                                "redrawn figure, ms):")
+        return 0
     from .bench import run_bench
 
     data = run_bench(duration=args.duration, include_dart=args.dart)
     _print(data, args.json, "Benchmark (same recorded QP sequence for every backend):")
+    return 0
+
+
+def cmd_course(args: argparse.Namespace) -> int:
+    from .exercises import grading
+
+    if args.action == "generate":
+        path = grading.generate(args.dir)
+        _print({"student_notebook": str(path),
+                "source_notebook": str(Path(args.dir).resolve() / "source" / grading.ASSIGNMENT
+                                       / f"{grading.ASSIGNMENT}.ipynb")},
+               args.json, "nbgrader assignment (give students the student notebook):")
+        return 0
+    if not args.student or not args.submission:
+        raise ParameterError("course grade needs --student NAME and --submission FILE.ipynb")
+    report = grading.grade(args.dir, args.student, args.submission)
+    _print(report.as_dict(), args.json, f"Autograded ({report.score:g} / "
+                                        f"{report.max_score:g} points):")
     return 0
 
 
@@ -255,8 +281,20 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--duration", type=bounded_float(0.1, 600.0, "s"), default=10.0,
                    help="simulated time of the recorded and timed closed loops (s)")
     c.add_argument("--dart", action="store_true", help="include the DART benchmark")
+    c.add_argument("--browser", action="store_true",
+                   help="real-browser benchmark of the dashboards' sliders (JupyterLab + "
+                        "Debian chromium; a few minutes)")
     c.add_argument("--json", action="store_true", help="print JSON")
     c.set_defaults(func=cmd_bench)
+
+    g = sub.add_parser("course", help="instructor workflow (nbgrader): student version, grading")
+    g.add_argument("action", choices=["generate", "grade"],
+                   help="generate: course dir + student version; grade: autograde one")
+    g.add_argument("--submission", help="filled-in student notebook (grade)")
+    g.add_argument("--dir", default="course", help="nbgrader course directory")
+    g.add_argument("--student", help="student id (grade): letters, digits, _")
+    g.add_argument("--json", action="store_true", help="print JSON")
+    g.set_defaults(func=cmd_course)
 
     from .sweep.cli import add_sweep_commands
     from .theorem import add_parser as add_theorem_parser

@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import io
 import time
+import weakref
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -69,6 +70,10 @@ def new_figure(figsize: tuple[float, float], nrows: int = 1, ncols: int = 1,
     return fig, axes
 
 
+#: every figure pane of this kernel (the static course site renders each one last)
+PANES: weakref.WeakSet = weakref.WeakSet()
+
+
 class FigurePane:
     """The displayable side of a figure, with blitting of the artists that move.
 
@@ -88,9 +93,14 @@ class FigurePane:
         Made by :func:`new_figure`.
     animated : list of matplotlib artists
         Artists changed by updates.
+    legends : bool
+        Keep the axes' legends on top of the animated artists (else the moving lines,
+        blitted over the cached background, cover them): their pixels are cached with
+        the background and put back after the moving artists (drawing them again would
+        cost ~25 ms each: mathtext).
     """
 
-    def __init__(self, fig, animated: list[Any] | None = None) -> None:
+    def __init__(self, fig, animated: list[Any] | None = None, legends: bool = False) -> None:
         self.fig = fig
         self.interactive = isinstance(fig.canvas, widgets.DOMWidget)
         if self.interactive:
@@ -98,12 +108,15 @@ class FigurePane:
         else:
             self.widget = widgets.Image(format="png")
         self.animated = list(animated or [])
+        self.legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()] if legends else []
+        self._legend_pixels: list[Any] = []
         for a in self.animated:
             a.set_animated(True)
         self._background = None
         self._stale = True
         self.renders = 0
         self.full_renders = 0
+        PANES.add(self)
         fig.canvas.mpl_connect("draw_event", self._on_draw)
         if self.interactive:
             fig.canvas.on_msg(self._on_front_end)
@@ -133,12 +146,16 @@ class FigurePane:
     def _on_draw(self, _event: Any = None) -> None:
         canvas = self.fig.canvas
         self._background = canvas.copy_from_bbox(self.fig.bbox)
+        self._legend_pixels = [canvas.copy_from_bbox(leg.get_window_extent())
+                               for leg in self.legends]
         self._draw_animated()
 
     def _draw_animated(self) -> None:
         for a in self.animated:
             if a.get_visible():
                 self.fig.draw_artist(a)
+        for pixels in self._legend_pixels:  # legends back on top of the moving lines
+            self.fig.canvas.restore_region(pixels)
 
     def invalidate(self) -> None:
         """The background changed (limits, static artists): next redraw is full."""
@@ -173,12 +190,27 @@ class FigurePane:
             self._draw_animated()
             canvas.blit(self.fig.bbox)
         if not self.interactive:
-            import matplotlib.image as mimage
-
-            buf = io.BytesIO()
-            mimage.imsave(buf, np.asarray(canvas.buffer_rgba()), format="png")
-            self.widget.value = buf.getvalue()
+            self.widget.value = png_bytes(np.asarray(canvas.buffer_rgba()))
         self.renders += 1
+
+    def snapshot(self) -> None:
+        """Render the figure in full and publish it (the ipympl canvas's ``_data_url`` or
+        the image), also when no front end is connected (an executed notebook's state)."""
+        canvas = self.fig.canvas
+        if self.interactive:
+            with canvas.hold_sync():
+                canvas._force_full = True
+                canvas.draw()
+                if not getattr(canvas, "_data_url", None):
+                    import base64
+
+                    buf = io.BytesIO()
+                    self.fig.savefig(buf, format="png", dpi=self.fig.dpi)
+                    canvas._data_url = base64.b64encode(buf.getvalue()).decode()
+                _fix_ipympl_data_url(canvas)
+        else:
+            self._stale = True
+            self._render()
 
     def render_agg(self) -> None:
         """A full Agg render now (what a fresh view of the figure costs)."""
@@ -187,6 +219,18 @@ class FigurePane:
     def pixels(self) -> np.ndarray:
         """Copy of the rendered RGBA buffer (for tests)."""
         return np.asarray(self.fig.canvas.buffer_rgba()).copy()
+
+
+def png_bytes(rgba: np.ndarray) -> bytes:
+    """PNG of an opaque RGBA frame, encoded for speed: RGB, zlib level 1 (measured on an
+    840 x 560 dashboard frame: about 3x faster than the default level 6, files ~1.5x
+    larger; a frame crosses a local socket, so speed wins)."""
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(rgba[..., :3])).save(buf, format="png",
+                                                                compress_level=1)
+    return buf.getvalue()
 
 
 def _fix_ipympl_data_url(canvas: Any) -> None:
@@ -232,14 +276,44 @@ class UpdateTiming:
         return self.compute_ms + self.draw_ms + self.redraw_ms
 
 
+#: width of the controls column of every dashboard (sliders, buttons, status)
+CONTROLS_WIDTH = 330
+
+
 def slider(description: str, value: float, lo: float, hi: float, step: float,
-           fmt: str = ".3f", continuous: bool = True, width: str = "420px") -> widgets.FloatSlider:
-    """A wide float slider with a readable label (for projectors)."""
+           fmt: str = ".3f", continuous: bool = True,
+           width: str = f"{CONTROLS_WIDTH - 10}px") -> widgets.FloatSlider:
+    """A float slider with a readable label, sized for the controls column."""
     return widgets.FloatSlider(
         value=value, min=lo, max=hi, step=step, description=description,
         readout_format=fmt, continuous_update=continuous,
-        style={"description_width": "150px"}, layout=widgets.Layout(width=width),
+        style={"description_width": "105px"}, layout=widgets.Layout(width=width),
     )
+
+
+def dashboard_layout(controls: list[widgets.Widget], figure: widgets.Widget,
+                     status: widgets.Widget | None = None,
+                     below: list[widgets.Widget] | None = None) -> widgets.Box:
+    """Controls and status in a left column, the figure beside them (then ``below``).
+
+    Sized so that a dashboard with a figure of at most :data:`FIGURE_PX` fits a
+    1280 x 720 projector without horizontal scrolling (tests/test_browser_layout.py).
+    """
+    left = widgets.VBox([*controls, *([status] if status is not None else [])],
+                        layout=widgets.Layout(width=f"{CONTROLS_WIDTH}px",
+                                              min_width=f"{CONTROLS_WIDTH}px"))
+    right = widgets.VBox([figure, *(below or [])])
+    return widgets.HBox([left, right], layout=widgets.Layout(align_items="flex-start"))
+
+
+#: largest figure (pixels at :data:`DPI`) that fits beside the controls at 1280 x 720
+FIGURE_PX = (840, 560)
+
+
+def figure_size(width_px: int = FIGURE_PX[0], height_px: int = FIGURE_PX[1]
+                ) -> tuple[float, float]:
+    """Figure size in inches for a figure of ``width_px`` x ``height_px`` at :data:`DPI`."""
+    return (width_px / DPI, height_px / DPI)
 
 
 class Dashboard:
@@ -266,7 +340,7 @@ class Dashboard:
         self.n_updates = 0
         self._held = 0
         self._pending = False
-        self.status = widgets.HTML(layout=widgets.Layout(min_width="420px"))
+        self.status = widgets.HTML(layout=widgets.Layout(width=f"{CONTROLS_WIDTH - 10}px"))
 
     # -------------------------------------------------------------- to implement
     def compute(self) -> None:  # pragma: no cover - abstract
@@ -274,6 +348,10 @@ class Dashboard:
 
     def draw(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def after_redraw(self) -> None:
+        """What follows the figure (e.g. a 3D view): sent after the figure's frame, so
+        the browser paints the figure first."""
 
     # -------------------------------------------------------------- machinery
     def _run_from_button(self, button: widgets.Button) -> Any:
@@ -322,6 +400,7 @@ class Dashboard:
         self.draw()
         t2 = time.perf_counter()
         self.pane.redraw()
+        self.after_redraw()
         t3 = time.perf_counter()
         self.timing = UpdateTiming((t1 - t0) * 1e3, (t2 - t1) * 1e3, (t3 - t2) * 1e3)
         self.n_updates += 1
@@ -351,6 +430,6 @@ def html_status(items: list[tuple[str, str, bool | None]]) -> str:
     out = []
     for label, value, ok in items:
         colour = {True: "#1a7f37", False: "#cf222e", None: "#24292f"}[ok]
-        out.append(f"<div style='font-size:16px;line-height:1.5'><b>{label}</b>: "
+        out.append(f"<div style='font-size:14px;line-height:1.35'><b>{label}</b>: "
                    f"<span style='color:{colour}'>{value}</span></div>")
     return "".join(out)
