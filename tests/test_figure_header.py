@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import pytest
 
+
+# ipympl's toolbar passes an argument traitlets no longer takes (third-party, not ours)
+@pytest.mark.filterwarnings("ignore:Passing unrecognized arguments to super:DeprecationWarning")
 def test_pyplot_figures_of_notebook_07_have_no_figure_header():
     """ipympl shows "Figure N" above a pyplot figure unless told (notebook 07's stray
     "Figure 2"): the figures the notebook makes hide it."""
