@@ -47,10 +47,12 @@ from .solvers import QPProblem, make_backend
 
 AXES = ("x", "y")
 
-#: Tolerance on x_u when deciding feasibility (m): 1 micrometre. A worst-case class member
-#: drives x_u onto the region's limit (the exact bound of Props. 1-2 is tight), where the
-#: solver's own tolerance (1e-9 on each constraint) accumulates to ~1e-7 m; within the
-#: tolerance the right-hand side of (15) is clipped to the attainable range.
+#: Tolerance on x_u when deciding feasibility (m): 1 micrometre; within it the right-hand
+#: side of (15) is clipped to the attainable range. It is far looser than what it guards:
+#: on the theorem grid (``ismpc_edu.theorem``, docs/theorem_derivation.md, Eq. (A14)) the
+#: measured numerical noise on x_u's margin stayed below 3.4e-15 m, and the adversaries'
+#: real violations of the printed bound were 8.8e-5 m or more. The theorem checks use
+#: their own tolerance (1e-9 m plus the measured allowance), not this one.
 FEAS_TOL_XU = 1e-6
 
 
