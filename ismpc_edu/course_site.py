@@ -14,7 +14,9 @@ writes with nbconvert (template ``ismpc-site``: the "lab" look, nothing from a C
 * ``OUT/index.html``: the notebooks in order, with their titles and 3D pages.
 
 nbconvert is used rather than Jupyter Book 2 / MyST, which need node.js (not assumed on
-a student's machine); math stays as TeX source (MathJax would come from a CDN).
+a student's machine). The math is converted to MathML at build time
+(:mod:`ismpc_edu.site_math`, latex2mathml): the browser draws it with no script, so it
+reads from disk and on a phone (MathJax would come from a CDN).
 """
 
 from __future__ import annotations
@@ -84,9 +86,13 @@ class SiteReport:
 
     out_dir: Path
     pages: list[SitePage]
+    #: formulas written as MathML, and the TeX of those latex2mathml could not convert
+    math_converted: int = 0
+    math_failed: list[str] = field(default_factory=list)
 
     def summary(self) -> dict[str, Any]:
-        return {"out_dir": str(self.out_dir),
+        return {"out_dir": str(self.out_dir), "math_converted": self.math_converted,
+                "math_failed": self.math_failed,
                 "pages": [{"notebook": p.notebook, "html": p.html, "3d": p.pages_3d,
                            "seconds": round(p.seconds, 1)} for p in self.pages]}
 
@@ -215,12 +221,14 @@ def build_site(out_dir: str | Path, notebooks: Sequence[str | Path] | None = Non
     """
     import nbformat
     from nbclient import NotebookClient
-    from nbconvert import HTMLExporter
+
+    from .site_math import MathMLHTMLExporter
 
     out = Path(out_dir)
     (out / "3d").mkdir(parents=True, exist_ok=True)
     paths = [Path(p) for p in (notebooks or course_notebooks())]
-    exporter = HTMLExporter(template_name="ismpc-site", extra_template_basedirs=[str(TEMPLATES)])
+    exporter = MathMLHTMLExporter(template_name="ismpc-site",
+                                  extra_template_basedirs=[str(TEMPLATES)])
     pages: list[SitePage] = []
     old_env = os.environ.get("ISMPC_EDU_TEST")
     if test_mode:
@@ -260,7 +268,7 @@ def build_site(out_dir: str | Path, notebooks: Sequence[str | Path] | None = Non
         else:
             os.environ["ISMPC_EDU_TEST"] = old_env
     _write_index(out, pages, test_mode)
-    return SiteReport(out, pages)
+    return SiteReport(out, pages, exporter.math_log.converted, exporter.math_log.failed)
 
 
 def _write_index(out: Path, pages: list[SitePage], test_mode: bool) -> None:

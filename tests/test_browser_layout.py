@@ -9,6 +9,10 @@ dashboard at 1280 x 720 and checks that
 * every request the page made went to the Voila server on 127.0.0.1 (no CDN: Font
   Awesome, MathJax, widget managers are all served locally).
 
+The directory listing (``voila/tree``, in both its lab and classic forms) and Voila's 404
+page are checked for requests too: Voila's own page frame links Font Awesome from
+cdn.jsdelivr.net, ismpc_edu's ``ismpc-offline/page.html`` replaces it.
+
 Screenshots go to ``$ISMPC_SCREENSHOTS`` when set.
 """
 
@@ -81,9 +85,38 @@ def test_dashboard_fits_a_projector_offline(voila, browser, name):
     assert box["x"] >= 0 and box["x"] + box["width"] <= 1280, box
     assert box["y"] >= 0 and box["y"] + box["height"] <= 720, box
     assert (ink > 2000).all(), f"a panel is blank: ink per panel {ink.tolist()}"
-    remote = sorted({u for u in requests
-                     if urlparse(u).scheme in ("http", "https", "ws", "wss")
-                     and urlparse(u).hostname not in LOCAL})
-    assert not remote, f"requests that leave the machine: {remote}"
+    assert not _remote(requests), f"requests that leave the machine: {_remote(requests)}"
     assert any(urlparse(u).hostname in LOCAL for u in requests)  # the recorder works
     assert not [e for e in errors if "matplotlib" in e.lower()], errors
+
+
+def _remote(requests: list[str]) -> list[str]:
+    return sorted({u for u in requests
+                   if urlparse(u).scheme in ("http", "https", "ws", "wss")
+                   and urlparse(u).hostname not in LOCAL})
+
+
+@pytest.mark.parametrize("path", ["voila/tree", "voila/tree?classic-tree=true"])
+def test_directory_listing_offline(voila, browser, path):
+    """The listing a lecturer opens first names every dashboard, with icons, and asks
+    nothing of the internet; a mistyped address's 404 page neither."""
+    page = browser.new_page(viewport={"width": 1280, "height": 720})
+    requests: list[str] = []
+    page.on("request", lambda r: requests.append(r.url))
+    page.goto(voila.page(path), timeout=60_000)
+    for name in DASHBOARDS:
+        page.get_by_text(f"{name}.ipynb", exact=True).first.wait_for(timeout=60_000)
+    # icons: inline SVGs (lab listing) or <i class="fa"> drawn with a loaded Font Awesome
+    icons = page.evaluate(
+        "async () => { await document.fonts.ready;"
+        " const fa = Array.from(document.fonts).some(f => f.status === 'loaded'"
+        "   && f.family.includes('Font Awesome'));"
+        " return document.querySelectorAll('svg').length"
+        "   + (fa ? document.querySelectorAll('i.fa').length : 0); }")
+    page.goto(voila.page("voila/render/no_such_dashboard.ipynb"), timeout=60_000)
+    missing = page.inner_text("body")
+    page.close()
+    assert "404" in missing, missing
+    assert icons >= len(DASHBOARDS), f"only {icons} icons drawn"
+    assert not _remote(requests), f"requests that leave the machine: {_remote(requests)}"
+    assert any(urlparse(u).hostname in LOCAL for u in requests)  # the recorder works

@@ -7,6 +7,9 @@ TEST_MODE (same code, shortened runs), then checked page by page.
 * every live MeshCat view (notebook 04) and every recorded run embedded in a page
   (notebook 07's DART runs) became a page under ``3d/`` that is linked and is a
   self-contained MeshCat page (viewer inlined, the scene's commands embedded);
+* the math is MathML, written at build time (no MathJax, no script): every formula of the
+  notebooks converted, no TeX delimiter left in any markdown cell, Eq. (22)'s fractions
+  there as ``<mfrac>``; in chromium the fraction is laid out (numerator above denominator);
 * nothing is fetched from outside: no ``src``/``href`` to http(s) in any page but plain
   links in the text (and in chromium, when installed, every request stays on file://).
 """
@@ -80,6 +83,45 @@ def test_dashboard_rendered_as_it_stood(site):
     assert min(ink) > 2000, f"a panel of the figure is blank: {ink}"
 
 
+_MD_CELL = re.compile(r'<div class="jp-Cell jp-MarkdownCell.*?(?=<div class="jp-Cell |</main>)',
+                      re.S)
+
+
+def test_math_is_mathml(site):
+    out, report = site
+    assert report.math_failed == []
+    body = (out / "04_zmp_restriction.html").read_text()
+    cells = _MD_CELL.findall(body)
+    assert len(cells) >= 5
+    tex_left = [c for c in cells
+                if re.search(r"\$|\\\(|\\\[|\\(frac|eta|Delta|le)\b", c)]
+    assert not tex_left, f"TeX left in a markdown cell: {tex_left[0][:300]}"
+    # Eq. (22), a display formula: (1/(delta(1 - e^{-eta T_c}))) (Delta^max e^{eta delta}/eta^2
+    # + mu^max) <= r <= d/(2 T_c)
+    eq22 = next(m for m in re.findall(r'<math [^>]*display="block".*?</math>', body, re.S)
+                if "<mn>22</mn>" in m)
+    assert eq22.count("<mfrac>") == 3 and eq22.count("≤") == 2  # three fractions, two <=
+    assert not re.findall(r"<script[^>]*\bsrc=", body), "a script is loaded (MathJax?)"
+
+
+def test_every_formula_of_the_course_converts():
+    """Without executing: each notebook's markdown rendered as the site renders it."""
+    import nbformat
+    from nbconvert.filters.markdown_mistune import MarkdownWithMath
+
+    from ismpc_edu.site_math import MathLog, MathMLRenderer
+
+    log = MathLog()
+    for path in course_notebooks():
+        for cell in nbformat.read(path, as_version=4).cells:
+            if cell.cell_type == "markdown":
+                out = MarkdownWithMath(renderer=MathMLRenderer(escape=False, math_log=log)
+                                       ).render(cell.source)
+                assert "$" not in out, f"{path.name}: TeX left in {out[:300]}"
+    assert log.failed == [], log.failed[:3]
+    assert log.converted > 250  # 276 formulas in notebooks 00-08
+
+
 def test_nothing_is_fetched_from_outside(site):
     out, report = site
     for path in [out / "index.html", *(out / p.html for p in report.pages)]:
@@ -107,7 +149,13 @@ def test_pages_open_offline_in_chromium(site, request):
     frames.first.scroll_into_view_if_needed()
     page.wait_for_timeout(2000)
     canvases = page.frames[-1].locator("canvas").count()
+    # MathML laid out by the browser: Eq. (22)'s first fraction, 1 over delta(...)
+    frac = page.evaluate(
+        "() => { const f = document.querySelector('math[display=block] mfrac');"
+        " const [n, d] = Array.from(f.children).map(e => e.getBoundingClientRect());"
+        " return [n.bottom, d.top, n.height]; }")
     page.close()
+    assert frac[0] <= frac[1] + 1 and frac[2] > 5, f"the fraction is not stacked: {frac}"
     assert canvases >= 1  # the recorded MeshCat page drew its WebGL canvas
     assert all(u.startswith(("file:", "data:", "blob:", "about:")) for u in urls), \
         [u for u in urls if not u.startswith(("file:", "data:", "blob:"))][:5]
