@@ -183,6 +183,13 @@ NOTEBOOKS: tuple[NotebookInfo, ...] = (
                  ("model a slope as a disturbance w = −g sin θ",
                   "compare the outcome with the paper's and say why it differs"),
                  30, "Fig. 4: CoM and ZMP along x on the ramps for both controllers"),
+    NotebookInfo("09_exercises", "Build it yourself: three multi-step exercises",
+                 "Eqs. (15), (17)-(22), Props. 1-2",
+                 ("build the restricted ZMP constraint (17)-(20) step by step",
+                  "choose r for a given Δmax and verify it against the adversary",
+                  "assemble the robust stability constraint (15) and solve the QP with it"),
+                 60, "no figure: a scoreboard of the ten steps, each check green with its "
+                     "points (19 in all)"),
 )
 
 

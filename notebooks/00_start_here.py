@@ -9,7 +9,7 @@
 # ---
 
 # %% [markdown]
-# # 00 · Start here: robust IS-MPC for humanoid gait, in nine notebooks
+# # 00 · Start here: robust IS-MPC for humanoid gait, in ten notebooks
 #
 # This course teaches, computes and shows the method of Smaldone, Scianca, Modugno,
 # Lanari and Oriolo, *ZMP Constraint Restriction for Robust Gait Generation in
@@ -32,7 +32,7 @@
 # Binder and JupyterHub too (no port to forward). Run each notebook top to bottom
 # (*Run → Run All Cells*); the dashboards answer as you move their sliders.
 #
-# **Instructors:** the graded multi-step exercises are an nbgrader assignment:
+# **Instructors:** the multi-step exercises of notebook 09 are also an nbgrader assignment:
 # `./dev course generate` writes the student version, `./dev course grade --student NAME
 # --submission FILE.ipynb` grades one (see `course/README.md`).
 
@@ -77,17 +77,19 @@ display(HTML(course_map_html()))
 
 # %% [markdown]
 # **Suggested paths.** A 90-minute lecture: 01 → 02 (dashboard only) → 04 → 07. A
-# self-study week: all notebooks in order, with their exercises, then the graded
-# assignment. A researcher in a hurry: 04, 05, 06 and the README's *What we found
-# against the paper*.
+# self-study week: all notebooks in order, with their exercises, then notebook 09 (the
+# graded assignment's exercises). A researcher in a hurry: 04, 05, 06 and the README's
+# *What we found against the paper*.
 #
 # ## How the exercises work
 #
 # Each notebook ends with exercises: you write a small function in place of
 # `raise NotImplementedError`, run the check below it, and get a green or red box that
 # says *why* (a sign, a missing factor, the paper's own printed typo). Numbers are
-# compared to a stated relative tolerance and in stated units. The multi-step exercises
-# (`ismpc_edu.exercises.multistep`) also have hints that open on a click and points.
+# compared to a stated relative tolerance and in stated units. Notebook **09** has three
+# multi-step exercises (the restricted ZMP constraint, r tuned against the adversary, the
+# robust stability constraint in the QP), with hints that open on a click, points and a
+# scoreboard; they are also the graded nbgrader assignment.
 #
 # ## Exercise 0.1 — the LIP's natural frequency
 #

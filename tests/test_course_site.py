@@ -40,7 +40,7 @@ def site(tmp_path_factory):
 
 def test_course_notebooks_are_the_numbered_ones():
     names = [p.name for p in course_notebooks()]
-    assert names == sorted(names) and len(names) >= 8
+    assert names == sorted(names) and len(names) >= 10 and "09_exercises.ipynb" in names
     assert all(re.match(r"\d\d_", n) for n in names)
 
 

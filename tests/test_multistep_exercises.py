@@ -183,3 +183,74 @@ def test_cli_grade_without_a_generated_course_is_a_clear_error(tmp_path, capsys)
                  "--submission", str(tmp_path / "x.ipynb")])
     assert code == 2
     assert "course generate" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ notebook 09
+NB09 = Path(__file__).resolve().parents[1] / "notebooks" / "09_exercises.ipynb"
+
+
+def test_notebook_09_is_built_from_the_exercises():
+    """The committed notebook is what :func:`student_notebook` writes (regenerate with
+    ``python -m ismpc_edu.exercises.notebook``): every step's prompt, hints, stub and
+    check, and no solution."""
+    import nbformat
+
+    from ismpc_edu.exercises.notebook import student_notebook
+
+    committed = nbformat.read(NB09, as_version=4)
+    want = student_notebook()
+    assert [(c.cell_type, c.source) for c in committed.cells] == \
+        [(c.cell_type, c.source) for c in want.cells]
+    text = "\n".join(c.source for c in committed.cells)
+    for exercise, step in STEPS:
+        assert f'board.check_step("{exercise}", "{step}", {step})' in text
+        body = _solution_code(exercise, step).splitlines()[-1].strip()
+        assert body not in text, f"solution of {step} in notebook 09"
+    assert text.count("<details>") == sum(len(s.hints) for e in ms.EXERCISES.values()
+                                          for s in e.steps)
+
+
+def test_notebook_09_solved_scores_every_point(tmp_path):
+    """Notebook 09 with each stub replaced by the tested solution, run in a kernel: every
+    check says right and the scoreboard reads 19 / 19 (the cells call the right checks
+    with the right functions, and later steps find the earlier functions)."""
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(NB09, as_version=4)
+    answers = {s: _solution_code(e, s) for e, s in STEPS}
+    filled = 0
+    for cell in nb.cells:
+        for key, src in answers.items():
+            if cell.cell_type == "code" and cell.source.startswith(f"def {key}("):
+                cell.source = src
+                filled += 1
+    assert filled == len(STEPS)
+    NotebookClient(nb, timeout=300, kernel_name="python3",
+                   resources={"metadata": {"path": str(tmp_path)}}).execute()
+    texts = [o.get("text", "") for c in nb.cells for o in c.get("outputs", [])]
+    htmls = [o.get("data", {}).get("text/html", "") for c in nb.cells
+             for o in c.get("outputs", [])]
+    total = sum(e.points for e in ms.EXERCISES.values())
+    assert any(f"{total:g} / {total:g} points, {len(STEPS)} of {len(STEPS)} steps right" in t
+               for t in texts), texts[-3:]
+    checks = [h for h in htmls if "points</i>" in h]
+    assert len(checks) == len(STEPS) and all("✔ right" in h for h in checks)
+
+
+def test_scoreboard_keeps_the_latest_result_of_each_step():
+    from ismpc_edu.exercises import Scoreboard
+
+    board = Scoreboard()
+    assert board.points == 0.0 and "0 / 19 points, 0 of 10 steps right" in board.widget.value
+    wrong = board.check_step("restricted_zmp", "empty_time", lambda r, d: d / r)
+    assert not wrong.ok and board.points == 0.0 and "✘" in board.widget.value
+    right = board.check_step("restricted_zmp", "empty_time",
+                             SOLUTIONS["restricted_zmp"]["empty_time"])
+    assert right.ok and board.points == 2.0  # replaced, not added
+    board.check_step("stability_constraint", "stability_weights",
+                     SOLUTIONS["stability_constraint"]["stability_weights"])
+    assert board.summary() == "3 / 19 points, 2 of 10 steps right"
+    assert "3 / 19 points" in board.widget.value
+    with pytest.raises(ParameterError, match="step must be one of"):
+        board.check_step("tune_r", "nope", None)

@@ -27,6 +27,7 @@ COURSE = [
     "06_paper_check",
     "07_nao_dart_push",
     "08_nao_dart_ramps",
+    "09_exercises",
 ]
 DASHBOARDS = ["lip", "nominal", "disturbance", "restriction", "sweep", "dart_push",
               "dart_ramps", "dart_live"]

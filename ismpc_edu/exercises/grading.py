@@ -34,7 +34,8 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import ParameterError
-from .multistep import EXERCISES, hints_html
+from .multistep import EXERCISES
+from .notebook import UNITS, exercise_markdown, step_markdown
 
 ASSIGNMENT = "robust_ismpc"
 COURSE_ID = "ismpc_edu"
@@ -76,9 +77,7 @@ def build_source_notebook():
             "Smaldone et al., *ZMP Constraint Restriction for Robust Gait Generation in "
             "Humanoids*. Write each function in its cell, run the cell below it: the check "
             "says right or wrong and why, and shows the points. Hints open on a click. "
-            f"Total: **{total:g} points**. Units: positions in m, times in s, velocities "
-            "in m/s, accelerations (w, Δmax) in m/s². Numbers are compared with the "
-            "package to the relative tolerance each check states.",
+            f"Total: **{total:g} points**. {UNITS}",
             metadata=_meta("intro", locked=True)),
         nbf.new_code_cell(
             "import math\n\nimport numpy as np\nfrom IPython.display import display\n\n"
@@ -87,14 +86,10 @@ def build_source_notebook():
     ]
     for ex in EXERCISES.values():
         cells.append(nbf.new_markdown_cell(
-            f"## {ex.title} ({ex.equations}) — {ex.points:g} points\n\n{ex.intro}",
-            metadata=_meta(f"{ex.key}_intro", locked=True)))
+            exercise_markdown(ex), metadata=_meta(f"{ex.key}_intro", locked=True)))
         for i, st in enumerate(ex.steps, 1):
             cells.append(nbf.new_markdown_cell(
-                f"### Step {i}: {st.title} ({st.points:g} point{'s' if st.points != 1 else ''})"
-                f"\n\n{st.prompt}\n\n"
-                + hints_html(st.hints),
-                metadata=_meta(f"{ex.key}_{st.key}_prompt", locked=True)))
+                step_markdown(i, st), metadata=_meta(f"{ex.key}_{st.key}_prompt", locked=True)))
             cells.append(nbf.new_code_cell(solution_source(ex.key, st.key),
                                            metadata=_meta(f"{ex.key}_{st.key}_answer",
                                                           solution=True)))
