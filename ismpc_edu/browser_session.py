@@ -37,13 +37,16 @@ def free_port() -> int:
 
 @dataclass
 class JupyterServer:
-    """A running server: ``url`` (http://127.0.0.1:PORT), ``token``, ``root`` and its log."""
+    """A running server: ``url`` (http://127.0.0.1:PORT), ``token``, ``root``, its log and
+    its process (``proc``: e.g. to find its kernels, the server's children; it is
+    terminated, then killed if need be, when :func:`jupyter_server` exits)."""
 
     url: str
     token: str
     root: Path
     log: Path
     app: str
+    proc: subprocess.Popen | None = None
 
     def page(self, path: str) -> str:
         """URL of ``path`` (e.g. ``lab/tree/x.ipynb`` or ``voila/render/x.ipynb``)."""
@@ -88,7 +91,7 @@ def _server_command(app: str, root: Path, port: int, token: str) -> list[str]:
 
 
 @contextlib.contextmanager
-def jupyter_server(root: Path, app: str = "lab", env: dict[str, str] | None = None,
+def jupyter_server(root: Path, app: str = "lab", env: dict[str, str | None] | None = None,
                    timeout: float = 90.0) -> Iterator[JupyterServer]:
     """Start JupyterLab (``app="lab"``) or Voila (``"voila"``) on ``root``; stop it after.
 
@@ -96,7 +99,11 @@ def jupyter_server(root: Path, app: str = "lab", env: dict[str, str] | None = No
     CDN request; found through ``JUPYTER_PATH``).
 
     ``env`` is added to the server's (and so the kernels') environment, e.g.
-    ``{"ISMPC_EDU_TEST": "1"}``.
+    ``{"ISMPC_EDU_TEST": "1"}``; a value ``None`` removes the variable (e.g. to run the
+    real dashboards, not the CI shortcut, from a test session that has it set).
+
+    The server's own state (runtime, config, workspaces, log) goes to a folder beside
+    ``root``: serve a copy, not the repository.
     """
     root = Path(root)
     work = root.parent / f".{root.name}-{app}-state"
@@ -106,8 +113,12 @@ def jupyter_server(root: Path, app: str = "lab", env: dict[str, str] | None = No
                                 if p)
     full_env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(work / "runtime"),
                     JUPYTERLAB_WORKSPACES_DIR=str(work / "workspaces"),
-                    JUPYTER_CONFIG_DIR=str(work / "config"), JUPYTER_PATH=data_path,
-                    **(env or {}))
+                    JUPYTER_CONFIG_DIR=str(work / "config"), JUPYTER_PATH=data_path)
+    for key, value in (env or {}).items():
+        if value is None:
+            full_env.pop(key, None)
+        else:
+            full_env[key] = value
     log_path = work / "server.log"
     with open(log_path, "w") as log:
         proc = subprocess.Popen(_server_command(app, root, port, token), cwd=root,
@@ -126,14 +137,15 @@ def jupyter_server(root: Path, app: str = "lab", env: dict[str, str] | None = No
                         raise RuntimeError(f"{app} did not start:\n"
                                            + log_path.read_text()[-3000:]) from None
                     time.sleep(0.3)
-            yield JupyterServer(url, token, root, log_path, app)
+            yield JupyterServer(url, token, root, log_path, app, proc)
         finally:
-            proc.terminate()
-            try:
-                proc.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+            if proc.poll() is None:
+                proc.terminate()
+                try:
+                    proc.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait()
 
 
 @contextlib.contextmanager

@@ -1,6 +1,7 @@
 """Real browser: the DART dashboards in Voilà, driven from chromium.
 
-Voilà serves ``notebooks/dashboards/`` on a free port.
+Voilà serves a copy of ``notebooks/dashboards/`` (:func:`ismpc_edu.browser_session.jupyter_server`:
+a free port, a token, the offline template, the process ended at teardown).
 
 ``dart_push``: chromium sets the duration to 2 s and then r to 0.012 m/s through the
 sliders' readouts; the Props. 1-2 status changes at once, DART re-runs (the robust robot
@@ -19,26 +20,21 @@ from __future__ import annotations
 
 import os
 import re
-import socket
+import shutil
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 from browser_support import MARKS
 
+from ismpc_edu.browser_session import jupyter_server
+
 ROOT = Path(__file__).resolve().parents[1]
 
 pytestmark = [*MARKS, pytest.mark.dart]
 
 Y_RE = re.compile(r"robust:\s*t = ([0-9.]+) s, lateral CoM y = ([+-][0-9.]+) mm")
-
-
-def _port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _children(pid: int) -> list[int]:
@@ -58,40 +54,14 @@ def _alive(pid: int) -> bool:
 
 @pytest.fixture(scope="module")
 def voila(tmp_path_factory):
-    tmp_path = tmp_path_factory.mktemp("voila")
-    port = _port()
-    env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(tmp_path / "rt"),
-               JUPYTER_CONFIG_DIR=str(tmp_path / "cfg"))
-    env.pop("ISMPC_EDU_TEST", None)  # the real dashboard, not the CI shortcut
-    nb = ROOT / "notebooks" / "dashboards"
-    log = open(tmp_path / "voila.log", "w")  # noqa: SIM115 - closed below
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "voila", "--no-browser", f"--Voila.port={port}",
-         "--Voila.ip=127.0.0.1", "--Voila.port_retries=0", str(nb)],
-        cwd=tmp_path, env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}/voila/render/"
-    give_up = time.time() + 60
-    while True:
-        try:  # the port is open (a GET of the page would start a kernel)
-            socket.create_connection(("127.0.0.1", port), timeout=2).close()
-            break
-        except OSError:
-            if proc.poll() is not None or time.time() > give_up:
-                log.close()
-                proc.kill()
-                raise RuntimeError("Voila did not start:\n"
-                                   + (tmp_path / "voila.log").read_text()[-3000:]) from None
-            time.sleep(0.5)
-    info = {"proc": proc}
-    try:
-        yield url, info
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        log.close()
+    """Stand-alone Voila on a copy of the DART dashboards (ismpc_edu.browser_session: free
+    port, token, offline template; the process is ended when the module is done)."""
+    root = tmp_path_factory.mktemp("voila") / "dashboards"
+    shutil.copytree(ROOT / "notebooks" / "dashboards", root,
+                    ignore=shutil.ignore_patterns(".ipynb_checkpoints", "*.py"))
+    # the real dashboards, not the CI shortcut
+    with jupyter_server(root, "voila", env={"ISMPC_EDU_TEST": None}) as server:
+        yield server
 
 
 def _robust_y(page) -> tuple[float, float] | None:
@@ -110,9 +80,8 @@ def _set_readout(page, label: str, value: str) -> None:
 
 
 def test_sliders_drive_dart_in_voila(voila, browser):
-    url, _info = voila
     page = browser.new_page(viewport={"width": 1500, "height": 1300})
-    page.goto(url + "dart_push.ipynb", timeout=120_000)
+    page.goto(voila.page("voila/render/dart_push.ipynb"), timeout=120_000)
     bounds = page.locator(".widget-html-content", has_text="recursive feasibility").first
     bounds.wait_for(timeout=120_000)
     status = page.locator(".widget-html-content", has_text="DART").first
@@ -134,13 +103,12 @@ def test_sliders_drive_dart_in_voila(voila, browser):
 
 
 def test_push_the_live_nao_in_voila(voila, browser, tmp_path):
-    url, info = voila
     page = browser.new_page(viewport={"width": 1500, "height": 1300})
-    page.goto(url + "dart_live.ipynb", timeout=120_000)
+    page.goto(voila.page("voila/render/dart_live.ipynb"), timeout=120_000)
     walk = page.locator("button", has_text="walk").first
     walk.wait_for(timeout=120_000)
     page.locator(".ismpc-meshcat canvas").first.wait_for(timeout=60_000)
-    kernels = _children(info["proc"].pid)
+    kernels = _children(voila.proc.pid)
     _set_readout(page, "push force", "20")
     _set_readout(page, "push duration", "0.5")
     walk.click()
@@ -174,7 +142,7 @@ def test_push_the_live_nao_in_voila(voila, browser, tmp_path):
           f"{commands} MeshCat commands; screenshot {tmp_path / 'dart_live.png'}")
     page.close()
     # stopping the server ends the kernel that ran the walk (this test runs last)
-    proc = info["proc"]
+    proc = voila.proc
     proc.terminate()
     proc.wait(timeout=30)
     give_up = time.time() + 15
