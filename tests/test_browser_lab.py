@@ -4,6 +4,7 @@ JupyterLab is started headless on a free port with a token, in a temporary copy 
 notebooks; chromium opens notebook 04, runs all cells, moves the Delta^max slider and
 checks that the ipympl figure changed (pixels) together with the status text, and that
 the live MeshCat view (the anywidget) rendered a WebGL canvas and received commands.
+Every request the page made (JupyterLab, ipympl, MeshCat, MathJax) stayed on 127.0.0.1.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import shutil
 import time
 from pathlib import Path
+from urllib.parse import urlparse
 
 import pytest
 from browser_support import MARKS
@@ -54,6 +56,8 @@ def test_notebook_04_in_jupyterlab(lab, browser):
     page = browser.new_page(viewport={"width": 1700, "height": 1300})
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
+    requests: list[str] = []
+    page.on("request", lambda r: requests.append(r.url))
     page.goto(f"{url}/lab/tree/04_zmp_restriction.ipynb?token={token}")
     run_all_cells(page)  # wait for the kernel, then Run > Run All Cells (retried)
     # the last code cell prints the second scenario once everything above ran
@@ -94,4 +98,8 @@ def test_notebook_04_in_jupyterlab(lab, browser):
     assert len(shot) > 5_000
     assert not errors, errors  # any uncaught page error fails the test
     page.close()
+    remote = sorted({u for u in requests if urlparse(u).scheme in ("http", "https", "ws", "wss")
+                     and urlparse(u).hostname not in ("127.0.0.1", "localhost")})
+    assert not remote, f"requests that leave the machine: {remote}"
+    assert len(requests) > 50  # the recorder saw the page load
     print(f"browser test: {time.perf_counter() - t0:.1f} s")
