@@ -103,3 +103,24 @@ def test_notebook_04_in_jupyterlab(lab, browser):
     assert not remote, f"requests that leave the machine: {remote}"
     assert len(requests) > 50  # the recorder saw the page load
     print(f"browser test: {time.perf_counter() - t0:.1f} s")
+
+
+def test_voila_inside_jupyterlab_is_offline(lab, browser):
+    """JupyterLab's own Voila (``/voila/render/...``, the server extension; configured by
+    ``./dev setup``): notebook 09 renders with its math typeset by the MathJax bundled in
+    Voila's front end, and no request leaves 127.0.0.1 (without the setup's
+    ``mathjax_url = null`` Voila fetches MathJax 2 from a CDN here)."""
+    url, token = lab
+    page = browser.new_page(viewport={"width": 1280, "height": 900})
+    requests: list[str] = []
+    page.on("request", lambda r: requests.append(r.url))
+    page.goto(f"{url}/voila/render/09_exercises.ipynb?token={token}", timeout=120_000)
+    page.get_by_text("points, 0 of 10 steps right").first.wait_for(timeout=120_000)
+    page.wait_for_timeout(1000)  # the typesetter is chosen and loaded on page load
+    remote = sorted({u for u in requests if urlparse(u).scheme in ("http", "https", "ws", "wss")
+                     and urlparse(u).hostname not in ("127.0.0.1", "localhost")})
+    assert not remote, f"requests that leave the machine: {remote}"
+    assert any("/voila/" in u for u in requests)
+    page.wait_for_function("() => document.querySelectorAll('mjx-container').length > 3",
+                           timeout=60_000)
+    page.close()
