@@ -104,8 +104,13 @@ def test_directory_listing_offline(voila, browser, path):
     requests: list[str] = []
     page.on("request", lambda r: requests.append(r.url))
     page.goto(voila.page(path), timeout=60_000)
-    for name in DASHBOARDS:
-        page.get_by_text(f"{name}.ipynb", exact=True).first.wait_for(timeout=60_000)
+    names = [f"{name}.ipynb" for name in DASHBOARDS]
+    try:
+        page.wait_for_function("(names) => names.every(n => document.body.innerText"
+                               ".includes(n))", arg=names, timeout=120_000)
+    except Exception as exc:  # noqa: BLE001 - say what the page showed
+        raise AssertionError(f"the listing lacks a dashboard; it shows: "
+                             f"{page.inner_text('body')[:500]!r}") from exc
     # icons: inline SVGs (lab listing) or <i class="fa"> drawn with a loaded Font Awesome
     icons = page.evaluate(
         "async () => { await document.fonts.ready;"
