@@ -149,13 +149,18 @@ class StateObserverParams:
         Std of the ZMP's deviation from the commanded ZMP velocity, per sqrt(s) (m/sqrt(s)).
     disturbance_rate : float
         Std of the disturbance random walk per sqrt(s) (m/s^2/sqrt(s)); larger is faster.
+        The default 0.5 is a slow disturbance model: to a step of ``w`` the estimate
+        rises to 63 % in 0.09 s and to 90 % in 0.17 s at 100 Hz on the ``nao_dart``
+        gait (3.0, the earlier default: 0.03 s and 0.05 s).  With the whole-body input
+        of the DART loop it is what made ``w_hat`` follow the ramps' slope best
+        (robots/README.md, "Observer options on the ramps").
     """
 
     com_noise: float = 1e-3
     velocity_noise: float = 1e-2
     zmp_noise: float = 8e-3
     zmp_process: float = 0.05
-    disturbance_rate: float = 3.0
+    disturbance_rate: float = 0.5
 
     def __post_init__(self) -> None:
         check_range("com_noise", self.com_noise, 0.0, 1.0, low_open=True, unit="m")
@@ -176,8 +181,15 @@ class StateObserver:
 
         s = (x_c, xdot_c, x_z, w),   s_dot = [[0, 1, 0, 0], [eta^2, 0, -eta^2, 1],
                                               [0, 0, 0, 0], [0, 0, 0, 0]] s
-                                             + (0, 0, 1, 0) xdot_z + noise
+                                             + (0, 0, 1, 0) xdot_z + (0, 1, 0, 0) a
+                                             + noise
         y = (x_c, xdot_c, x_z) + noise
+
+    ``a`` is an optional *known* CoM acceleration: what the robot's own measurements say
+    the LIP leaves out (on the DART NAO the swing leg's angular-momentum rate and the
+    vertical CoM acceleration, :mod:`ismpc_edu.dart.centroidal`), so that ``w`` is left
+    with the external part only (the push, or the slope's ``-g sin(theta)``).  Without it
+    (``a = 0``) ``w`` is everything the LIP does not explain.
 
     It is the observer of [28] (state and disturbance from CoM and ZMP measurements;
     [34] is its ZMP-based force-observer relative), discretised exactly
@@ -199,6 +211,7 @@ class StateObserver:
         self.params = params or StateObserverParams()
         self.eta, self.dt = eta, dt
         self.F, self.G, self.H, self.K = _state_observer_matrices(eta, dt, self.params)
+        self.G_a = _acceleration_input(eta, dt)
         self._s = np.zeros((4, 2))
         self._initialised = False
 
@@ -214,9 +227,10 @@ class StateObserver:
         self._initialised = True
 
     def update(self, com, com_velocity, zmp, zmp_velocity=(0.0, 0.0),
-               zmp_is_mean: bool = True) -> np.ndarray:
-        """Predict over the last period with the ZMP velocity that was commanded over it,
-        correct with the new measurements; returns the estimate (4, 2).
+               zmp_is_mean: bool = True, acceleration=None) -> np.ndarray:
+        """Predict over the last period with the ZMP velocity that was commanded over it
+        (and the known CoM acceleration ``acceleration`` (2,) over it, if given), correct
+        with the new measurements; returns the estimate (4, 2).
 
         With ``zmp_is_mean`` the measured ZMP is the mean over the last period (a force
         sensor filtered at the control rate): it is compared with the model's mean ZMP
@@ -231,6 +245,8 @@ class StateObserver:
             self.reset(y[0], y[1], y[2])
             return self._s.copy()
         pred = self.F @ self._s + np.outer(self.G, np.asarray(zmp_velocity, dtype=float))
+        if acceleration is not None:
+            pred += np.outer(self.G_a, np.asarray(acceleration, dtype=float))
         self._s = pred + self.K @ (y - pred[:3])
         return self._s.copy()
 
@@ -257,3 +273,15 @@ def _state_observer_matrices(eta: float, dt: float, params: StateObserverParams)
     P = sla.solve_discrete_are(F.T, H.T, Q, Rm)
     K = P @ H.T @ np.linalg.inv(H @ P @ H.T + Rm)
     return F, G, H, K
+
+
+@lru_cache(maxsize=32)
+def _acceleration_input(eta: float, dt: float) -> np.ndarray:
+    """Exact zero-order-hold input column of a known CoM acceleration in the model of
+    :class:`StateObserver` (it enters like ``w``, Eq. (9))."""
+    A = np.array([[0.0, 1.0, 0.0, 0.0], [eta**2, 0.0, -(eta**2), 1.0],
+                  [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    M = np.zeros((5, 5))
+    M[:4, :4] = A
+    M[1, 4] = 1.0
+    return sla.expm(M * dt)[:4, 4]

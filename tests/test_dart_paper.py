@@ -108,12 +108,10 @@ def _pooled_correlation(controller: str) -> float:
     return float(np.corrcoef(np.concatenate(w), np.concatenate(w_hat))[0, 1])
 
 
-@pytest.mark.xfail(strict=True, reason="measured: pooled correlation 0.47 (robust; nominal "
-                   "0.62) over the 5 seeds: the runs fall after 3.5-4.1 s, on the first "
-                   "ramps, and the swing leg swings w_hat by about 0.5 m/s^2 at each step "
-                   "(robots/README.md, 'Why it falls on the ramps')")
 def test_observer_follows_the_slope_disturbance():
     """Done-when item: w_hat on the ramps follows the true slope disturbance on x
-    (correlation >= 0.6), pooled over the 5 course seeds of the map.  Not met (xfail,
-    strict: it fails the suite as soon as it holds, so that the claim gets updated)."""
+    (correlation >= 0.6), pooled over the 5 course seeds of the map, for both controllers
+    (measured with the defaults: robust 0.92, nominal 0.82; with the earlier LIP-only
+    observer 0.47 and 0.62: robots/README.md, "Observer options on the ramps")."""
     assert _pooled_correlation("robust") >= 0.6
+    assert _pooled_correlation("nominal") >= 0.6

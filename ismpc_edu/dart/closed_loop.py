@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ismpc_edu.dart.blind_walker import BlindWalker
+from ismpc_edu.dart.centroidal import MomentumSensor, lip_residual
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.sensing import NoisySensors, SensorNoise
 from ismpc_edu.dart.walker import PUSH_POINTS, DartWalker
@@ -215,6 +216,12 @@ class DartClosedLoop:
         self.sensors = NoisySensors(noise, seed=opt.noise_seed if opt.noise_seed is not None
                                     else seed)
         self.source = opt.midrange_source or scenario.midrange_source
+        # observer_model="whole_body": the measured acceleration the LIP leaves out
+        self._momentum = (MomentumSensor(self.walker.skel)
+                          if opt.observer_model == "whole_body" else None)
+        self._lip_input: tuple[float, np.ndarray] | None = None
+        self._momentum_prev = (self._momentum.angular_momentum()
+                               if self._momentum is not None else None)
         self._zdot = np.zeros(2)
         c0 = self.plan.zmp_centre(0.0)
         self._state = np.array([c0, [0.0, 0.0], c0])
@@ -312,7 +319,12 @@ class DartClosedLoop:
         self._com_world_rec[k] = self._com_world
         # what the sensors give (noisy), and the observer's estimate from it
         com_m, vel_m, zmp_m = self.sensors.measure(com, vel, zmp)
-        est = self.observer.update(com_m[:2], vel_m[:2], zmp_m[:2], self._zdot)
+        residual = None
+        if self._lip_input is not None:  # over the last tick (centroidal.lip_residual)
+            residual = lip_residual(com_m, zmp_m, self._lip_input[0], self._lip_input[1],
+                                    self.mass, self.gait.eta)
+        est = self.observer.update(com_m[:2], vel_m[:2], zmp_m[:2], self._zdot,
+                                   acceleration=residual)
         w_hat = est[3].copy()
         if self.source == "observer":
             w_m = w_hat
@@ -345,6 +357,8 @@ class DartClosedLoop:
             self.observer.shift(moved[0])
         self._state = nxt
         com_p, vel_p, zmp_p = self.walker.in_plan(tick)
+        if self._momentum is not None:
+            self._measure_momentum(tick)
         self._com, self._vel, self._com_world = com_p, vel_p, tick.com
         if zmp_p is not None:
             self._zmp = zmp_p
@@ -367,6 +381,16 @@ class DartClosedLoop:
                         w=w_true, w_hat=w_hat, w_m=np.asarray(w_m, dtype=float),
                         feasible=out.feasible, force=force, pushes=tuple(pushes), output=out,
                         fell=tick.fell)
+
+    def _measure_momentum(self, tick) -> None:
+        """Normal contact force (mean over the tick) and ``L_dot`` over the tick in the
+        support frame, noisy (for :func:`~ismpc_edu.dart.centroidal.lip_residual`)."""
+        rot = self.walker.frame.rotation
+        normal = float(rot[:, 2] @ np.asarray(tick.measurement.total_force, dtype=float))
+        f_n, ang = self.sensors.measure_momentum(normal, self._momentum.angular_momentum())
+        rate = rot.T @ (ang - self._momentum_prev) / self.dt
+        self._momentum_prev = ang
+        self._lip_input = (f_n, rate)
 
     def _feedback_state(self, est: np.ndarray, com_m: np.ndarray, vel_m: np.ndarray,
                         zmp_m: np.ndarray) -> np.ndarray:

@@ -68,6 +68,7 @@ DART_NPZ_KEYS = ("slope_under_com", "frame_pitch", "com_world", "mpc_state", "co
 
 FEEDBACKS = ("estimate", "blend", "measured", "model")
 WHOLEBODY = ("admittance", "stiff")
+OBSERVER_MODELS = ("lip", "whole_body")
 
 
 @dataclass(frozen=True)
@@ -108,6 +109,14 @@ class DartOptions:
         Seed of the noise (None: the scenario seed).
     observer : StateObserverParams or None
         Observer noise intensities (default: :class:`~ismpc_edu.observer.StateObserverParams`).
+    observer_model : str
+        ``"whole_body"`` (default): the acceleration the LIP leaves out, measured on the
+        robot (normal contact force, CoM height, centroidal angular momentum:
+        :mod:`ismpc_edu.dart.centroidal`), is a known input of the observer, so ``w_hat``
+        estimates the external part (push, slope).  ``"lip"``: the observer's model is
+        the LIP (9), so ``w_hat`` estimates all that the LIP does not explain (the swing
+        leg's reaction included: about +-0.5 m/s^2 at each step).  Measured outcomes in
+        ``robots/README.md`` ("Observer options on the ramps").
     record_joints : bool
         Keep joint positions and velocities in ``result.extra["q"]`` / ``["dq"]``.
     stop_on_fall : bool
@@ -131,6 +140,7 @@ class DartOptions:
     sensor_noise: SensorNoise | None = SensorNoise()
     noise_seed: int | None = None
     observer: StateObserverParams | None = None
+    observer_model: str = "whole_body"
     record_joints: bool = True
     stop_on_fall: bool = True
     walker: str = "blind"
@@ -148,6 +158,9 @@ class DartOptions:
         if len(self.blend_gains) != 3 or not all(0.0 <= g <= 1.0 for g in self.blend_gains):
             raise ParameterError(f"blend_gains must be 3 numbers in [0, 1], "
                                  f"got {self.blend_gains!r}")
+        if self.observer_model not in OBSERVER_MODELS:
+            raise ParameterError(f"observer_model must be one of {OBSERVER_MODELS}, "
+                                 f"got {self.observer_model!r}")
         if self.walker not in ("blind", "terrain"):
             raise ParameterError(f"walker must be 'blind' or 'terrain', got {self.walker!r}")
         check_range("swing_height", self.swing_height, 0.0, 0.2, unit="m")
