@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ismpc_edu.dart.blind_walker import BlindOptions
 from ismpc_edu.dart.centroidal import MomentumSensor, lip_residual
 from ismpc_edu.dart.closed_loop import DartClosedLoop
 from ismpc_edu.dart.model import load_nao
@@ -79,7 +80,9 @@ def test_lip_residual_closes_newton_euler_on_the_walking_robot():
     assert np.all(rms_wb < 0.01)  # measured 0.002-0.003 m/s^2 (LIP alone: 0.16-0.44)
 
 
-def test_whole_body_observer_option_and_noise_are_validated():
+def test_whole_body_observer_and_ridge_options_are_validated():
+    with pytest.raises(ParameterError, match="ridge_side"):
+        BlindOptions(ridge_side="shorter")
     with pytest.raises(ParameterError, match="observer_model"):
         DartOptions(observer_model="centroidal")
     with pytest.raises(ParameterError, match="normal_force"):

@@ -36,7 +36,8 @@ closed loop.  It never calls the terrain (only the fall detector, the referee, d
   load), the held pose takes the sole's measured pitch, so that the frame (and ``w``)
   sees the slope and the ankle servo does not fight the ground.  Two further options are
   off by default (measured in robots/README.md): ``carry_reference`` re-expresses the
-  CoM reference when the frame moves, ``ridge`` turns a sole resting on a convex kink.
+  CoM reference when the frame moves, ``ridge`` turns a sole resting on a convex kink
+  (onto its longer part, or with ``ridge_side="capture"`` towards the capture point).
 """
 
 from __future__ import annotations
@@ -108,6 +109,13 @@ class BlindOptions:
         default; measured effect in robots/README.md.
     ridge_width : float
         Largest x range of the contact points of a sole on a ridge, m.
+    ridge_side : str
+        Which part of a sole on a ridge goes down: ``"longer"`` (the longer part) or
+        ``"capture"`` (the part towards the measured capture point ``x_c + xdot_c /
+        eta`` of the whole body, where the ZMP has to go).
+    ridge_stance : bool
+        Judge the ridge through the whole stance, not only in the ``flatten_window``
+        after the touch-down.
     """
 
     touchdown_force: float = 3.0
@@ -123,6 +131,15 @@ class BlindOptions:
     carry_reference: bool = False
     ridge: bool = False
     ridge_width: float = 0.005
+    ridge_side: str = "longer"
+    ridge_stance: bool = False
+
+    def __post_init__(self) -> None:
+        if self.ridge_side not in ("longer", "capture"):
+            from ismpc_edu.exceptions import ParameterError
+
+            raise ParameterError(f"ridge_side must be 'longer' or 'capture', "
+                                 f"got {self.ridge_side!r}")
 
 
 class BlindWalker(DartWalker):
@@ -318,12 +335,18 @@ class BlindWalker(DartWalker):
         on_toe = seen[0] > toe - opt.edge_margin
         # a ridge is judged on this tick's points (a foot that first touched with a
         # wider patch may roll onto the ridge)
-        on_ridge = (opt.ridge and in_window and fz > 0.0 and x1 - x0 < opt.ridge_width
+        ridge_time = opt.ridge_stance or (t - self._landed_at[side] < opt.flatten_window)
+        on_ridge = (opt.ridge and ridge_time and opt.flatten_rate > 0.0 and fz > 0.0
+                    and x1 - x0 < opt.ridge_width
                     and x0 > heel + opt.edge_margin and x1 < toe - opt.edge_margin)
         if on_ridge or (self._uneven[side] and in_window and (on_heel or on_toe)):
-            if on_ridge:  # the longer part of the sole goes down
+            if on_ridge:  # the longer part of the sole (or the capture point's) goes down
                 line = 0.5 * (x0 + x1)
-                sign = 1.0 if line < SOLE_OFFSET_X else -1.0
+                if opt.ridge_side == "capture":
+                    ahead = self._capture_point_in_sole(side) > line
+                else:
+                    ahead = line < SOLE_OFFSET_X
+                sign = 1.0 if ahead else -1.0
             else:
                 line = heel if on_heel else toe
                 sign = 1.0 if on_heel else -1.0
@@ -337,6 +360,14 @@ class BlindWalker(DartWalker):
             omega = axis * sign * opt.flatten_rate
             self._seen[side] = [np.inf, -np.inf, 0]
         return FootTarget(st.position, st.rotation, angular_velocity=omega)
+
+    def _capture_point_in_sole(self, side: str) -> float:
+        """x of the measured capture point ``c + cdot / eta`` in ``side``'s sole frame."""
+        tf = self._sole[side].getWorldTransform()
+        r, o = np.asarray(tf.rotation()), np.asarray(tf.translation())
+        eta = np.sqrt(self.physics.gravity / self.height)
+        xu = np.asarray(self.skel.getCOM()) + np.asarray(self.skel.getCOMLinearVelocity()) / eta
+        return float((xu - o) @ r[:, 0])
 
     @property
     def sole_length(self) -> float:
