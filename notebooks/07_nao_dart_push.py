@@ -107,11 +107,12 @@ pass_rates(push_table)
 # %% [markdown]
 # **What the full body shows** (the committed 162-run table): nominal IS-MPC walked 9 of
 # 81 runs, exactly the 0 N ones: it falls at every force from 1 N, at every onset and
-# point. Robust IS-MPC walked 53 of 81: every cell up to 3 N, up to 7 N at the pelvis,
-# 4-6 N at the whole-body CoM, 3-4 N at the torso's CoM (9 cm higher, whose moment
-# shifts the ZMP 35 % more). At the paper's 3.69 N the paper's outcome holds: nominal
-# falls, robust walks. One cell is not monotonic (CoM, mid double support: falls at 2 N,
-# walks at 3-4 N): near the edge the outcome is sensitive.
+# point. Robust IS-MPC walked 67 of 81 (53 with the earlier LIP-only observer, see
+# notebook 08): every cell up to 3 N, up to 7-8 N at the pelvis and at the whole-body
+# CoM, 3-5 N at the torso's CoM (9 cm higher, whose moment shifts the ZMP 35 % more). At
+# the paper's 3.69 N the paper's outcome holds: nominal falls, robust walks. Two cells
+# are not monotonic (torso's CoM, mid single and mid double support: falls at 4 N, walks
+# at 5 N): near the edge the outcome is sensitive.
 #
 # ## A certified configuration
 #

@@ -101,27 +101,32 @@ pass_rates(ramps_table)
 
 # %% [markdown]
 # **What the full body shows** (the committed table): both controllers fall on all 5
-# courses, nominal at 2.8-3.9 s, robust at 3.5-4.1 s, on the first ramps. The paper
+# courses, nominal at 2.9-3.4 s, robust at 3.4-4.5 s, on the first ramps. The paper
 # reports that nominal fails and robust walks; with a walker that does not read the
 # terrain and IS-MPC closed on the measured robot, robust IS-MPC does not walk these
 # ramps either. (The earlier open loop, whose walker read the terrain and whose MPC never
 # saw the robot, walked them with both controllers: the slope never reached the
 # controller.)
 #
-# **Why it falls** (measured, `robots/README.md`, "Why it falls on the ramps"). On flat
-# ground the same blind walker walks 10 s with both controllers. On a zigzag of constant
-# slope, robust IS-MPC used to fall from 0.25° on: a sole that landed was held at the
-# pitch it had been commanded (the support plane's), DART laid it flat on the ramp, the
-# ankle servo fought the ground and the support frame never learned the slope. Holding
-# each landed sole at its measured pitch once it lies flat (foot orientation by contact,
-# now the default) lets robust walk 0.5° for 10 s; it falls from 0.58°. At the course's
-# 1.5-1.6° it still falls, even when IS-MPC is told the true $w$ (oracle $w_m$): soles
-# loaded only at one heel on the upslopes, or landed across the kink at the top of a
-# downslope (half the sole in the air). That is the whole-body and contact layer, not the
-# gait generator. The observer's $\hat w$ follows the slope on average (-0.23 against
-# -0.20 m/s² on an upslope) but swings by about ±0.5 m/s² at each step (the swing leg),
-# so it correlates with the slope's $w$ by 0.47 pooled over the 5 seeds (robust; 0.62
-# nominal), short of the 0.6 the issue asks for robust.
+# **The observer sees the slope.** The LIP leaves out what the full body does: the swing
+# leg's angular momentum, and a normal contact force that is not exactly $m g$. The
+# robot measures both (force sensors under the soles; the centroidal angular momentum
+# from its joint encoders and mass model), and the observer takes the acceleration they
+# account for as a known input (`ismpc_edu/dart/centroidal.py`). Its $\hat w$ then
+# correlates with the slope's $w$ by 0.92 pooled over the 5 seeds (robust; nominal 0.82;
+# the plain LIP observer, which the swing leg swung by about ±0.5 m/s² at each step,
+# gave 0.47 and 0.62). The price is a slower estimate: 63 % of a step of $w$ after
+# 0.09 s. On the push it helps robust IS-MPC: 67 of the 81 push cells walked (53 before).
+#
+# **Why it still falls** (measured, `robots/README.md`, "Why it falls on the ramps" and
+# "Contact on slopes"). On flat ground the same blind walker walks 10 s with both
+# controllers. At the course's 1.5-1.6° it falls even when IS-MPC is told the true $w$
+# (oracle $w_m$). A 0.14 m sole on 0.2 m ramps lies across a kink 7 times in 10, a convex
+# one (the top of a ramp) about 1 time in 3: there only half of the sole touches, and no
+# ankle compliance can lay it flat (turning the longer half, or the half towards the
+# capture point, down was tried: no change). Meanwhile IS-MPC plans with $w_m = 0$ (as
+# in the paper) and the CoM drifts from the fixed footstep plan: 2 cm behind it on an
+# upslope, 5 cm ahead on a downslope, until the capture point leaves the sole.
 #
 # ## Exercise 8.1 — the disturbance of a slope
 #
