@@ -100,9 +100,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     else:
         from .dart.simulate_dart import DartOptions, run_dart_scenario
 
+        if args.preset == "certified":  # its loop options belong to the certificate
+            from .certification import certified_dart_options
+
+            options = certified_dart_options(sets.midrange_source)
+        else:
+            options = DartOptions(midrange_source=sets.midrange_source)
         kw = dict(gait=gait, robust=robust, duration=args.duration, seed=args.seed,
-                  solver=args.solver, progress=not args.json,
-                  options=DartOptions(midrange_source=sets.midrange_source),
+                  solver=args.solver, progress=not args.json, options=options,
                   scenario_options=_dart_scenario_options(sets.scenario))
         if args.html:
             from .viz.dart_recording import record_dart_scenario
@@ -134,6 +139,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             + (f" and {len(res.events)} infeasibility events" if args.save.endswith(".json")
                else ""))
     data = res.summary()
+    if "infeasibility" in res.extra:  # why each infeasible QP was (ismpc_edu.dart.infeasibility)
+        data["infeasibility"] = res.extra["infeasibility"]
     if args.events and args.json:
         data["events"] = [{"t": ev.t, "axis": ev.axis, "reason": ev.reason}
                           for ev in res.events[:20]]

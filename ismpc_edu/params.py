@@ -19,9 +19,11 @@ Presets
     legs its CoM is only ~0.298 m above the soles, so 0.33 m is unreachable; we walk
     with bent knees at 0.26 m.
 ``certified``
-    ``nao_dart`` with the control horizon for which Eq. (20) and the exact lower bounds of
-    (22)/(23) hold for both of the paper's disturbances (``ismpc_edu.certification``):
-    T_c = 0.25 s (C = 5), T_p = 1.25 s, r = 0.0951 m/s (issue 10's exact bound).
+    ``nao_dart`` re-solved every ``delta = control_dt = 0.01`` s with T_c = 0.15 s
+    (C = 15), T_p = 1.15 s: with the loop options of
+    :func:`ismpc_edu.certification.certified_dart_options`, Eq. (20) and the exact
+    lower bounds of (22)/(23) hold for the band of disturbance measured in DART
+    (``ismpc_edu.certification``).
 """
 
 from __future__ import annotations
@@ -268,16 +270,17 @@ PRESETS: dict[str, Preset] = {
         "Consistent with robots/nao: CoM at 0.26 m with bent knees (0.298 m with straight "
         "legs), shorter steps; other values as in the paper.",
     ),
-    # found by ismpc_edu.certification.certified_gait(): the longest T_c (multiple of
-    # delta = 0.05 s) for which one r satisfies Eq. (20) and the exact (22) and (23)
+    # ismpc_edu.certification: the controller re-solved every delta (the recursion of
+    # Props. 1-2 is proven only then), T_c with the largest tolerable band whose first
+    # QP is feasible; r from the band measured in DART (share/certification_measured.json)
     "certified": Preset(
         "certified",
-        GaitParams(com_height=0.26, step_length=0.04, step_width=0.10,
-                   control_horizon=0.25, preview_horizon=1.25),
-        "nao_dart with T_c 0.25 s (C = 5), T_p 1.25 s: Eq. (20) and the exact Props. 1-2 "
-        "hold for both paper disturbances with r = 0.0951 m/s (r_min 0.0951 push, 0.0881 "
-        "ramps, r_max 0.1); use ismpc_edu.certification.certified_robust for r.",
-        extra={"r": 0.0951},
+        GaitParams(com_height=0.26, step_length=0.04, step_width=0.10, delta=0.01,
+                   control_horizon=0.15, preview_horizon=1.15, control_dt=0.01),
+        "nao_dart with delta = control_dt = 0.01 s (100 Hz), T_c 0.15 s (C = 15), "
+        "T_p 1.15 s; with the certified loop options (w_m rate-limited, blend 0.02) "
+        "Eq. (20) and the exact Props. 1-2 hold for the band measured in DART; use "
+        "ismpc_edu.certification.certified_robust for r.",
     ),
 }
 

@@ -1,4 +1,5 @@
-"""Issue 9's evidence: certified configuration, pass/fail maps, figures, npz, correlation."""
+"""Issue 9's evidence: pass/fail maps, figures, npz, correlation (the certified
+configuration: tests/test_certification_dart.py)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ismpc_edu.certification import certified_gait, certified_robust, certify
 from ismpc_edu.cli import main
 from ismpc_edu.dart.maps import (
     PUSH_FORCES_N,
@@ -20,41 +20,8 @@ from ismpc_edu.dart.maps import (
     ramps_map_spec,
 )
 from ismpc_edu.dart.simulate_dart import run_dart_scenario
-from ismpc_edu.params import PRESETS, preset
 
 pytestmark = pytest.mark.dart
-
-
-def test_certified_preset_satisfies_eq20_and_the_exact_props():
-    row = certify(preset("certified"))
-    assert row.both_ok and row.push_ok and row.ramps_ok
-    assert row.r_min_push <= row.r <= row.r_max and row.r_min_ramps <= row.r
-    assert row.r == pytest.approx(PRESETS["certified"].extra["r"], abs=1e-4)
-    # the paper's T_c = 1 s cannot: r_min (exact) is above d / (2 T_c) = 0.025
-    paper = certify(preset("nao_dart"))
-    assert not paper.push_ok and not paper.ramps_ok and paper.r_max == pytest.approx(0.025)
-    # and 0.25 s is the longest control horizon that can (delta = 0.05 s)
-    g, best = certified_gait()
-    assert g == preset("certified") and best == row
-    assert not certify(preset("certified").replace(control_horizon=0.3)).both_ok
-
-
-def test_certified_robust_uses_the_certified_slope():
-    rp = certified_robust("ramps", preset("certified"))
-    assert rp.r == pytest.approx(certify(preset("certified")).r)
-    assert rp.proposition == 2 and rp.delta_max == pytest.approx(0.28)
-
-
-def test_dart_disturbance_is_not_in_the_class_of_the_certificate():
-    """Why the certified robust run still has infeasible QPs in DART: the certificate holds
-    for disturbances of the class (11)-(12) with Delta^max = 0.08 around w_m, and the
-    robot's w - w_m leaves that band (the estimate lags the push; the swing leg adds
-    unmodelled dynamics)."""
-    g = preset("certified")
-    res = run_dart_scenario("push", "robust", gait=g, robust=certified_robust("push", g),
-                            duration=4.0)
-    assert res.summary()["infeasible_steps"] > 0
-    assert np.max(np.abs(res.w[:, 1] - res.w_m[:, 1])) > 0.08
 
 
 def test_pass_fail_maps_are_committed_and_complete():

@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ismpc_edu.dart.blind_walker import BlindWalker
+from ismpc_edu.dart.infeasibility import diagnose
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.sensing import NoisySensors, SensorNoise
 from ismpc_edu.dart.walker import PUSH_POINTS, DartWalker
@@ -225,6 +226,9 @@ class DartClosedLoop:
         n = self.n_ticks
         self._rec = {k: np.full((n, 2), np.nan) for k in (*SERIES, "com_ref", "zmp_ref")}
         self._mpc_state = np.full((n, 3, 2), np.nan)
+        self._next_state = np.full((n, 3, 2), np.nan)
+        self._model_next = np.full((n, 3, 2), np.nan)
+        self._frame_origin = np.full((n, 3), np.nan)
         self._estimate = np.full((n, 4, 2), np.nan)
         self._com_z = np.full(n, np.nan)
         self._com_world_rec = np.full((n, 3), np.nan)
@@ -316,6 +320,9 @@ class DartClosedLoop:
         w_hat = est[3].copy()
         if self.source == "observer":
             w_m = w_hat
+            if opt.midrange_rate is not None and k > 0:  # Eq. (12) with a known jump
+                last = self._rec["w_m"][k - 1]
+                w_m = last + np.clip(w_hat - last, -opt.midrange_rate, opt.midrange_rate)
         elif self.source == "oracle":
             w_m = w_true.copy()
         else:
@@ -325,6 +332,8 @@ class DartClosedLoop:
         nxt = self._reference(state, out, w_m, w_hat)
         self._zdot = out.zmp_velocity
         self._mpc_state[k] = state
+        # the prediction model's own successor, Eq. (16) (for the infeasibility diagnosis)
+        self._model_next[k] = self.controller.integrate_model(state, out.zmp_velocity, w_m)
         self._estimate[k] = est
         record_tick(rec, k, com[:2], vel[:2], zmp[:2], out, w_true, w_hat, w_m)
         rec["com_ref"][k] = state[0]
@@ -344,6 +353,8 @@ class DartClosedLoop:
             nxt[1] += moved[1]
             self.observer.shift(moved[0])
         self._state = nxt
+        self._next_state[k] = nxt  # the model/reference state the next tick starts from
+        self._frame_origin[k] = self.walker.frame.origin
         com_p, vel_p, zmp_p = self.walker.in_plan(tick)
         self._com, self._vel, self._com_world = com_p, vel_p, tick.com
         if zmp_p is not None:
@@ -387,8 +398,9 @@ class DartClosedLoop:
         ``state`` over one tick with the first ZMP velocity and the acceleration the
         whole-body layer lets the CoM take (``DartOptions.wholebody``)."""
         if self.options.wholebody == "admittance":
+            w = w_m if self.options.reference_w == "w_m" else w_hat
             return self.controller.model.step(state, out.zmp_velocity,
-                                              np.asarray(w_hat, dtype=float))
+                                              np.asarray(w, dtype=float))
         # "stiff": the prediction model itself, Eq. (16) with w_m (robust) or Eq. (4)
         return self.controller.integrate_model(state, out.zmp_velocity, w_m)
 
@@ -433,7 +445,10 @@ class DartClosedLoop:
             "collision_detector": self.options.physics.collision_detector,
             "midrange_source": self.source,
             "feedback": self.options.feedback, "wholebody": self.options.wholebody,
-            "mpc_state": self._mpc_state[sl].copy(), "estimate": self._estimate[sl].copy(),
+            "mpc_state": self._mpc_state[sl].copy(),
+            "next_state": self._next_state[sl].copy(),
+            "model_next": self._model_next[sl].copy(),
+            "frame_origin": self._frame_origin[sl].copy(), "estimate": self._estimate[sl].copy(),
             "com_ref": rec["com_ref"], "zmp_ref": rec["zmp_ref"],
             "com_z": self._com_z[sl].copy(), "force": self._force[sl].copy(),
             "com_world": self._com_world_rec[sl].copy(),
@@ -451,10 +466,13 @@ class DartClosedLoop:
                          joint_names=[skel.getDof(i).getName()
                                       for i in range(skel.getNumDofs())])
         keep = ("com_ref", "zmp_ref")
-        return SimulationResult(
+        res = SimulationResult(
             label=self.label, plant="dart", gait=self.gait, plan=self.plan, t=t_arr,
             feasible=self._feas[sl].copy(), events=list(self.controller.events),
             other_events=list(self._other_events), wall_s=self._wall,
             diverged_at=self._diverged_at, extra=extra,
             **{k: v for k, v in rec.items() if k not in keep},
         )
+        if self.done:  # why each infeasible QP was infeasible (ismpc_edu.dart.infeasibility)
+            res.extra["infeasibility"] = diagnose(res, self.controller).summary()
+        return res

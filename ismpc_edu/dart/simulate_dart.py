@@ -120,6 +120,15 @@ class DartOptions:
     blind : BlindOptions or None
         Touch-down, compliance and frame settings of the blind walker (default
         :class:`~ismpc_edu.dart.blind_walker.BlindOptions`).
+    midrange_rate : float or None
+        Largest change of ``w_m`` per control tick, m/s^2 (None: no limit).  With it,
+        ``w_m^k = w_m^{k-1} + clip(w_hat^k - w_m^{k-1}, -midrange_rate, midrange_rate)``:
+        the mid-range of Eq. (11) then obeys (12) with a known jump bound, which the
+        certified configuration (:mod:`ismpc_edu.certification`) counts in its r.
+    reference_w : str
+        The disturbance the ``"admittance"`` reference integrates: ``"w_hat"`` (default,
+        the observer's estimate) or ``"w_m"`` (the mid-range IS-MPC is given, so that the
+        model carried to the next tick sees no ``w_hat - w_m``).
     """
 
     physics: PhysicsOptions = PhysicsOptions()
@@ -135,8 +144,15 @@ class DartOptions:
     stop_on_fall: bool = True
     walker: str = "blind"
     blind: BlindOptions | None = None
+    midrange_rate: float | None = None
+    reference_w: str = "w_hat"
 
     def __post_init__(self) -> None:
+        if self.reference_w not in ("w_hat", "w_m"):
+            raise ParameterError(f"reference_w must be 'w_hat' or 'w_m', "
+                                 f"got {self.reference_w!r}")
+        if self.midrange_rate is not None:
+            check_range("midrange_rate", self.midrange_rate, 0.0, 100.0, unit="m/s^2")
         if self.midrange_source is not None and self.midrange_source not in MIDRANGE_SOURCES:
             raise ParameterError(f"midrange_source must be one of {MIDRANGE_SOURCES}, "
                                  f"got {self.midrange_source!r}")
