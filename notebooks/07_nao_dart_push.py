@@ -115,28 +115,58 @@ pass_rates(push_table)
 #
 # ## A certified configuration
 #
-# With the paper's $T_c = 1$ s, no $r$ satisfies Eq. (20) and the exact (22) for NAO's
-# $d = 0.05$ m. `ismpc_edu.certification` searches $T_c$ and $\delta$: the longest
-# control horizon for which one $r$ certifies both paper disturbances is
-# $T_c = 0.25$ s ($C = 5$, preset `certified`).
+# Props. 1-2 promise 0 infeasible QPs when the disturbance the controller sees stays in
+# the class (11)-(12). `ismpc_edu.dart.infeasibility` says why each QP of a run was
+# infeasible: between two ticks the margin of $x_u$ in the region (21) changes by four
+# exact terms, the model's own step (16), the reference the loop carries, the
+# measurement kick, and the change of $w_m$. On the earlier certified preset
+# ($T_c = 0.25$ s on the 0.05 s grid, solved at 100 Hz, $w_m = \hat w$) every one of
+# the 140 onsets of the push run was a jump of $w_m$: $\hat w$ moves by 0.10 m/s² per
+# tick (median), up to 0.45, while (12) allows 0.08 per $\delta$. And at 100 Hz on a
+# 0.05 s grid the recursion itself is not proven (the model's own step left the region
+# at 3 ticks).
+#
+# The certified preset is designed as the theorem needs: the QP is re-solved every
+# $\delta$ ($\delta$ = control period = 0.01 s, $T_c = 0.15$ s), $w_m$ follows
+# $\hat w$ at most 1 m/s³ (so (12) holds with a known jump, counted separately from the
+# band), the reference integrates that $w_m$, the measurement blend is 0.02 per tick,
+# and $\Delta^{max}$ is the band the loop was **measured** to inject (push and ramps,
+# 8 runs) times 1.2. Then $r = 0.97\,d/(2T_c)$ satisfies (20) and the exact (22)/(23).
 
 # %%
-from ismpc_edu.certification import certify, satisfiability_map
-from ismpc_edu.params import preset
+from ismpc_edu.certification import certified_gait
+from ismpc_edu.viz.certification_map import plot_certification_map
 
-print("paper's T_c: ", certify(preset("nao_dart")))
-print("certified:   ", certify(preset("certified")))
-ok_rows = [r for r in satisfiability_map(preset("nao_dart"), delta_max_values=(0.08, 0.28))
-           if r["both_ok"]]
-print("satisfiable (T_c, delta, Delta^max):",
-      sorted({(r["control_horizon"], r["delta"], r["delta_max"]) for r in ok_rows})[:12])
+gait, cert = certified_gait()
+print(cert)
+fig_cert = plot_certification_map(other_band=("ramps band, blend 0.1", 0.92))
 
 # %% [markdown]
-# Measured in DART with `--preset certified` (10 s): the robust push walks, with 507
-# infeasible QPs (not 0), the nominal falls at 3.34 s. The certificate holds for
-# disturbances of the class (11)-(12) with $\Delta^{max} = 0.08$ around $w_m$; on the robot
-# $w - w_m$ leaves that band (the estimate lags the push onset, the swing leg adds
-# dynamics the LIP ignores), so the guarantee does not cover what DART does.
+# The map: for each $\delta$ the largest band any $r \le d/(2T_c)$ can absorb. The
+# star is the certified preset (its ramps band, measured x 1.2, 0.49 m/s², under the
+# 0.55 the setting tolerates). With the default blend 0.1 the loop injects up to
+# 0.92 m/s² on the ramps: above every setting of the map (at most 0.61), so with that
+# loop no setting can be certified. Now the certified run in DART (shortened in CI):
+
+# %%
+if ok:
+    from ismpc_edu.certification import certified_dart_options, certified_robust
+    from ismpc_edu.dart.simulate_dart import run_dart_scenario
+
+    cert_run = run_dart_scenario("push", "robust", gait=gait,
+                                 robust=certified_robust("push", gait),
+                                 duration=3.0 if TEST_MODE else 10.0,
+                                 options=certified_dart_options())
+    s = cert_run.summary()
+    print({k: s[k] for k in ("infeasible_steps", "fell", "steps_completed")},
+          cert_run.extra["infeasibility"])
+
+# %% [markdown]
+# Measured (10 s, `ismpc-edu simulate --plant dart --scenario push|ramps --controller
+# robust --preset certified --json`): **0 infeasible QPs** on the push and on the ramps
+# (both walk the 10 s, 18 steps); over seeds 0-2 (push) and the 5 course seeds (ramps)
+# too (`python -m ismpc_edu.certification`). The band is the largest measured one, not a
+# proven bound on the robot: the certificate is exact given that band.
 
 # %% [markdown]
 # ## Exercise 7.1 — the push force

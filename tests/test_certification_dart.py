@@ -46,13 +46,9 @@ def _margin(res, k, j, side):
     return (res.region_upper[k, j] - xu) if side == "upper" else (xu - res.region_lower[k, j])
 
 
-def test_diagnosis_splits_the_margin_change_exactly(earlier_push):
-    """The four terms of each event add up to the change of x_u's margin between the
-    ticks (recomputed here from the region IS-MPC recorded), and the w_m term is exactly
-    -+(w_m^k - w_m^{k-1}) / eta^2."""
-    loop, res = earlier_push
-    rep = diagnose(res, loop.controller)
-    assert rep.events and rep.onsets
+def _check_sums(res, rep, midrange=True):
+    """Each event: deficit = -margin, the terms add up to the margin change, the w_m term
+    is -+(w_m^k - w_m^{k-1}) / eta^2 (0 for nominal IS-MPC, which has no w_m)."""
     eta2 = res.gait.eta ** 2
     checked = 0
     for e in rep.events:
@@ -63,14 +59,30 @@ def test_diagnosis_splits_the_margin_change_exactly(earlier_push):
             continue
         before = _margin(res, k - 1, j, e.side)
         assert sum(e.terms.values()) == pytest.approx(now - before, abs=1e-9)
-        dw = res.w_m[k, j] - res.w_m[k - 1, j]
+        dw = (res.w_m[k, j] - res.w_m[k - 1, j]) if midrange else 0.0
         assert e.terms["midrange"] == pytest.approx((-dw if e.side == "upper" else dw) / eta2,
                                                     abs=1e-12)
         checked += 1
     assert checked >= 10
+
+
+def test_diagnosis_splits_the_margin_change_exactly(earlier_push):
+    """The four terms of each event add up to the change of x_u's margin between the
+    ticks (recomputed here from the region IS-MPC recorded), and the w_m term is exactly
+    -+(w_m^k - w_m^{k-1}) / eta^2."""
+    loop, res = earlier_push
+    rep = diagnose(res, loop.controller)
+    assert rep.events and rep.onsets
+    _check_sums(res, rep)
     # with w_m = w_hat every onset of this setting is a jump of w_m (cause (b))
     assert {e.cause for e in rep.onsets} == {"midrange"}
     assert rep.summary()["by_cause_letter"] == {"b": len(rep.onsets)}
+    # nominal IS-MPC (no w_m in its QP) under the certified gait: same exact split
+    g = preset("certified")
+    nominal = DartClosedLoop("push", "nominal", gait=g, duration=4.0,
+                             options=certified_dart_options())
+    res_n = nominal.run()
+    _check_sums(res_n, diagnose(res_n, nominal.controller), midrange=False)
 
 
 def test_the_recursion_fails_at_100_hz_on_the_0_05_s_grid(earlier_push):

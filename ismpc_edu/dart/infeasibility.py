@@ -182,11 +182,16 @@ def margins(builder: HorizonBuilder, t: float, states: np.ndarray, w_m: np.ndarr
     return out
 
 
-def _stage_margins(result, builder: HorizonBuilder, k: int) -> np.ndarray:
+def _midrange(result, controller) -> np.ndarray:
+    """The w_m the QPs used: the recorded one, or 0 for nominal IS-MPC (Eq. (7))."""
+    return result.w_m if controller.use_midrange else np.zeros_like(result.w_m)
+
+
+def _stage_margins(result, builder: HorizonBuilder, k: int, wm: np.ndarray) -> np.ndarray:
     """Margins (5 stages, 2 sides, 2 axes) at tick k: previous fed state (on the region of
     k-1), model successor, carried state, fed state with w_m^{k-1}, fed state with w_m^k."""
     ex = result.extra
-    fed, wm = ex["mpc_state"], result.w_m
+    fed = ex["mpc_state"]
     prev = margins(builder, float(result.t[k - 1]), fed[k - 1:k], wm[k - 1:k])[0]
     st = np.stack([ex["model_next"][k - 1], ex["next_state"][k - 1], fed[k], fed[k]])
     ws = np.stack([wm[k - 1], wm[k - 1], wm[k - 1], wm[k]])
@@ -201,12 +206,13 @@ def diagnose(result, controller) -> InfeasibilityReport:
     ex = result.extra
     origin = ex.get("frame_origin")
     feas = result.feasible
+    wm = _midrange(result, controller)
     dm = float(controller.robust.delta_max) if controller.robust is not None else 0.0
     events = []
     for k in np.flatnonzero(~feas.all(axis=1)):
         now = margins(builder, float(result.t[k]), ex["mpc_state"][k:k + 1],
-                      result.w_m[k:k + 1])[0]
-        stages = _stage_margins(result, builder, k) if k > 0 else None
+                      wm[k:k + 1])[0]
+        stages = _stage_margins(result, builder, k, wm) if k > 0 else None
         moved = bool(k > 0 and origin is not None
                      and np.any(origin[k] != origin[k - 1]))
         for j in np.flatnonzero(~feas[k]):
@@ -221,7 +227,7 @@ def diagnose(result, controller) -> InfeasibilityReport:
                 cause = min(terms, key=terms.get)
                 if cause == "kick" and moved:
                     cause = "frame"
-            band = float(abs(result.w[k, j] - result.w_m[k, j]))
+            band = float(abs(result.w[k, j] - wm[k, j]))
             events.append(InfeasibilityCause(
                 t=float(result.t[k]), axis="xy"[j], side=("upper", "lower")[side],
                 deficit=float(-now[side, j]), onset=onset,
@@ -251,15 +257,16 @@ def seen_disturbance(result, controller) -> dict[str, np.ndarray]:
     band = np.full((n, 2), np.nan)
     model = np.full((n, 2), np.nan)
     ok = result.feasible
+    wm = _midrange(result, controller)
     for k in range(1, n):
         if not np.all(np.isfinite(result.extra["mpc_state"][k])):
             continue
-        m = _stage_margins(result, builder, k)
+        m = _stage_margins(result, builder, k, wm)
         loss = -(m[3] - m[1])  # reference + kick, per side and axis
         for j in (0, 1):
             if ok[k - 1, j]:
                 band[k, j] = max(loss[0, j], loss[1, j], 0.0) / per
                 model[k, j] = min(m[1, 0, j], m[1, 1, j])
     jump = np.full((n, 2), np.nan)
-    jump[1:] = np.abs(np.diff(result.w_m, axis=0))
+    jump[1:] = np.abs(np.diff(wm, axis=0))
     return {"band": band, "jump": jump, "model": model}
