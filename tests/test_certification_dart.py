@@ -150,3 +150,15 @@ def test_the_map_bounds_the_band_any_nao_setting_tolerates():
     mine = [r for r in rows if r["control_horizon"] == g.control_horizon
             and r["delta"] == g.delta]
     assert mine and mine[0]["band_tolerable"] >= cert.delta_ramps
+
+
+def test_the_loop_options_of_the_certificate_are_validated():
+    from ismpc_edu.dart.simulate_dart import DartOptions
+    from ismpc_edu.exceptions import ParameterError
+
+    with pytest.raises(ParameterError, match="midrange_rate"):
+        DartOptions(midrange_rate=-0.01)
+    with pytest.raises(ParameterError, match="reference_w"):
+        DartOptions(reference_w="w")
+    opt = certified_dart_options("oracle")
+    assert opt.midrange_source == "oracle" and opt.reference_w == "w_m"
