@@ -42,6 +42,11 @@ The later ticks of a run of infeasible ticks are ``carried``: the fallback state
 come back into the region (their terms are recorded too). ``|w - w_m| > Delta^max`` (the
 true disturbance outside the band of Eq. (11), cause (c)) is recorded per event: the true
 ``w`` reaches the controller only through the kick, so it is a flag, not a term.
+:meth:`InfeasibilityReport.summary` also counts the onsets by letter: (a) kick, (b)
+midrange, (d) first QP, (e) frame, (f) model or reference (neither is a disturbance of the
+class: the recursion itself, or the loop carrying a state the QP did not plan).
+
+Measured on the DART runs: ``robots/README.md``, "Certified configuration".
 """
 
 from __future__ import annotations
