@@ -6,7 +6,7 @@ Three facts fix the design (measured with :mod:`ismpc_edu.dart.infeasibility`):
 1. **The theorem needs the controller re-solved every delta.** The recursion (A6) of
    ``docs/theorem_derivation.md`` shifts the plan by one sample; at ``control_dt < delta``
    no sufficient condition is proven. The certified gait has ``control_dt = delta``
-   (0.01 s: the paper's 100 Hz).
+   (0.01 s: the paper's 100 Hz), T_c = 0.15 s (:func:`select_certified_gait`).
 2. **Props. 1-2 hold for a fixed class (11)-(12).** Between two ticks the margin of x_u
    loses (i) the change of ``w_m`` (cause (b), Eq. (12)) and (ii) what the loop adds to
    the model's own successor (the reference and the measurement kick, causes (a)/(f)).
@@ -54,7 +54,7 @@ __all__ = ["PAPER_DISTURBANCES", "MIDRANGE_RATE", "BLEND_GAIN", "MARGIN", "R_FRA
            "CertificationRow", "certify", "gamma_split", "r_min_split",
            "MeasuredCertificate", "certify_measured", "satisfiability_map",
            "certified_gait", "certified_robust", "certified_dart_options", "measure",
-           "load_measured", "MEASURED_PATH", "first_qp_feasible"]
+           "load_measured", "MEASURED_PATH", "first_qp_feasible", "select_certified_gait"]
 
 #: (name, Delta^max (m/s^2), proposition) of the paper's two disturbances (Sect. IV)
 PAPER_DISTURBANCES = (("push", 0.08, 1), ("ramps", 0.28, 2))
@@ -273,6 +273,24 @@ def satisfiability_map(gait: GaitParams, control_horizons=None, deltas=(0.01, 0.
 def load_measured(path: Path | str = MEASURED_PATH) -> dict:
     """The committed measurement of :func:`measure`."""
     return json.loads(Path(path).read_text(encoding="utf-8"))
+
+
+def select_certified_gait(base: GaitParams | None = None,
+                          deltas=(0.01, 0.02, 0.025, 0.05, 0.1)) -> GaitParams:
+    """How the ``certified`` preset's (T_c, delta) were chosen: re-solved every delta,
+    the setting with the largest tolerable band (:func:`satisfiability_map`,
+    ``band_tolerable``) whose first QP is feasible with ``r = R_FRACTION d/(2 T_c)``
+    (T_c = 0.1 s, delta = 0.01 s tolerates more, 0.61 m/s^2, but its first QP is not)."""
+    from .params import preset
+
+    base = base or preset("nao_dart")
+    rows = satisfiability_map(base, deltas=deltas, delta_max_values=(0.08,),
+                              control_horizons=np.round(np.arange(0.1, 0.51, 0.05), 10))
+    for row in sorted(rows, key=lambda r: -r["band_tolerable"]):
+        g = _with(base, row["control_horizon"], row["delta"])
+        if first_qp_feasible(g, R_FRACTION * row["r_max"]):
+            return g
+    raise ValueError("no setting has a feasible first QP")
 
 
 def certified_gait() -> tuple[GaitParams, MeasuredCertificate]:

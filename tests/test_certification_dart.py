@@ -13,10 +13,12 @@ from ismpc_edu.certification import (
     certified_dart_options,
     certified_gait,
     certified_robust,
+    certify,
     certify_measured,
     gamma_split,
     load_measured,
     satisfiability_map,
+    select_certified_gait,
 )
 from ismpc_edu.cli import main
 from ismpc_edu.dart.closed_loop import DartClosedLoop
@@ -143,9 +145,13 @@ def test_the_certificate_holds_for_the_measured_band():
 
 def test_the_map_bounds_the_band_any_nao_setting_tolerates():
     """Over T_c 0.1-1 s and delta 0.01-0.1 s (re-solved every delta), no setting tolerates
-    a band above 0.62 m/s^2 on d = 0.05 m; the certified one is inside the map."""
+    a band above 0.62 m/s^2 on d = 0.05 m; the certified one is inside the map and is the
+    one the selection rule gives; the paper's T_c = 1 s has no r for (22) or (23)."""
     rows = satisfiability_map(preset("nao_dart"), delta_max_values=(0.08, 0.28))
     assert max(r["band_tolerable"] for r in rows) < 0.62
+    assert select_certified_gait() == preset("certified")
+    paper = certify(preset("nao_dart"))
+    assert not paper.push_ok and not paper.ramps_ok and not paper.control_rate_ok
     g, cert = certified_gait()
     mine = [r for r in rows if r["control_horizon"] == g.control_horizon
             and r["delta"] == g.delta]
