@@ -119,7 +119,7 @@ def test_every_formula_of_the_course_converts():
                                        ).render(cell.source)
                 assert "$" not in out, f"{path.name}: TeX left in {out[:300]}"
     assert log.failed == [], log.failed[:3]
-    assert log.converted > 250  # 285 formulas in notebooks 00-09
+    assert log.converted > 250  # 294 formulas in notebooks 00-09 (after main of 04:20 UTC)
 
 
 def test_nothing_is_fetched_from_outside(site):
