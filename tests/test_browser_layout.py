@@ -11,7 +11,8 @@ dashboard at 1280 x 720 and checks that
 
 The directory listing (``voila/tree``, in both its lab and classic forms) and Voila's 404
 page are checked for requests too: Voila's own page frame links Font Awesome from
-cdn.jsdelivr.net, ismpc_edu's ``ismpc-offline/page.html`` replaces it.
+cdn.jsdelivr.net; ismpc_edu's ``ismpc-offline/page.html`` replaces it (it extends Voila's own frame
+with that link filtered out, written by ``./dev setup``).
 
 Screenshots go to ``$ISMPC_SCREENSHOTS`` when set.
 """
