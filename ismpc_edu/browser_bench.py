@@ -18,6 +18,15 @@ every slider of the dashboard:
 For notebook 04 (restriction) the MeshCat view's update is also timed (the last change
 of its received-commands counter), reported as ``lip3d.<slider>``.
 
+Every dashboard is measured with each figure mechanism of ``modes`` (``"canvas"``: the
+data-only :class:`~ismpc_edu.viz.live_figure.LiveFigure`, the default; ``"ipympl"``:
+blitted PNG frames), one after the other in the same run, so that they are compared on
+the same machine state. The first mode gives ``slider_ms`` and ``drag_settle_ms``; every
+mode is in ``by_mode``. ``breakdown_ms`` splits a key press (medians, from the page's
+WebSocket traffic): ``to_kernel`` (key -> the slider's message leaves the page),
+``kernel_and_wire`` (-> the last message received before the figure's last repaint:
+compute, rendering/encoding in the kernel, transport) and ``front_end`` (-> that repaint).
+
 It is a benchmark (numbers to read, on a machine whose load is reported beside them),
 not a test.
 """
@@ -54,13 +63,17 @@ DRAGGED = {"restriction": ("delta_max", "r"), "lip": ("x_z",), "disturbance": ("
 #: instrumentation installed in the page before any of JupyterLab's scripts
 PAGE_HOOKS = r"""
 (() => {
-  const B = window.__bench = {draws: [], keys: [], downs: [], ups: [], html: [], d3: []};
+  const B = window.__bench = {draws: [], frames: [], keys: [], downs: [], ups: [],
+                              html: [], d3: []};
   const draw = CanvasRenderingContext2D.prototype.drawImage;
   CanvasRenderingContext2D.prototype.drawImage = function (...args) {
     const out = draw.apply(this, args);
     const c = this.canvas;
     if (c && c.isConnected && c.closest && c.closest('.bench-dashboard')) {
-      B.draws.push(performance.now());
+      const now = performance.now();
+      B.draws.push(now);
+      // a whole frame (not a legend's pixels put back over the lines by LiveFigure)
+      if (args.length <= 5) B.frames.push(now);
     }
     return out;
   };
@@ -72,6 +85,17 @@ PAGE_HOOKS = r"""
     }
   }, true);
   document.addEventListener('keydown', () => B.keys.push(performance.now()), true);
+  // the kernel connection's traffic (for the breakdown of a key press)
+  B.sent = []; B.recv = [];
+  const Send = WebSocket.prototype.send;
+  WebSocket.prototype.send = function (...args) {
+    B.sent.push(performance.now());
+    if (!this.__benchHooked) {
+      this.__benchHooked = true;
+      this.addEventListener('message', () => B.recv.push(performance.now()));
+    }
+    return Send.apply(this, args);
+  };
   document.addEventListener('pointerdown', () => B.downs.push(performance.now()), true);
   document.addEventListener('pointerup', () => B.ups.push(performance.now()), true);
   const watch = () => {
@@ -110,19 +134,25 @@ async ([kind, quiet, timeout]) => {
   }
   const last = (xs) => { const a = after(xs); return a.length ? a.at(-1) - ref : null; };
   const down = B.downs.length ? B.downs.at(-1) : ref;
+  const lastDraw = after(B.draws).at(-1);
+  const sent = after(B.sent)[0];
+  const recv = lastDraw === undefined ? [] : after(B.recv).filter((t) => t <= lastDraw);
   return {draw: last(B.draws), html: last(B.html), d3: last(B.d3),
-          n_draws: after(B.draws).length,
+          sent: sent === undefined ? null : sent - ref,
+          recv: recv.length ? recv.at(-1) - ref : null,
+          n_draws: after(B.frames).length,
           n_during: [...B.draws, ...B.html].filter((t) => t > down && t <= ref).length};
 }
 """
 
 
-def _notebook(module: str, cls: str, args: str, backend: str = "ipympl") -> dict[str, Any]:
+def _notebook(module: str, cls: str, args: str, mode: str = "canvas") -> dict[str, Any]:
     import nbformat
 
-    magic = "%matplotlib widget" if backend == "ipympl" else "%matplotlib inline"
-    code = f"""{magic}
+    code = f"""%matplotlib widget
 import ipywidgets as W
+import ismpc_edu.widgets.base as _base
+_base.FIGURE_MODE = {mode!r}
 from ismpc_edu.widgets.{module} import {cls}
 dash = {cls}({args})
 for _name, _w in vars(dash).items():
@@ -135,6 +165,11 @@ dash.widget"""
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
                                  "language": "python"}
     return nb
+
+
+def _median(values: list[float]) -> float | None:
+    vals = [v for v in values if v is not None]
+    return round(statistics.median(vals), 1) if vals else None
 
 
 def _stats(values: list[float]) -> dict[str, Any]:
@@ -158,9 +193,10 @@ class BrowserBench:
     quiet_ms: float = 350.0
     timeout_ms: float = 6000.0
     viewport: tuple[int, int] = (1600, 1000)
-    backend: str = "ipympl"
+    modes: tuple[str, ...] = ("canvas", "ipympl")
     raw: dict[str, list[float]] = field(default_factory=dict)
     frames: dict[str, list[int]] = field(default_factory=dict)
+    parts: dict[str, dict[str, list[float]]] = field(default_factory=dict)
 
     def run(self) -> dict[str, Any]:
         from .browser_session import chromium, jupyter_server
@@ -171,41 +207,63 @@ class BrowserBench:
 
             raise ParameterError(f"dashboards must be among {sorted(DASHBOARDS)}, "
                                  f"got {sorted(unknown)}")
+        from .widgets.base import FIGURE_MODES
+
+        if not self.modes or set(self.modes) - set(FIGURE_MODES):
+            from .exceptions import ParameterError
+
+            raise ParameterError(f"modes must be among {list(FIGURE_MODES)}, "
+                                 f"got {list(self.modes)}")
         import nbformat
 
         load0 = os.getloadavg()
         t_start = time.perf_counter()
-        slider_ms: dict[str, list[float]] = {}
-        drag_ms: dict[str, list[float]] = {}
+        per_mode: dict[str, dict[str, Any]] = {}
         notes: dict[str, str] = {}
         with tempfile.TemporaryDirectory(prefix="ismpc-bench-") as tmp:
             root = Path(tmp) / "nb"
             root.mkdir()
-            for name in self.dashboards:
-                nbformat.write(_notebook(*DASHBOARDS[name], backend=self.backend),
-                               root / f"bench_{name}.ipynb")
+            for mode in self.modes:
+                for name in self.dashboards:
+                    nbformat.write(_notebook(*DASHBOARDS[name], mode=mode),
+                                   root / f"bench_{name}_{mode}.ipynb")
             with jupyter_server(root, "lab") as server, chromium() as browser:
                 for name in self.dashboards:
-                    print(f"[bench --browser] {name}", file=sys.stderr, flush=True)
-                    page = browser.new_page(viewport={"width": self.viewport[0],
-                                                      "height": self.viewport[1]})
-                    try:
-                        notes.update(self._measure(page, server, name, slider_ms, drag_ms))
-                    except Exception as exc:  # noqa: BLE001 - reported, the others still run
-                        shot = Path(tempfile.gettempdir()) / f"ismpc-bench-{name}-failed.png"
-                        with contextlib.suppress(Exception):
-                            page.screenshot(path=str(shot))
-                        notes[name] = (f"failed: {type(exc).__name__}: {str(exc)[:200]} "
-                                       f"(screenshot {shot})")
-                    finally:
-                        page.close()
-                        server.shutdown_kernels()
-        self.raw = {**{f"press:{k}": v for k, v in slider_ms.items()},
-                    **{f"drag:{k}": v for k, v in drag_ms.items()}}
+                    # the modes one after the other per dashboard: same machine state
+                    for mode in self.modes:
+                        slider_ms, drag_ms = per_mode.setdefault(mode, ({}, {}))
+                        print(f"[bench --browser] {name} ({mode})", file=sys.stderr,
+                              flush=True)
+                        page = browser.new_page(viewport={"width": self.viewport[0],
+                                                          "height": self.viewport[1]})
+                        try:
+                            notes.update(self._measure(page, server, name, mode, slider_ms,
+                                                       drag_ms))
+                        except Exception as exc:  # noqa: BLE001 - reported, others run
+                            shot = (Path(tempfile.gettempdir())
+                                    / f"ismpc-bench-{name}-{mode}-failed.png")
+                            with contextlib.suppress(Exception):
+                                page.screenshot(path=str(shot))
+                            notes[f"{name} ({mode})"] = (
+                                f"failed: {type(exc).__name__}: {str(exc)[:200]} "
+                                f"(screenshot {shot})")
+                        finally:
+                            page.close()
+                            server.shutdown_kernels()
+        first = self.modes[0]
+        slider_ms, drag_ms = per_mode.get(first, ({}, {}))
+        self.raw = {f"{kind}:{m}:{k}": v for m, (sl, dr) in per_mode.items()
+                    for kind, d in (("press", sl), ("drag", dr)) for k, v in d.items()}
         return {
-            "front_end": f"JupyterLab, figures by {self.backend}, Debian chromium (headless)",
+            "front_end": f"JupyterLab, figures by {first!r} (LiveFigure when 'canvas'), "
+                         "Debian chromium (headless)",
             "slider_ms": {k: _stats(v) for k, v in slider_ms.items()},
             "drag_settle_ms": {k: _stats(v) for k, v in drag_ms.items()},
+            "by_mode": {m: {"slider_ms": {k: _stats(v) for k, v in sl.items()},
+                            "drag_settle_ms": {k: _stats(v) for k, v in dr.items()}}
+                        for m, (sl, dr) in per_mode.items()},
+            "breakdown_ms": {k: {part: _median(v) for part, v in parts.items()}
+                             for k, parts in self.parts.items()},
             # figure repaints per key press (1 = one frame per update, nothing redrawn twice)
             "frames_per_press": {k: statistics.median(v) for k, v in self.frames.items()},
             "presses_per_slider": self.presses,
@@ -217,13 +275,14 @@ class BrowserBench:
             "notes": notes,
         }
 
-    def _measure(self, page: Any, server: Any, name: str, slider_ms: dict[str, list[float]],
+    def _measure(self, page: Any, server: Any, name: str, mode: str,
+                 slider_ms: dict[str, list[float]],
                  drag_ms: dict[str, list[float]]) -> dict[str, str]:
         """Open the dashboard's notebook, run it, press and drag its sliders."""
         from .browser_session import run_all_cells
 
         page.add_init_script(PAGE_HOOKS)
-        page.goto(server.page(f"lab/tree/bench_{name}.ipynb?reset"))
+        page.goto(server.page(f"lab/tree/bench_{name}_{mode}.ipynb?reset"))
         run_all_cells(page)
         page.wait_for_selector(".bench-dashboard", timeout=60_000)
         page.wait_for_timeout(3000)  # the first frames, the resent full frame
@@ -243,7 +302,13 @@ class BrowserBench:
                 out = page.evaluate(SETTLE, ["key", self.quiet_ms, self.timeout_ms])
                 fig = out["draw"] if out["draw"] is not None else out["html"]
                 slider_ms.setdefault(f"{name}.{sl}", []).append(fig)
-                self.frames.setdefault(f"{name}.{sl}", []).append(out["n_draws"])
+                self.frames.setdefault(f"{mode}:{name}.{sl}", []).append(out["n_draws"])
+                if out["draw"] is not None and out["sent"] is not None \
+                        and out["recv"] is not None:
+                    parts = self.parts.setdefault(f"{mode}:{name}.{sl}", {})
+                    parts.setdefault("to_kernel", []).append(out["sent"])
+                    parts.setdefault("kernel_and_wire", []).append(out["recv"] - out["sent"])
+                    parts.setdefault("front_end", []).append(out["draw"] - out["recv"])
                 if out["d3"] is not None:
                     slider_ms.setdefault(f"lip3d.{sl}", []).append(out["d3"])
             if sl in DRAGGED.get(name, ()):

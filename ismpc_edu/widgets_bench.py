@@ -7,7 +7,9 @@ update: the closed loop is re-simulated and the restriction, bounds and region
 recomputed (``compute``), the existing artists are moved (``draw``), and the moving
 artists are blitted onto the cached background (``redraw``). The PNG encoding that the
 non-ipympl fallback adds is measured apart (ipympl encodes a diff image in the same way
-when the front end asks for the frame).
+when the front end asks for the frame). ``frame_ms`` is what the default live figure
+(:class:`~ismpc_edu.viz.live_figure.LiveFigure`, ``FIGURE_MODE = "canvas"``) costs per
+update instead of blit + PNG: the moving lines converted to pixel arrays.
 
 This is the kernel's share only; what a student sees (slider -> redrawn figure in the
 browser) is measured by ``ismpc-edu bench --browser`` (:mod:`ismpc_edu.browser_bench`).
@@ -29,20 +31,27 @@ def bench_widget_update(n: int = 15, duration: float = 5.0) -> dict[str, Any]:
     -------
     dict
         ``median_ms`` (compute + draw + blit), ``compute_ms``, ``draw_ms``, ``blit_ms``,
-        ``png_ms`` (encoding of the whole frame), ``full_render_ms`` (a full Agg redraw, as
+        ``png_ms`` (encoding of the whole frame), ``frame_ms`` (the live figure's lines
+        as arrays, instead of blit + PNG), ``full_render_ms`` (a full Agg redraw, as
         after a resize), ``n`` and the dashboard name.
     """
     import matplotlib
 
+    from .viz.live_figure import line_frame
+    from .widgets import base
     from .widgets.base import png_bytes
     from .widgets.restriction_dashboard import RestrictionDashboard
 
     if "ipympl" in matplotlib.get_backend().lower():  # pragma: no cover - inside a kernel
         matplotlib.use("Agg")
-    dash = RestrictionDashboard(duration=duration, show_3d=False)
+    mode, base.FIGURE_MODE = base.FIGURE_MODE, "image"  # the blitting path, on Agg
+    try:
+        dash = RestrictionDashboard(duration=duration, show_3d=False)
+    finally:
+        base.FIGURE_MODE = mode
     pane = dash.pane
     values = np.linspace(0.005, 0.06, n)
-    compute, draw, blit, png, total = [], [], [], [], []
+    compute, draw, blit, png, total, frame = [], [], [], [], [], []
     for v in values:
         dash._held += 1  # move the slider without triggering its own update
         dash.delta_max.value = float(v)
@@ -64,6 +73,8 @@ def bench_widget_update(n: int = 15, duration: float = 5.0) -> dict[str, Any]:
         t3 = time.perf_counter()
         png_bytes(np.asarray(canvas.buffer_rgba()))
         t4 = time.perf_counter()
+        line_frame(pane.animated, pane.fig)
+        frame.append((time.perf_counter() - t4) * 1e3)
         compute.append((t1 - t0) * 1e3)
         draw.append((t2 - t1) * 1e3)
         blit.append((t3 - t2) * 1e3)
@@ -84,6 +95,7 @@ def bench_widget_update(n: int = 15, duration: float = 5.0) -> dict[str, Any]:
         "draw_ms": med(draw),
         "blit_ms": med(blit),
         "png_ms": med(png),
+        "frame_ms": med(frame),
         "full_render_ms": med(full),
         "within_100ms": med(total) <= 100.0,
     }

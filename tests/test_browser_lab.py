@@ -2,7 +2,8 @@
 
 JupyterLab is started headless on a free port with a token, in a temporary copy of the
 notebooks; chromium opens notebook 04, runs all cells, moves the Delta^max slider and
-checks that the ipympl figure changed (pixels) together with the status text, and that
+checks that the live figure (LiveFigure: a canvas drawn from the data the kernel sends)
+changed (pixels) together with the status text, and that
 the live MeshCat view (the anywidget) rendered a WebGL canvas and received commands.
 """
 
@@ -33,13 +34,13 @@ def lab(tmp_path_factory):
 
 
 def _figure_png(page) -> bytes:
-    canvas = page.locator(".jupyter-matplotlib-figure canvas").first
+    canvas = page.locator(".ismpc-live-figure-canvas").first
     return canvas.screenshot()
 
 
-#: number of drawn (non-white, opaque) pixels in the ipympl figure's canvas
+#: number of drawn (non-white, opaque) pixels in the live figure's canvas
 INK = """() => {
-  const c = document.querySelector('.jupyter-matplotlib-canvas-div canvas');
+  const c = document.querySelector('.ismpc-live-figure-canvas');
   if (!c || !c.width || !c.height) return 0;
   const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
   let n = 0;
@@ -58,8 +59,8 @@ def test_notebook_04_in_jupyterlab(lab, browser):
     run_all_cells(page)  # wait for the kernel, then Run > Run All Cells (retried)
     # the last code cell prints the second scenario once everything above ran
     page.wait_for_selector("text=Delta^max = 0.02, r =", timeout=180_000)
-    page.wait_for_selector(".jupyter-matplotlib-figure canvas", timeout=60_000)
-    # the figure is drawn: axes, lines, text (a 1040 x 656 canvas)
+    page.wait_for_selector(".ismpc-live-figure-canvas", timeout=60_000)
+    # the figure is drawn: axes, lines, text (an 840 x 560 canvas)
     page.wait_for_function(f"({INK})() > 20000", timeout=60_000)
     page.wait_for_timeout(1000)  # let the last frame arrive
     before = _figure_png(page)

@@ -63,12 +63,12 @@ def test_dashboard_fits_a_projector_offline(voila, browser, name):
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.goto(voila.page(f"voila/render/{name}.ipynb"), timeout=120_000)
-    canvas = page.locator(".jupyter-matplotlib-canvas-div canvas").first
+    canvas = page.locator(".ismpc-live-figure-canvas").first
     canvas.wait_for(timeout=120_000)
-    page.wait_for_function(
-        "() => { const c = document.querySelector('.jupyter-matplotlib-canvas-div canvas');"
-        " return c && c.width > 100; }", timeout=60_000)
-    page.wait_for_timeout(2500)  # the first frame and the full frame resent on connect
+    page.wait_for_function(  # the live figure painted its first frame
+        "() => { const c = document.querySelector('.ismpc-live-figure-canvas');"
+        " return c && Number(c.dataset.frames || 0) > 0; }", timeout=60_000)
+    page.wait_for_timeout(1000)
     shot = page.screenshot()
     if os.environ.get("ISMPC_SCREENSHOTS"):
         Path(os.environ["ISMPC_SCREENSHOTS"], f"voila_{name}_1280x720.png").write_bytes(shot)
@@ -86,4 +86,4 @@ def test_dashboard_fits_a_projector_offline(voila, browser, name):
                      and urlparse(u).hostname not in LOCAL})
     assert not remote, f"requests that leave the machine: {remote}"
     assert any(urlparse(u).hostname in LOCAL for u in requests)  # the recorder works
-    assert not [e for e in errors if "matplotlib" in e.lower()], errors
+    assert not [e for e in errors if "matplotlib" in e.lower() or "live_figure" in e], errors

@@ -188,7 +188,8 @@ def test_bench_widget_update():
     from ismpc_edu.widgets_bench import bench_widget_update
 
     out = bench_widget_update(n=4, duration=3.0)
-    for key in ("median_ms", "compute_ms", "draw_ms", "blit_ms", "png_ms", "full_render_ms"):
+    for key in ("median_ms", "compute_ms", "draw_ms", "blit_ms", "png_ms", "frame_ms",
+                "full_render_ms"):
         assert out[key] > 0
     assert out["median_ms"] >= out["compute_ms"]  # per update, total = compute + draw + blit
     assert out["n"] == 4
@@ -348,19 +349,32 @@ def test_infeasible_ticks_stay_off_the_legend_of_panel_c(restriction):
     inside = ((pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1) & (pts[:, 1] >= box.y0 - 8)
               & (pts[:, 1] <= box.y1 + 8))
     assert not inside.any()
-    # the legend's pixels are put back over the moving lines: after a blit they are the
-    # cached background's (drawn under no moving line), though the ZMP/CoM lines run there
+    # the legend's pixels are put back over the moving lines: the live figure is told
+    # the legend's rectangle (the view redraws it from the background after the lines),
+    # and the moving lines it gets do run through that rectangle (the t_k line does)
     d.delta_max.value = 0.085
-    rendered = d.pane.pixels()
-    background = np.asarray(d.pane._background)
-    h = rendered.shape[0]
-    rows = slice(h - int(box.y1) + 2, h - int(box.y0) - 2)
-    cols = slice(int(box.x0) + 2, int(box.x1) - 2)
-    assert np.array_equal(rendered[rows, cols], background[rows, cols])
+    d.t_k.value = 2.0
+    live, h = d.pane.live, d.fig.bbox.height
+    want = [box.x0, h - box.y1, box.width, box.height]
+    assert any(np.allclose(rect, want, atol=0.5) for rect in live.legends)
+    x0, y0, w, hh = want
+    crossing = []
+    for xy in live.line_arrays():
+        if len(xy) < 2:
+            continue
+        s = np.linspace(0.0, 1.0, 40)[:, None, None]  # points along every segment
+        pts = (xy[:-1] + s * (xy[1:] - xy[:-1])).reshape(-1, 2)
+        crossing.append(bool(((pts[:, 0] > x0) & (pts[:, 0] < x0 + w) & (pts[:, 1] > y0)
+                              & (pts[:, 1] < y0 + hh)).any()))
+    assert any(crossing)
+    # ... and the background it is redrawn from holds the legend (ink, not blank)
+    bg = d.pane._background
+    patch = bg[int(y0) + 2:int(y0 + hh) - 2, int(x0) + 2:int(x0 + w) - 2, 0]
+    assert (patch < 128).sum() > 200
     d.pane.legends = []
-    d.pane._legend_pixels = []
-    d.t_k.value = 1.5  # without the legend pass, the moving lines do cover the legend
-    assert not np.array_equal(d.pane.pixels()[rows, cols], background[rows, cols])
+    d.pane.invalidate()
+    d.t_k.value = 1.5  # without the legend pass, nothing is put back over the lines
+    assert live.legends == []
     d.pane.legends = [ax.get_legend() for ax in d.fig.axes if ax.get_legend()]
     d.pane.invalidate()
 

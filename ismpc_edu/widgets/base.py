@@ -3,23 +3,34 @@
 A dashboard is a :class:`Dashboard`: sliders (attributes), a figure whose artists are
 created once, and :meth:`Dashboard.update` which recomputes (``compute``), moves the
 existing artists (``draw``: ``set_data`` on the same ``Line2D`` objects) and asks the
-canvas to redraw. Nothing is re-created, so an update costs one recompute plus one Agg
-render.
+pane to redraw. Nothing is re-created.
 
 Figures
 -------
-With the ipympl backend (``%matplotlib widget``) the figure's canvas *is* an ipywidget
-and is placed in the dashboard; ``draw_idle`` renders in the kernel with Agg and sends
-the image. With any other backend (tests, ``inline``, plain scripts) the figure is a
-bare :class:`matplotlib.figure.Figure` on an Agg canvas, shown through an
-:class:`ipywidgets.Image` whose PNG is refreshed on each update, so dashboards work in
-every front end (and in Voila) either way.
+The figure is always a matplotlib figure (the model: static export, tests and the paper
+figures use it as is). How it reaches the browser is :data:`FIGURE_MODE`:
+
+``"canvas"`` (default)
+    a :class:`~ismpc_edu.viz.live_figure.LiveFigure`: the static part is sent once as a
+    PNG, the moving lines as arrays drawn on an HTML canvas (data, not images; chosen by
+    ``ismpc-edu bench --browser``, which measures it side by side with ipympl);
+``"ipympl"``
+    with the ipympl backend (``%matplotlib widget``), the figure's canvas *is* the
+    widget and moving artists are blitted (each update sends a PNG diff frame);
+``"image"``
+    an :class:`ipywidgets.Image` whose PNG is refreshed on each update.
+
+Dragging a slider never piles up updates: the ipywidgets front end keeps at most one
+change of a model in flight (until the kernel reports that message done) and replaces
+the buffered next change by each newer value, so the kernel computes the value current
+when it is free, never the backlog (``drag_settle_ms`` of ``ismpc-edu bench --browser``).
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
+import os
 import time
 import weakref
 from collections.abc import Iterator
@@ -43,6 +54,25 @@ def using_ipympl() -> bool:
     return "ipympl" in backend or backend == "widget" or "backend_nbagg" in backend
 
 
+#: how dashboard figures reach the browser: "canvas", "ipympl" or "image" (module
+#: docstring); environment variable ``ISMPC_EDU_FIGURES`` sets the default
+FIGURE_MODES = ("canvas", "ipympl", "image")
+FIGURE_MODE = os.environ.get("ISMPC_EDU_FIGURES", "canvas")
+
+
+def figure_mode() -> str:
+    """The mode new figures use: :data:`FIGURE_MODE`; ``"ipympl"`` needs the ipympl
+    backend (``%matplotlib widget``) and becomes ``"image"`` without it."""
+    if FIGURE_MODE not in FIGURE_MODES:
+        from ..exceptions import ParameterError
+
+        raise ParameterError(f"FIGURE_MODE (ISMPC_EDU_FIGURES) must be one of "
+                             f"{FIGURE_MODES}, got {FIGURE_MODE!r}")
+    if FIGURE_MODE == "ipympl" and not using_ipympl():
+        return "image"
+    return FIGURE_MODE
+
+
 def new_figure(figsize: tuple[float, float], nrows: int = 1, ncols: int = 1,
                **subplot_kw: Any):
     """A projector-styled figure and its axes, not displayed by pyplot.
@@ -50,7 +80,7 @@ def new_figure(figsize: tuple[float, float], nrows: int = 1, ncols: int = 1,
     Returns ``(fig, axes)`` with ``axes`` a 2-d array (``squeeze=False``).
     """
     with matplotlib.rc_context(PROJECTOR_STYLE):
-        if using_ipympl():
+        if figure_mode() == "ipympl":
             import matplotlib.pyplot as plt
 
             with plt.ioff():
@@ -75,17 +105,21 @@ PANES: weakref.WeakSet = weakref.WeakSet()
 
 
 class FigurePane:
-    """The displayable side of a figure, with blitting of the artists that move.
+    """The displayable side of a figure; only the artists that move are redrawn.
 
     ``animated`` artists are drawn on top of a cached background (axes, ticks, legends,
-    static lines): an update restores the background, draws the moving artists and
-    blits, which is what keeps a LIP-level update within a blink. A full redraw is done
-    on the first call, after :meth:`invalidate` (e.g. axis limits changed), and whenever
-    the front end asks for one (ipympl calls ``canvas.draw``, whose ``draw_event`` caches
-    the background again).
+    static lines). A full redraw of the background is done on the first call, after
+    :meth:`invalidate` (e.g. axis limits changed), and (ipympl) whenever the front end
+    asks for one.
 
-    With ipympl the canvas *is* the widget (``blit`` sends the changed pixels); otherwise
-    the Agg buffer is encoded as a PNG into an :class:`ipywidgets.Image`.
+    * ``"canvas"`` mode (:data:`FIGURE_MODE`): the background is sent as a PNG to a
+      :class:`~ismpc_edu.viz.live_figure.LiveFigure` when it changes, and each update
+      sends the moving ``Line2D`` artists as pixel arrays; the browser draws them and puts
+      the legends' pixels back on top. Other kinds of moving artist (collections) are
+      drawn into the background, which is then re-rendered on every redraw.
+    * ``"ipympl"``: the canvas *is* the widget, moving artists are blitted (``blit`` sends
+      the changed pixels); ``"image"``: the Agg buffer is encoded as a PNG into an
+      :class:`ipywidgets.Image`.
 
     Parameters
     ----------
@@ -94,20 +128,43 @@ class FigurePane:
     animated : list of matplotlib artists
         Artists changed by updates.
     legends : bool
-        Keep the axes' legends on top of the animated artists (else the moving lines,
-        blitted over the cached background, cover them): their pixels are cached with
-        the background and put back after the moving artists (drawing them again would
-        cost ~25 ms each: mathtext).
+        Keep the axes' legends on top of the animated artists (else the moving lines
+        cover them): their pixels are cached with the background and put back after the
+        moving artists (drawing them again would cost ~25 ms each: mathtext).
     """
 
     def __init__(self, fig, animated: list[Any] | None = None, legends: bool = False) -> None:
+        from matplotlib.lines import Line2D
+
         self.fig = fig
-        self.interactive = isinstance(fig.canvas, widgets.DOMWidget)
-        if self.interactive:
-            self.widget: widgets.Widget = fig.canvas
+        self.mode = "ipympl" if isinstance(fig.canvas, widgets.DOMWidget) else figure_mode()
+        if self.mode == "ipympl" and not isinstance(fig.canvas, widgets.DOMWidget):
+            self.mode = "image"
+        self.interactive = self.mode == "ipympl"
+        self.live = None
+        self.static_image: widgets.Image | None = None
+        animated = list(animated or [])
+        if self.mode == "canvas":
+            from ..viz.live_figure import LiveFigure
+
+            # what the browser cannot draw from data stays in the background
+            self._in_background = [a for a in animated if not isinstance(a, Line2D)]
+            animated = [a for a in animated if isinstance(a, Line2D)]
+            self.live = LiveFigure(on_need_frame=self.redraw,
+                                   width=int(round(fig.bbox.width)),
+                                   height=int(round(fig.bbox.height)))
+            # the static export (course site, nbconvert): a plain image of the whole
+            # figure, filled and shown by snapshot() only
+            self.static_image = widgets.Image(format="png",
+                                              layout=widgets.Layout(display="none"))
+            self.widget: widgets.Widget = widgets.VBox([self.live, self.static_image])
+        elif self.interactive:
+            self._in_background = []
+            self.widget = fig.canvas
         else:
+            self._in_background = []
             self.widget = widgets.Image(format="png")
-        self.animated = list(animated or [])
+        self.animated = animated
         self.legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()] if legends else []
         self._legend_pixels: list[Any] = []
         for a in self.animated:
@@ -145,6 +202,8 @@ class FigurePane:
 
     def _on_draw(self, _event: Any = None) -> None:
         canvas = self.fig.canvas
+        if self.mode == "canvas":
+            return  # the background is the Agg buffer itself, sent by _render_live
         self._background = canvas.copy_from_bbox(self.fig.bbox)
         self._legend_pixels = [canvas.copy_from_bbox(leg.get_window_extent())
                                for leg in self.legends]
@@ -179,8 +238,39 @@ class FigurePane:
         else:
             self._render()
 
+    def _render_live(self) -> None:
+        """Canvas mode: the background PNG when it changed, then the lines as data."""
+        from ..viz.live_figure import line_frame
+
+        live, fig = self.live, self.fig
+        assert live is not None
+        coords, styles = line_frame(self.animated, fig)
+        with live.hold_sync():
+            if self._stale or self._background is None or self._in_background:
+                fig.canvas.draw()  # animated artists are left out of the background
+                rgba = np.asarray(fig.canvas.buffer_rgba())
+                self._background = rgba.copy()
+                live.background = png_bytes(rgba)
+                live.background_id += 1
+                h = fig.bbox.height
+                boxes = []
+                for leg in self.legends:
+                    b = leg.get_window_extent()
+                    boxes.append([float(b.x0), float(h - b.y1), float(b.width),
+                                  float(b.height)])
+                live.legends = boxes
+                self._stale = False
+                self.full_renders += 1
+            live.coords = coords
+            live.styles = styles
+            live.frame += 1
+        self.renders += 1
+
     def _render(self) -> None:
         canvas = self.fig.canvas
+        if self.mode == "canvas":
+            self._render_live()
+            return
         if self._stale or self._background is None:
             canvas.draw()  # fires draw_event -> background cached + animated drawn
             self._stale = False
@@ -197,6 +287,14 @@ class FigurePane:
         """Render the figure in full and publish it (the ipympl canvas's ``_data_url`` or
         the image), also when no front end is connected (an executed notebook's state)."""
         canvas = self.fig.canvas
+        if self.mode == "canvas":
+            self._stale = True
+            self._render_live()
+            assert self.static_image is not None and self.live is not None
+            self.static_image.value = png_bytes(self.pixels())
+            self.static_image.layout.display = None
+            self.live.layout.display = "none"
+            return
         if self.interactive:
             with canvas.hold_sync():
                 canvas._force_full = True
@@ -217,8 +315,27 @@ class FigurePane:
         self.fig.canvas.draw()
 
     def pixels(self) -> np.ndarray:
-        """Copy of the rendered RGBA buffer (for tests)."""
+        """Copy of the rendered RGBA frame (for tests and the static export).
+
+        In canvas mode the browser composes the frame; here the same figure is rendered
+        whole with Agg (moving artists included; the background sent stays cached)."""
+        if self.mode == "canvas":
+            with _animated_off(self.animated):
+                self.fig.canvas.draw()
+                return np.asarray(self.fig.canvas.buffer_rgba()).copy()
         return np.asarray(self.fig.canvas.buffer_rgba()).copy()
+
+
+@contextlib.contextmanager
+def _animated_off(artists: list[Any]) -> Iterator[None]:
+    """Draw ``artists`` in a full render (they are left out while ``animated``)."""
+    for a in artists:
+        a.set_animated(False)
+    try:
+        yield
+    finally:
+        for a in artists:
+            a.set_animated(True)
 
 
 def png_bytes(rgba: np.ndarray) -> bytes:

@@ -1,0 +1,148 @@
+// Live figure of the dashboards (ismpc_edu.viz.live_figure.LiveFigure).
+//
+// The kernel sends the figure's static part once as a PNG (`background`: axes, ticks,
+// labels, legends, static lines; again only when a limit changes) and, on every update,
+// only the moving lines: their vertices in canvas pixels (`coords`, float32 x, y pairs)
+// and their styles (`styles`). This view draws the background, the lines on top, and then
+// the legends' pixels of the background again (`legends`: rectangles), so that no moving
+// line covers a legend.
+
+function f32(view) {
+  if (!view || !view.byteLength) return new Float32Array(0);
+  if (view.byteOffset % 4 === 0) {
+    return new Float32Array(view.buffer, view.byteOffset, view.byteLength / 4);
+  }
+  const copy = new Uint8Array(view.byteLength);
+  copy.set(new Uint8Array(view.buffer, view.byteOffset, view.byteLength));
+  return new Float32Array(copy.buffer);
+}
+
+function marker(ctx, m, x, y, s, st) {
+  // s: marker size in pixels (matplotlib's markersize)
+  ctx.beginPath();
+  switch (m) {
+    case ".": ctx.arc(x, y, s / 4, 0, 2 * Math.PI); break;
+    case "o": ctx.arc(x, y, s / 2, 0, 2 * Math.PI); break;
+    case "|": ctx.moveTo(x, y - s / 2); ctx.lineTo(x, y + s / 2); break;
+    case "_": ctx.moveTo(x - s / 2, y); ctx.lineTo(x + s / 2, y); break;
+    case "+": ctx.moveTo(x, y - s / 2); ctx.lineTo(x, y + s / 2);
+      ctx.moveTo(x - s / 2, y); ctx.lineTo(x + s / 2, y); break;
+    case "x": ctx.moveTo(x - s / 2, y - s / 2); ctx.lineTo(x + s / 2, y + s / 2);
+      ctx.moveTo(x - s / 2, y + s / 2); ctx.lineTo(x + s / 2, y - s / 2); break;
+    case "s": ctx.rect(x - s / 2, y - s / 2, s, s); break;
+    case "^": ctx.moveTo(x, y - s / 2); ctx.lineTo(x + s / 2, y + s / 2);
+      ctx.lineTo(x - s / 2, y + s / 2); ctx.closePath(); break;
+    case "v": ctx.moveTo(x, y + s / 2); ctx.lineTo(x + s / 2, y - s / 2);
+      ctx.lineTo(x - s / 2, y - s / 2); ctx.closePath(); break;
+    case "D": ctx.moveTo(x, y - s / 2); ctx.lineTo(x + s / 2, y);
+      ctx.lineTo(x, y + s / 2); ctx.lineTo(x - s / 2, y); ctx.closePath(); break;
+    default: ctx.arc(x, y, s / 2, 0, 2 * Math.PI);
+  }
+  const filled = !"|_+x".includes(m) && st.mfc;
+  if (filled) { ctx.fillStyle = st.mfc; ctx.fill(); }
+  if (st.mec && st.mew > 0) {
+    ctx.strokeStyle = st.mec; ctx.lineWidth = st.mew; ctx.setLineDash([]); ctx.stroke();
+  }
+}
+
+function drawLine(ctx, xy, st) {
+  const n = st.n, o = 2 * st.o;
+  if (n === 0) return;
+  ctx.save();
+  if (st.clip) { ctx.beginPath(); ctx.rect(...st.clip); ctx.clip(); }
+  ctx.globalAlpha = st.alpha;
+  if (st.lw > 0 && st.c) {
+    ctx.beginPath();
+    let pen = false;
+    for (let i = 0; i < n; i++) {
+      const x = xy[o + 2 * i], y = xy[o + 2 * i + 1];
+      if (!Number.isFinite(x) || !Number.isFinite(y)) { pen = false; continue; }
+      if (pen) ctx.lineTo(x, y); else { ctx.moveTo(x, y); pen = true; }
+    }
+    ctx.strokeStyle = st.c;
+    ctx.lineWidth = st.lw;
+    ctx.lineJoin = "round";
+    ctx.lineCap = st.dash ? "butt" : "square";
+    ctx.setLineDash(st.dash || []);
+    ctx.lineDashOffset = st.dash_offset || 0;
+    ctx.stroke();
+  }
+  if (st.m) {
+    for (let i = 0; i < n; i++) {
+      const x = xy[o + 2 * i], y = xy[o + 2 * i + 1];
+      if (Number.isFinite(x) && Number.isFinite(y)) marker(ctx, st.m, x, y, st.ms, st);
+    }
+  }
+  ctx.restore();
+}
+
+async function decode(view) {
+  if (!view || !view.byteLength) return null;
+  const bytes = new Uint8Array(view.buffer, view.byteOffset, view.byteLength);
+  return await createImageBitmap(new Blob([bytes], { type: "image/png" }));
+}
+
+function render({ model, el }) {
+  const canvas = document.createElement("canvas");
+  canvas.className = "ismpc-live-figure-canvas";
+  el.classList.add("ismpc-live-figure");
+  el.appendChild(canvas);
+  const ctx = canvas.getContext("2d");
+  let bg = null, bgId = -1, loading = null, frames = 0;
+
+  function size() {
+    const w = model.get("width"), h = model.get("height");
+    const dpr = window.devicePixelRatio || 1;
+    if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
+      canvas.width = Math.round(w * dpr);
+      canvas.height = Math.round(h * dpr);
+      canvas.style.width = w + "px";
+      canvas.style.height = h + "px";
+    }
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    return [w, h];
+  }
+
+  function paint() {
+    if (!bg) return;
+    const [w, h] = size();
+    ctx.drawImage(bg, 0, 0, w, h);
+    const xy = f32(model.get("coords"));
+    for (const st of model.get("styles")) drawLine(ctx, xy, st);
+    const sx = bg.width / w, sy = bg.height / h;
+    for (const [x, y, bw, bh] of model.get("legends")) {
+      ctx.drawImage(bg, x * sx, y * sy, bw * sx, bh * sy, x, y, bw, bh);
+    }
+    frames += 1;
+    canvas.dataset.frames = String(frames);
+  }
+
+  async function update() {
+    const want = model.get("background_id");
+    if (want !== bgId) {
+      if (!loading) {
+        loading = (async () => {
+          for (;;) {
+            const id = model.get("background_id");
+            const img = await decode(model.get("background"));
+            if (img) { if (bg && bg.close) bg.close(); bg = img; }
+            bgId = id;
+            if (model.get("background_id") === bgId) break;
+          }
+        })();
+        try { await loading; } finally { loading = null; }
+        paint();
+      }
+      return; // a decode in progress paints when it is done
+    }
+    paint();
+  }
+
+  model.on("change:frame", update);
+  // nothing drawn yet (a dashboard that draws on a button): ask the kernel for a frame
+  if (model.get("frame") === 0) model.send({ type: "need-frame" });
+  update();
+  return () => { model.off("change:frame", update); if (bg && bg.close) bg.close(); };
+}
+
+export default { render };
