@@ -135,3 +135,27 @@ def test_modes(monkeypatch):
     monkeypatch.setattr(base, "FIGURE_MODE", "svg")
     with pytest.raises(ParameterError, match="FIGURE_MODE"):
         base.figure_mode()
+
+
+def test_a_hidpi_view_gets_a_sharper_background_and_an_empty_view_a_frame(monkeypatch):
+    """The view's messages (as the comm delivers them): "need-frame" from a view that
+    found nothing drawn, "pixel-ratio" from a HiDPI screen."""
+    import io
+
+    from PIL import Image
+
+    monkeypatch.setattr(base, "FIGURE_MODE", "canvas")
+    fig, axes = new_figure((4.0, 3.0))
+    line, = axes[0, 0].plot([0, 1], [0, 1])
+    pane = FigurePane(fig, [line])
+    live = pane.live
+    live._handle_custom_msg({"type": "need-frame"}, [])
+    assert live.frame == 1 and live.background_id == 1
+    w, h = Image.open(io.BytesIO(live.background)).size
+    assert (w, h) == (live.width, live.height)
+    coords = live.coords
+    live._handle_custom_msg({"type": "pixel-ratio", "value": 2.0}, [])
+    assert live.pixel_ratio == 2.0 and live.background_id == 2
+    assert Image.open(io.BytesIO(live.background)).size == (2 * w, 2 * h)
+    assert live.coords == coords  # the lines stay in CSS pixels
+    assert fig.dpi == base.DPI and fig.canvas is pane.fig.canvas

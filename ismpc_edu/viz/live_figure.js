@@ -141,6 +141,11 @@ function render({ model, el }) {
   model.on("change:frame", update);
   // nothing drawn yet (a dashboard that draws on a button): ask the kernel for a frame
   if (model.get("frame") === 0) model.send({ type: "need-frame" });
+  // a HiDPI screen: ask for a sharper background (the lines are drawn at any ratio)
+  const dpr = window.devicePixelRatio || 1;
+  if (dpr > 1 && model.get("pixel_ratio") !== Math.min(dpr, 2)) {
+    model.send({ type: "pixel-ratio", value: Math.min(dpr, 2) });
+  }
   update();
   return () => { model.off("change:frame", update); if (bg && bg.close) bg.close(); };
 }

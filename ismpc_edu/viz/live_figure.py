@@ -124,17 +124,28 @@ class LiveFigure(anywidget.AnyWidget):
     coords = traitlets.Bytes(b"").tag(sync=True)
     styles = traitlets.List([]).tag(sync=True)
     frame = traitlets.Int(0).tag(sync=True)
+    #: resolution of the background relative to ``width`` x ``height`` (a HiDPI view
+    #: asks for 2)
+    pixel_ratio = traitlets.Float(1.0).tag(sync=True)
 
-    def __init__(self, on_need_frame: Any = None, **kwargs: Any) -> None:
+    def __init__(self, on_need_frame: Any = None, on_pixel_ratio: Any = None,
+                 **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._on_need_frame = on_need_frame
+        self._on_pixel_ratio = on_pixel_ratio
         self.on_msg(self._handle)
 
     def _handle(self, _widget: Any, content: Any, _buffers: Any) -> None:
-        """A view found no frame yet (the figure was never redrawn): render one."""
-        if (isinstance(content, dict) and content.get("type") == "need-frame"
-                and self.frame == 0 and self._on_need_frame is not None):
+        """A view found no frame yet (render one), or has a HiDPI screen (render the
+        background at its pixel ratio, at most 2)."""
+        if not isinstance(content, dict):
+            return
+        if content.get("type") == "need-frame" and self.frame == 0 and self._on_need_frame:
             self._on_need_frame()
+        elif content.get("type") == "pixel-ratio" and self._on_pixel_ratio:
+            ratio = min(max(float(content.get("value", 1.0)), 1.0), 2.0)
+            if ratio != self.pixel_ratio:
+                self._on_pixel_ratio(ratio)
 
     def line_arrays(self) -> list[np.ndarray]:
         """The lines of the last frame as ``(n, 2)`` pixel arrays (what the view draws)."""

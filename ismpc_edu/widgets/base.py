@@ -151,6 +151,7 @@ class FigurePane:
             self._in_background = [a for a in animated if not isinstance(a, Line2D)]
             animated = [a for a in animated if isinstance(a, Line2D)]
             self.live = LiveFigure(on_need_frame=self.redraw,
+                                   on_pixel_ratio=self._set_pixel_ratio,
                                    width=int(round(fig.bbox.width)),
                                    height=int(round(fig.bbox.height)))
             # the static export (course site, nbconvert): a plain image of the whole
@@ -244,12 +245,13 @@ class FigurePane:
 
         live, fig = self.live, self.fig
         assert live is not None
-        coords, styles = line_frame(self.animated, fig)
         with live.hold_sync():
             if self._stale or self._background is None or self._in_background:
                 fig.canvas.draw()  # animated artists are left out of the background
                 rgba = np.asarray(fig.canvas.buffer_rgba())
                 self._background = rgba.copy()
+                if live.pixel_ratio > 1:  # a HiDPI view: the same figure, more pixels
+                    rgba = self._render_at(fig.dpi * live.pixel_ratio)
                 live.background = png_bytes(rgba)
                 live.background_id += 1
                 h = fig.bbox.height
@@ -261,10 +263,36 @@ class FigurePane:
                 live.legends = boxes
                 self._stale = False
                 self.full_renders += 1
+            # after the background: a full draw applies pending autoscaling, and the
+            # lines must be placed with the limits the background shows
+            coords, styles = line_frame(self.animated, fig)
             live.coords = coords
             live.styles = styles
             live.frame += 1
         self.renders += 1
+
+    def _render_at(self, dpi: float) -> np.ndarray:
+        """The background (animated artists left out) rendered at ``dpi``."""
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        fig = self.fig
+        dpi0 = fig.dpi
+        canvas = fig.canvas
+        try:
+            fig.dpi = dpi
+            agg = FigureCanvasAgg(fig)
+            agg.draw()
+            return np.asarray(agg.buffer_rgba()).copy()
+        finally:
+            fig.dpi = dpi0
+            fig.set_canvas(canvas)
+
+    def _set_pixel_ratio(self, ratio: float) -> None:
+        """A view asked for a background at ``ratio`` x the figure's pixels."""
+        assert self.live is not None
+        self.live.pixel_ratio = ratio
+        self.invalidate()
+        self.redraw()
 
     def _render(self) -> None:
         canvas = self.fig.canvas

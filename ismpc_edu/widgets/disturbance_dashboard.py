@@ -221,7 +221,7 @@ class DisturbanceDashboard(Dashboard):
         self.a_lo.set_data(s.t_class, s.wm_class - dm)
         self.a_hi.set_data(s.t_class, s.wm_class + dm)
         # symmetric, in steps of 0.5: Delta^max and the seed rarely change them (a limit
-        # change costs a full redraw instead of a blit)
+        # change costs a full redraw of the background instead of lines only)
         wabs = max(float(np.max(np.abs(s.w_class))), float(np.max(np.abs(s.wm_class))) + dm,
                    0.1) + 0.05
         set_limits(self.pane, self.axes[0, 0], ylim=nice_limits(-wabs, wabs, 0.5))

@@ -236,7 +236,7 @@ class NominalDashboard(Dashboard):
         self.c_zmp.set_data(res.zmp[:, 0], res.zmp[:, 1])
         self.c_com.set_data(res.com[:, 0], res.com[:, 1])
         # in steps of 0.5 m: a timing slider rarely changes them (a limit change costs a
-        # full redraw instead of a blit)
+        # full redraw of the background instead of lines only)
         x_hi = max(float(np.nanmax(res.com[:, 0])) if res.t.size else 0.0, 0.3) + 0.1
         x_hi = float(np.ceil(x_hi / 0.5) * 0.5)
         set_limits(self.pane, self.axes[1, 0], xlim=(-0.1, x_hi))

@@ -406,7 +406,7 @@ class RestrictionDashboard(Dashboard):
         self.d_band_lo.set_data(t, wm - dm)
         self.d_band_hi.set_data(t, wm + dm)
         # symmetric limits in steps of 0.5: moving Delta^max or w_m rarely changes them
-        # (a limit change costs a full redraw of the figure instead of a blit)
+        # (a limit change re-renders and re-sends the background instead of lines only)
         wabs = max(abs(np.nanmin(res.w[:, AXIS])), abs(np.nanmax(res.w[:, AXIS])),
                    abs(float(self.w_m.value)) + dm) + 0.05
         set_limits(self.pane, self.axes[1, 1], ylim=nice_limits(-wabs, wabs, 0.5))
