@@ -550,6 +550,19 @@ class Dashboard:
         self.timing = UpdateTiming((t1 - t0) * 1e3, (t2 - t1) * 1e3, (t3 - t2) * 1e3)
         self.n_updates += 1
 
+    def summary_of(self, result: Any) -> dict[str, Any]:
+        """``result.summary()``, computed once per result object: moving a slider that
+        re-runs no simulation (t_k, the class member's Delta^max) reuses it."""
+        cache = self.__dict__.setdefault("_summaries", {})
+        hit = cache.get(id(result))
+        if hit is not None and hit[0] is result:
+            return hit[1]
+        if len(cache) >= 4:
+            cache.clear()
+        summ = result.summary()
+        cache[id(result)] = (result, summ)
+        return summ
+
     def _ipython_display_(self) -> None:  # pragma: no cover - needs a front end
         from IPython.display import display
 

@@ -239,7 +239,7 @@ class DisturbanceDashboard(Dashboard):
         w = float(self.w_m.value)
         self.d_r.set_data([w], [s.lean_robust * 1e3])
         self.d_n.set_data([w], [s.lean_nominal * 1e3])
-        sn, sr = n.summary(), r.summary()
+        sn, sr = self.summary_of(n), self.summary_of(r)
         m = s.membership
         self.status.value = html_status([
             ("class member (11)-(12)", "yes" if m.member else

@@ -241,7 +241,7 @@ class NominalDashboard(Dashboard):
         x_hi = float(np.ceil(x_hi / 0.5) * 0.5)
         set_limits(self.pane, self.axes[1, 0], xlim=(-0.1, x_hi))
         set_limits(self.pane, self.axes[1, 1], ylim=(-0.1, x_hi))
-        summ = res.summary()
+        summ = self.summary_of(res)
         self.status.value = html_status([
             ("C = T_c/δ, P = T_p/δ", f"{g.C}, {g.P}", None),
             ("infeasible QPs", f"{s.infeasible_steps} of {res.t.size}",

@@ -412,7 +412,7 @@ class RestrictionDashboard(Dashboard):
         set_limits(self.pane, self.axes[1, 1], ylim=nice_limits(-wabs, wabs, 0.5))
         # status
         b = s.bounds
-        summ = res.summary()
+        summ = self.summary_of(res)
         eq = "22" if b.proposition == 1 else "23"
         self.status.value = html_status([
             (f"r_min (Eq. {eq}, {self.form.value})", f"{b.r_min:.4f} m/s", None),
