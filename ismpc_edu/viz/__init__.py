@@ -14,6 +14,7 @@ _LAZY = {
     "MeshcatScene": "meshcat_scene",
     "SceneState": "meshcat_scene",
     "MeshcatWidget": "meshcat_widget",
+    "LiveFigure": "live_figure",
     "Rect": "meshcat_overlays",
     "TerrainBox": "meshcat_overlays",
     "RecordedRun": "recording",

@@ -1,5 +1,8 @@
 """Notebook dashboards: ipywidgets controls + matplotlib figures updated in place.
 
+The figures reach the browser as :class:`~ismpc_edu.viz.live_figure.LiveFigure` (static
+part once as a PNG, moving lines as arrays; see :mod:`.base` for the other modes).
+
 One module per notebook dashboard; each dashboard is a class with ``.widget`` (the
 ipywidgets container to display), its controls as attributes, ``.update()`` (recompute
 and redraw in place) and attributes holding what was computed last.
