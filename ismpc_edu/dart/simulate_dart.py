@@ -68,6 +68,7 @@ DART_NPZ_KEYS = ("slope_under_com", "frame_pitch", "com_world", "mpc_state", "co
 
 FEEDBACKS = ("estimate", "blend", "measured", "model")
 WHOLEBODY = ("admittance", "stiff")
+OBSERVER_MODELS = ("lip", "whole_body")
 
 
 @dataclass(frozen=True)
@@ -108,6 +109,14 @@ class DartOptions:
         Seed of the noise (None: the scenario seed).
     observer : StateObserverParams or None
         Observer noise intensities (default: :class:`~ismpc_edu.observer.StateObserverParams`).
+    observer_model : str
+        ``"whole_body"`` (default): the acceleration the LIP leaves out, measured on the
+        robot (normal contact force, CoM height, centroidal angular momentum:
+        :mod:`ismpc_edu.dart.centroidal`), is a known input of the observer, so ``w_hat``
+        estimates the external part (push, slope).  ``"lip"``: the observer's model is
+        the LIP (9), so ``w_hat`` estimates all that the LIP does not explain (the swing
+        leg's reaction included: about +-0.5 m/s^2 at each step).  Measured outcomes in
+        ``robots/README.md`` ("Observer options on the ramps").
     record_joints : bool
         Keep joint positions and velocities in ``result.extra["q"]`` / ``["dq"]``.
     stop_on_fall : bool
@@ -120,6 +129,15 @@ class DartOptions:
     blind : BlindOptions or None
         Touch-down, compliance and frame settings of the blind walker (default
         :class:`~ismpc_edu.dart.blind_walker.BlindOptions`).
+    midrange_rate : float or None
+        Largest change of ``w_m`` per control tick, m/s^2 (None: no limit).  With it,
+        ``w_m^k = w_m^{k-1} + clip(w_hat^k - w_m^{k-1}, -midrange_rate, midrange_rate)``:
+        the mid-range of Eq. (11) then obeys (12) with a known jump bound, which the
+        certified configuration (:mod:`ismpc_edu.certification`) counts in its r.
+    reference_w : str
+        The disturbance the ``"admittance"`` reference integrates: ``"w_hat"`` (default,
+        the observer's estimate) or ``"w_m"`` (the mid-range IS-MPC is given, so that the
+        model carried to the next tick sees no ``w_hat - w_m``).
     """
 
     physics: PhysicsOptions = PhysicsOptions()
@@ -131,12 +149,20 @@ class DartOptions:
     sensor_noise: SensorNoise | None = SensorNoise()
     noise_seed: int | None = None
     observer: StateObserverParams | None = None
+    observer_model: str = "whole_body"
     record_joints: bool = True
     stop_on_fall: bool = True
     walker: str = "blind"
     blind: BlindOptions | None = None
+    midrange_rate: float | None = None
+    reference_w: str = "w_hat"
 
     def __post_init__(self) -> None:
+        if self.reference_w not in ("w_hat", "w_m"):
+            raise ParameterError(f"reference_w must be 'w_hat' or 'w_m', "
+                                 f"got {self.reference_w!r}")
+        if self.midrange_rate is not None:
+            check_range("midrange_rate", self.midrange_rate, 0.0, 100.0, unit="m/s^2")
         if self.midrange_source is not None and self.midrange_source not in MIDRANGE_SOURCES:
             raise ParameterError(f"midrange_source must be one of {MIDRANGE_SOURCES}, "
                                  f"got {self.midrange_source!r}")
@@ -148,6 +174,9 @@ class DartOptions:
         if len(self.blend_gains) != 3 or not all(0.0 <= g <= 1.0 for g in self.blend_gains):
             raise ParameterError(f"blend_gains must be 3 numbers in [0, 1], "
                                  f"got {self.blend_gains!r}")
+        if self.observer_model not in OBSERVER_MODELS:
+            raise ParameterError(f"observer_model must be one of {OBSERVER_MODELS}, "
+                                 f"got {self.observer_model!r}")
         if self.walker not in ("blind", "terrain"):
             raise ParameterError(f"walker must be 'blind' or 'terrain', got {self.walker!r}")
         check_range("swing_height", self.swing_height, 0.0, 0.2, unit="m")
