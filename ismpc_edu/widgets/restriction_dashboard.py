@@ -406,13 +406,13 @@ class RestrictionDashboard(Dashboard):
         self.d_band_lo.set_data(t, wm - dm)
         self.d_band_hi.set_data(t, wm + dm)
         # symmetric limits in steps of 0.5: moving Delta^max or w_m rarely changes them
-        # (a limit change costs a full redraw of the figure instead of a blit)
+        # (a limit change re-renders and re-sends the background instead of lines only)
         wabs = max(abs(np.nanmin(res.w[:, AXIS])), abs(np.nanmax(res.w[:, AXIS])),
                    abs(float(self.w_m.value)) + dm) + 0.05
         set_limits(self.pane, self.axes[1, 1], ylim=nice_limits(-wabs, wabs, 0.5))
         # status
         b = s.bounds
-        summ = res.summary()
+        summ = self.summary_of(res)
         eq = "22" if b.proposition == 1 else "23"
         self.status.value = html_status([
             (f"r_min (Eq. {eq}, {self.form.value})", f"{b.r_min:.4f} m/s", None),
