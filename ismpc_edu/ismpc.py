@@ -179,6 +179,8 @@ class ISMPC:
         # per-axis solver bounds [b, lower_1..C] / [b, upper_1..C], reused every step
         self._bounds_lower = np.zeros((2, mats.C + 1))
         self._bounds_upper = np.zeros((2, mats.C + 1))
+        # r = [a; G] x and the two violations of _check, reused every step
+        self._check_buffers = tuple(np.empty((2, mats.C + 1)) for _ in range(3))
         self._fast = hasattr(self.backends[0], "solve_rows")
         if fallback_margin is None:
             fallback_margin = ((gait.sole_length - gait.zmp_box) / 2,
@@ -235,14 +237,25 @@ class ISMPC:
         xc, vc, zz = state.tolist()
         if not math.isfinite(sum(xc) + sum(vc) + sum(zz)):
             raise ParameterError(f"state must be finite (any real numbers), got {state.tolist()}")
+        w = (0.0, 0.0)
+        if self.use_midrange:
+            w_arr = np.asarray(w_m, dtype=float)
+            if w_arr.shape != (2,) or not math.isfinite(float(w_arr[0] + w_arr[1])):
+                raise ParameterError(f"w_m must be two finite numbers (m/s^2, on x and y), "
+                                     f"got {w_arr.tolist()}")
+            w = w_arr.tolist()
+        return self.step_floats(t, xc, vc, zz, w)
+
+    def step_floats(self, t: float, xc: list[float], vc: list[float], zz: list[float],
+                    w_m: list[float]) -> StepOutput:
+        """:meth:`step` on state and mid-range already given as Python floats (per axis
+        ``[x, y]``) and already checked finite: what a closed loop that has just checked
+        its state calls (no conversion, no validation). ``w_m`` is used only if the
+        controller uses the mid-range (robust stability constraint (15))."""
         mats = self.mats
         eta, gain, inv_delta = mats.eta, mats.gain, 1.0 / mats.delta
         if self.use_midrange:
-            w = np.asarray(w_m, dtype=float)
-            if w.shape != (2,) or not math.isfinite(float(w[0] + w[1])):
-                raise ParameterError(f"w_m must be two finite numbers (m/s^2, on x and y), "
-                                     f"got {w.tolist()}")
-            w0, w1 = w.tolist()
+            w0, w1 = w_m
             shifts = (w0 / eta**2, w1 / eta**2)
         else:
             shifts = (0.0, 0.0)
@@ -386,8 +399,12 @@ class ISMPC:
         """Independent check of what the solver returned (never apply garbage): the
         equality (15) and the sampled bounds (18) in the solver buffers, both axes at once
         (``r = [a; G] x``), within 1e-6. ``sol`` is (2, C), one row per axis."""
-        r = sol @ self._constraint_rows_t
-        viol = np.maximum(self._bounds_lower - r, r - self._bounds_upper).max(axis=1)
+        r, below, above = self._check_buffers
+        np.matmul(sol, self._constraint_rows_t, out=r)
+        np.subtract(self._bounds_lower, r, out=below)
+        np.subtract(r, self._bounds_upper, out=above)
+        np.maximum(below, above, out=below)
+        viol = np.maximum.reduce(below, axis=1)
         return (viol <= 1e-6).tolist()
 
     def _solve_posed(self, j: int, b: float) -> np.ndarray | None:

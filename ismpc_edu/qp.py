@@ -89,6 +89,9 @@ HORIZON_SCALARS = ("tail", "weighted_lower", "weighted_upper", "tick_lower", "ti
                    "box_ok", "crossed", "midpoint_weighted_lower", "midpoint_weighted_upper",
                    "nominal_lower", "nominal_upper", "first_lower", "first_upper")
 _BOOL_SCALARS = ("box_ok", "crossed")
+#: Ticks per block of horizons that :class:`HorizonBuilder` computes at once (a 5 s
+#: closed loop at 100 Hz needs 4 of the 12 blocks of the default 11.8 s plan).
+HORIZON_BLOCK = 128
 #: Per-axis (2, C) arrays of a horizon (see :class:`HorizonData`).
 HORIZON_ARRAYS = ("lower_by_axis", "upper_by_axis", "midpoint_lower_by_axis",
                   "midpoint_upper_by_axis")
@@ -208,16 +211,25 @@ class HorizonBuilder:
         self._precompute()
 
     def _precompute(self) -> None:
-        """All horizons on the tick grid at once (vectorised), for O(1) :meth:`at`."""
+        """Set up the horizons on the tick grid, computed vectorised in blocks of
+        :data:`HORIZON_BLOCK` ticks when first asked for (:meth:`_block`): O(1)
+        :meth:`at`, and a controller whose run covers part of the plan computes only
+        that part (every tick's data is the same as when all are computed at once)."""
         P, s = self.mats.P, self._stride
-        n_ticks = self._n_grid - s * P - 1
-        if n_ticks <= 0:
-            self._pre = None
-            return
-        idx = np.arange(n_ticks)[:, None] + s * np.arange(P + 1)[None, :]
-        self._pre = self._store(self._grid_centres[idx],
-                                self._grid_centres[1:n_ticks + 1])
-        self._n_pre = n_ticks
+        self._n_pre = max(self._n_grid - s * P - 1, 0)
+        self._offsets_grid = s * np.arange(P + 1)[None, :]
+        self._blocks: dict[int, dict[str, np.ndarray]] = {}
+
+    def _block(self, b: int) -> dict[str, np.ndarray]:
+        """The store of ticks ``b * HORIZON_BLOCK`` .. (computed once)."""
+        store = self._blocks.get(b)
+        if store is None:
+            lo = b * HORIZON_BLOCK
+            hi = min(lo + HORIZON_BLOCK, self._n_pre)
+            idx = np.arange(lo, hi)[:, None] + self._offsets_grid
+            store = self._store(self._grid_centres[idx], self._grid_centres[lo + 1:hi + 1])
+            self._blocks[b] = store
+        return store
 
     def _store(self, c: np.ndarray, c_tick: np.ndarray) -> dict[str, np.ndarray]:
         """Horizon data for m horizons at once: box centres ``c`` (m, P+1, 2) at
@@ -267,8 +279,9 @@ class HorizonBuilder:
         """QP data at t_k = t (a view of the tick grid when t is on it)."""
         j = t / self._dt
         k = int(round(j))
-        if self._pre is not None and abs(j - k) < 1e-9 and 0 <= k < self._n_pre:
-            return HorizonData(t, self._pre, k)
+        if abs(j - k) < 1e-9 and 0 <= k < self._n_pre:
+            b, i = divmod(k, HORIZON_BLOCK)
+            return HorizonData(t, self._blocks.get(b) or self._block(b), i)
         # off the grid: the box centre at the next control tick is linear in time within
         # [c[0], c[1]] unless a phase changes inside the first interval; evaluate it exactly
         c = self.centres(t)

@@ -103,7 +103,8 @@ def simulate_lip(
     last = n
     for k in range(n):
         t = k * dt
-        (c0, c1), (v0, v1), (z0, z1) = state.tolist()
+        lists = state.tolist()
+        (c0, c1), (v0, v1), (z0, z1) = lists
         if not math.isfinite(c0 + c1 + v0 + v1 + z0 + z1):  # (a NaN would pass max())
             last = k  # the last step left a non-finite state: stop before using it
             break
@@ -114,6 +115,7 @@ def simulate_lip(
         if opt.measurement_noise > 0:
             meas = state.copy()
             meas[0] += rng.normal(0.0, opt.measurement_noise, 2)
+            lists = meas.tolist()
         w_hat = obs.update(meas[0], meas[1], meas[2]) if run_observer else no_estimate
         if source == "observer":
             w_m = w_hat
@@ -121,7 +123,13 @@ def simulate_lip(
             w_m = disturbance.midrange(t, com)
         else:
             w_m = np.zeros(2)
-        out = controller.step(t, meas, w_m)
+        # the state was checked finite above: only w_m is left to check, and a bad one
+        # goes through step(), which raises the ParameterError that names it
+        wl = w_m.tolist() if type(w_m) is np.ndarray and w_m.shape == (2,) else None
+        if wl is not None and math.isfinite(wl[0] + wl[1]):
+            out = controller.step_floats(t, lists[0], lists[1], lists[2], wl)
+        else:
+            out = controller.step(t, meas, w_m)
         record_tick(rec, k, state[0], state[1], state[2], out, w_true, w_hat, w_m)
         feas[k] = out.feasible
         if diverged_at is None and div > threshold:

@@ -192,3 +192,39 @@ def test_step_rejects_bad_input_naming_it(state, w_m, name):
     with pytest.raises(ParameterError, match=name):
         ctrl.step(0.0, state, w_m)
     assert ctrl.events == []
+
+
+def test_closed_loop_rejects_a_non_finite_midrange_naming_it():
+    """The loop calls the controller without re-validating the state it has just checked;
+    an oracle mid-range that turns infinite still raises the ParameterError of step()."""
+
+    class _InfMidrange(Disturbance):
+        def midrange(self, t, com=None):
+            return np.array([np.inf, 0.0]) if t >= 0.5 - 1e-9 else np.zeros(2)
+
+    g = preset("paper")
+    ctrl = ISMPC(g, FootstepPlan.generate(g), RobustParams(delta_max=0.08))
+    with pytest.raises(ParameterError, match="w_m"):
+        simulate_lip(g, ctrl, _InfMidrange(),
+                     LoopOptions(duration=1.0, midrange_source="oracle"))
+
+
+def test_step_floats_is_step_without_the_conversion():
+    """Along a pushed robust run (feasible and fallback ticks), step_floats on the same
+    state as Python floats returns exactly what step returns."""
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    rp = RobustParams(delta_max=0.08)
+    res = simulate_lip(g, ISMPC(g, plan, rp), ConstantPush(acceleration=1.2, start=1.0,
+                                                           axis=1),
+                       LoopOptions(duration=3.0, midrange_source="oracle"))
+    a, b = ISMPC(g, plan, rp), ISMPC(g, plan, rp)
+    for k in range(0, res.t.size, 7):
+        state = np.array([res.com[k], res.com_velocity[k], res.zmp[k]])
+        w = res.w_m[k]
+        oa = a.step(res.t[k], state, w)
+        ob = b.step_floats(float(res.t[k]), *state.tolist(), w.tolist())
+        for name in ("zmp_velocity", "feasible", "relaxation", "x_u_lower", "x_u_upper",
+                     "solution"):
+            np.testing.assert_array_equal(getattr(oa, name), getattr(ob, name), name)
+    assert len(a.events) == len(b.events) > 0

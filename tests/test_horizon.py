@@ -8,7 +8,7 @@ import pytest
 
 from ismpc_edu.footsteps import FootstepPlan
 from ismpc_edu.params import preset
-from ismpc_edu.qp import HORIZON_SCALARS, HorizonBuilder
+from ismpc_edu.qp import HORIZON_BLOCK, HORIZON_SCALARS, HorizonBuilder
 from ismpc_edu.restriction import LinearRestriction, NoRestriction
 
 
@@ -67,3 +67,22 @@ def test_r_above_half_box_crosses_and_midpoint_is_inside():
     lo, hi = hz.midpoint_lower_by_axis, hz.midpoint_upper_by_axis
     assert np.all(lo <= hi + 1e-15)
     assert np.any(np.isclose(lo, hi))
+
+
+def test_lazily_computed_blocks_match_the_plan_at_their_edges():
+    """The builder computes the tick grid in blocks of HORIZON_BLOCK ticks when first
+    asked; ticks on both sides of block edges, asked for out of order on one builder,
+    match the plan (an off-by-one in the block index or offset would shift a horizon)."""
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    restriction = LinearRestriction(0.02)
+    builder = HorizonBuilder(g, plan, restriction)
+    last = builder._n_pre - 1
+    ticks = [last, HORIZON_BLOCK, HORIZON_BLOCK - 1, 0, 2 * HORIZON_BLOCK + 1, last - 1]
+    for k in ticks:
+        t = k * g.control_dt
+        hz = builder.at(t)
+        want = expected(g, plan, restriction, t)
+        for name in ("lower", "upper", "tail", "tick_lower", "midpoint_weighted_upper"):
+            np.testing.assert_allclose(getattr(hz, name), want[name], atol=1e-12,
+                                       err_msg=f"{name} at tick {k}")
