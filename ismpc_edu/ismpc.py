@@ -143,6 +143,12 @@ class ISMPC:
         ``((sole_length - d)/2, (sole_width - d)/2)``. Beyond it the ZMP cannot go on a
         real robot, so the stability constraint is softened instead and the CoM may
         diverge, which the closed loop then shows.
+    builder : HorizonBuilder or None
+        The horizon data (bounds (5)/(18), tail) to use instead of building them: another
+        controller's, for the same ``gait`` and ``plan`` and a restriction with the same
+        samples R(i delta) (checked; a ParameterError otherwise). Its horizons, computed
+        when first asked, are then shared (a dashboard re-running a loop for another
+        disturbance recomputes none).
     """
 
     def __init__(
@@ -154,6 +160,7 @@ class ISMPC:
         restriction: Restriction | None = None,
         tick_constraint: bool = True,
         fallback_margin: tuple[float, float] | None = None,
+        builder: HorizonBuilder | None = None,
     ) -> None:
         self.gait = gait
         self.plan = plan
@@ -162,7 +169,14 @@ class ISMPC:
             restriction = self._restriction_from(robust)
         self.restriction = restriction
         self.use_midrange = bool(robust is not None and robust.robust_stability)
-        self.builder = HorizonBuilder(gait, plan, restriction)
+        if builder is None:
+            builder = HorizonBuilder(gait, plan, restriction)
+        elif not (builder.gait == gait and builder.plan is plan
+                  and np.array_equal(builder.R, restriction(gait.delta
+                                                            * np.arange(1, gait.C + 1)))):
+            raise ParameterError("builder must be built for this gait, this plan and a "
+                                 "restriction with the same samples R(i delta)")
+        self.builder = builder
         mats = self.builder.mats
         self.mats = mats
         self.solver_name = solver
@@ -179,6 +193,9 @@ class ISMPC:
         # per-axis solver bounds [b, lower_1..C] / [b, upper_1..C], reused every step
         self._bounds_lower = np.zeros((2, mats.C + 1))
         self._bounds_upper = np.zeros((2, mats.C + 1))
+        self._bounds_lower_zmp = self._bounds_lower[:, 1:]  # views of the ZMP rows
+        self._bounds_upper_zmp = self._bounds_upper[:, 1:]
+        self._z0_column = np.zeros((2, 1))
         # r = [a; G] x and the two violations of _check, reused every step
         self._check_buffers = tuple(np.empty((2, mats.C + 1)) for _ in range(3))
         self._fast = hasattr(self.backends[0], "solve_rows")
@@ -320,9 +337,10 @@ class ISMPC:
         # solver bounds, rows (axis) of [b, z_1 - x_z^k .. z_C - x_z^k]: the ZMP
         # displacements from x_z^k allowed at samples 1..C, Eq. (18)
         bl, bu = self._bounds_lower, self._bounds_upper
-        z0 = ((zz[0],), (zz[1],))
-        np.subtract(hz.lower_by_axis, z0, out=bl[:, 1:])
-        np.subtract(hz.upper_by_axis, z0, out=bu[:, 1:])
+        z0 = self._z0_column  # x_z^k as a (2, 1) column: no array built per step
+        z0[0, 0], z0[1, 0] = zz
+        np.subtract(hz.lower_by_axis, z0, out=self._bounds_lower_zmp)
+        np.subtract(hz.upper_by_axis, z0, out=self._bounds_upper_zmp)
         solved = [False, False]
         tick_ratio, w1st = self._tick_ratio, self._w1
         for j in (0, 1):

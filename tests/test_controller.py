@@ -228,3 +228,23 @@ def test_step_floats_is_step_without_the_conversion():
                      "solution"):
             np.testing.assert_array_equal(getattr(oa, name), getattr(ob, name), name)
     assert len(a.events) == len(b.events) > 0
+
+
+def test_a_shared_horizon_store_must_match_the_restriction():
+    """A controller may reuse another's horizon store only for the same gait, plan and
+    restriction samples; with it, the loop is the same as with its own store."""
+    g = preset("paper")
+    plan = FootstepPlan.generate(g)
+    shared = ISMPC(g, plan, RobustParams(delta_max=0.08, r=0.02)).builder
+    with pytest.raises(ParameterError, match="builder"):
+        ISMPC(g, plan, RobustParams(delta_max=0.08, r=0.03), builder=shared)
+    with pytest.raises(ParameterError, match="builder"):
+        ISMPC(g, FootstepPlan.generate(g), RobustParams(delta_max=0.08, r=0.02),
+              builder=shared)
+    push = ConstantPush(acceleration=0.8, start=1.0, axis=1)
+    opts = LoopOptions(duration=2.0, midrange_source="oracle")
+    own = simulate_lip(g, ISMPC(g, plan, RobustParams(delta_max=0.05, r=0.02)), push, opts)
+    reused = simulate_lip(g, ISMPC(g, plan, RobustParams(delta_max=0.05, r=0.02),
+                                   builder=shared), push, opts)
+    np.testing.assert_array_equal(own.zmp, reused.zmp)
+    np.testing.assert_array_equal(own.region_lower, reused.region_lower)

@@ -19,6 +19,7 @@ from ..disturbances import ConstantPush, MembershipReport, RandomClassDisturbanc
 from ..footsteps import FootstepPlan
 from ..ismpc import ISMPC
 from ..params import GaitParams, RobustParams, preset
+from ..qp import HorizonBuilder
 from ..result import SimulationResult
 from ..simulate import LoopOptions, simulate_lip
 from ..viz.plots import COLOURS
@@ -101,6 +102,7 @@ class DisturbanceDashboard(Dashboard):
         self.gait = gait or preset("paper")
         self.duration, self.push_start = float(duration), float(push_start)
         self.plan = FootstepPlan.generate(self.gait)
+        self._horizons = HorizonBuilder(self.gait, self.plan)
         self.delta_max = slider("Δmax [m/s²]", 0.08, 0.0, 0.5, 0.01, ".2f", continuous)
         self.seed = widgets.IntSlider(value=0, min=0, max=20, description="seed",
                                       continuous_update=continuous,
@@ -199,11 +201,14 @@ class DisturbanceDashboard(Dashboard):
         if key != self._push_key:  # the push runs depend on w_m and the source only
             push = ConstantPush(acceleration=key[0], start=self.push_start, axis=AXIS)
             opts = LoopOptions(duration=self.duration, midrange_source=key[1])
-            nominal = simulate_lip(g, ISMPC(g, self.plan, None), push, opts,
-                                   label="nominal (7)")
+            # both controllers have the unrestricted box (5): one horizon store, shared
+            # by the two loops and kept for the next move (it depends on the plan only)
+            nominal = simulate_lip(g, ISMPC(g, self.plan, None, builder=self._horizons),
+                                   push, opts, label="nominal (7)")
             robust = simulate_lip(
-                g, ISMPC(g, self.plan, RobustParams(delta_max=0.0, restriction="none")), push,
-                opts, label="robust stability (15)")
+                g, ISMPC(g, self.plan, RobustParams(delta_max=0.0, restriction="none"),
+                         builder=self._horizons), push, opts,
+                label="robust stability (15)")
             self._push_runs = (nominal, robust)
             self._push_key = key
         nominal, robust = self._push_runs

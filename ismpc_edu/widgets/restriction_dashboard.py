@@ -23,6 +23,7 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
+from ..exceptions import ParameterError
 from ..experiments import MidrangeDisturbance
 from ..feasibility import (
     RestrictionBounds,
@@ -301,7 +302,13 @@ class RestrictionDashboard(Dashboard):
             curves[p] = r0 + (r1 - r0) * self._dm_grid
         self._curves = curves
         rp = self.robust_params()
-        ctrl = ISMPC(g, self.plan, rp)
+        # the previous loop's horizon store if this restriction has the same samples (a
+        # move of Delta^max or w_m changes the disturbance only), else a new one
+        prev = self._loop[4].builder if getattr(self, "_loop", None) is not None else None
+        try:
+            ctrl = ISMPC(g, self.plan, rp, builder=prev)
+        except ParameterError:
+            ctrl = ISMPC(g, self.plan, rp)
         margin = restriction_margin(g, ctrl.restriction, dmax, prop, self.v_max)
         beta = margin.beta
         if form == "exact":
