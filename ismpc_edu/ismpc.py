@@ -269,6 +269,20 @@ class ISMPC:
         ``[x, y]``) and already checked finite: what a closed loop that has just checked
         its state calls (no conversion, no validation). ``w_m`` is used only if the
         controller uses the mid-range (robust stability constraint (15))."""
+        sol, solved, x_u, xu_lo, xu_hi, relax, hz, new_events = self.step_lists(
+            t, xc, vc, zz, w_m)
+        per_axis = np.array((x_u, xu_lo, xu_hi, relax))  # one conversion, row views
+        return StepOutput(zmp_velocity=sol[:, 0].copy(), feasible=np.array(solved),
+                          relaxation=per_axis[3], x_u=per_axis[0], x_u_lower=per_axis[1],
+                          x_u_upper=per_axis[2], horizon=hz, solution=sol.T,
+                          events=new_events)
+
+    def step_lists(self, t: float, xc: list[float], vc: list[float], zz: list[float],
+                   w_m: list[float]) -> tuple:
+        """:meth:`step_floats` without packing a :class:`StepOutput`: returns
+        ``(solution, feasible, x_u, x_u_lower, x_u_upper, relaxation, horizon, events)``
+        with the solution (2, C), one row per axis, and the per-axis values as lists of
+        two (what the closed loop records, row by row, with no array built per tick)."""
         mats = self.mats
         eta, gain, inv_delta = mats.eta, mats.gain, 1.0 / mats.delta
         if self.use_midrange:
@@ -316,11 +330,7 @@ class ISMPC:
                     t=float(t), axis=AXES[j], reason=reason, x_u=x_u[j],
                     x_u_lower=xu_lo[j], x_u_upper=xu_hi[j], relaxation=relax[j]))
             self.events.extend(new_events)
-        per_axis = np.array((x_u, xu_lo, xu_hi, relax))  # one conversion, row views
-        return StepOutput(zmp_velocity=sol[:, 0].copy(), feasible=np.array(solved),
-                          relaxation=per_axis[3], x_u=per_axis[0], x_u_lower=per_axis[1],
-                          x_u_upper=per_axis[2], horizon=hz, solution=sol.T,
-                          events=new_events)
+        return sol, solved, x_u, xu_lo, xu_hi, relax, hz, new_events
 
     def _solve_posed_axes(self, hz: HorizonData, zz: list[float], scalars: list,
                           rhs: list[float], b_ranges: list[tuple[float, float]],

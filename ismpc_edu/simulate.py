@@ -99,6 +99,7 @@ def simulate_lip(
                     else (source == "observer" or observer is not None))
     no_estimate = np.zeros(2)
     controller.reset()
+    tick = _TickRecord()
     wall0 = time.perf_counter()
     last = n
     for k in range(n):
@@ -123,21 +124,22 @@ def simulate_lip(
             w_m = disturbance.midrange(t, com)
         else:
             w_m = np.zeros(2)
-        # the state was checked finite above: only w_m is left to check, and a bad one
-        # goes through step(), which raises the ParameterError that names it
-        wl = w_m.tolist() if type(w_m) is np.ndarray and w_m.shape == (2,) else None
-        if wl is not None and math.isfinite(wl[0] + wl[1]):
-            out = controller.step_floats(t, lists[0], lists[1], lists[2], wl)
-        else:
-            out = controller.step(t, meas, w_m)
-        record_tick(rec, k, state[0], state[1], state[2], out, w_true, w_hat, w_m)
-        feas[k] = out.feasible
+        # the state was checked finite above: only w_m is left to check
+        wl = _two_finite(w_m)
+        if wl is None:
+            if controller.use_midrange:
+                controller.step(t, meas, w_m)  # raises the ParameterError naming w_m
+            wl = [0.0, 0.0]  # ignored by a controller without the mid-range
+        sol, solved, _, tick.x_u_lower, tick.x_u_upper, tick.relaxation, _, _ = (
+            controller.step_lists(t, lists[0], lists[1], lists[2], wl))
+        record_tick(rec, k, state[0], state[1], state[2], tick, w_true, w_hat, w_m)
+        feas[k] = solved
         if diverged_at is None and div > threshold:
             diverged_at = t
         if div > 10 * threshold:
             last = k + 1
             break
-        state = plant.step(state, out.zmp_velocity, w_true)
+        state = plant.step(state, sol[:, 0], w_true)
     wall = time.perf_counter() - wall0
     sl = slice(0, last)
     fill_derived_series(rec, eta, plan, gait.zmp_box, t_arr[sl])
@@ -148,6 +150,22 @@ def simulate_lip(
         diverged_at=diverged_at,
         **{k: v[sl] for k, v in rec.items()},
     )
+
+
+class _TickRecord:
+    """The controller's per-tick values that :func:`~ismpc_edu.result.record_tick` reads
+    (as in a StepOutput), as lists of two; one object reused over the loop."""
+
+    __slots__ = ("x_u_lower", "x_u_upper", "relaxation")
+
+
+def _two_finite(w) -> list[float] | None:
+    """``w`` as two finite floats ``[x, y]``, or None (wrong shape or not finite)."""
+    a = np.asarray(w, dtype=float)
+    if a.shape != (2,):
+        return None
+    pair = a.tolist()
+    return pair if math.isfinite(pair[0] + pair[1]) else None
 
 
 def run_scenario(
