@@ -52,8 +52,8 @@ def test_first_hour_save_confirmation(capsys, tmp_path):
 def test_first_hour_dart_fall(capsys):
     data = _run(capsys, "simulate", "--plant", "dart", "--scenario", "push",
                 "--controller", "nominal")
-    assert "`fall_time: 3.46` after 5 steps" in FIRST_HOUR
-    assert data["fall_time"] == pytest.approx(3.46) and data["steps_completed"] == 5
+    assert "`fall_time: 3.52` after 5 steps" in FIRST_HOUR
+    assert data["fall_time"] == pytest.approx(3.52) and data["steps_completed"] == 5
 
 
 def test_ramps_claim_with_the_papers_r(capsys):

@@ -7,8 +7,10 @@ Each control tick ``t_k = k * control_dt`` (100 Hz), in
    over the last tick), with seeded noise (:mod:`ismpc_edu.dart.sensing`), in the frame of
    the support sole (:mod:`ismpc_edu.dart.blind_walker`);
 2. the state observer (:class:`~ismpc_edu.observer.StateObserver`, a Kalman filter on
-   ``(x_c, xdot_c, x_z, w)``) is updated with these measurements: the controller never
-   reads the true push or slope;
+   ``(x_c, xdot_c, x_z, w)``) is updated with these measurements and, as a known input,
+   the acceleration the LIP leaves out measured on the robot
+   (:mod:`ismpc_edu.dart.centroidal`, ``DartOptions.observer_model``): the controller
+   never reads the true push or slope;
 3. ``w_m^k`` is the observer's estimate (push), the true w (``"oracle"``) or 0 (ramps);
 4. IS-MPC (:meth:`~ismpc_edu.ismpc.ISMPC.step`) is fed the robot's state
    (``DartOptions.feedback``, default: the model's state pulled towards the
