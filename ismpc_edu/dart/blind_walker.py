@@ -52,6 +52,7 @@ from ismpc_edu.dart.kinematic import FootTarget, WholeBodyTarget
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.swing import SwingTrajectory
 from ismpc_edu.dart.walker import DartWalker, WalkerTick
+from ismpc_edu.exceptions import ParameterError
 
 __all__ = ["SupportFrame", "BlindOptions", "BlindWalker", "sole_pitch"]
 
@@ -136,8 +137,6 @@ class BlindOptions:
 
     def __post_init__(self) -> None:
         if self.ridge_side not in ("longer", "capture"):
-            from ismpc_edu.exceptions import ParameterError
-
             raise ParameterError(f"ridge_side must be 'longer' or 'capture', "
                                  f"got {self.ridge_side!r}")
 
