@@ -121,12 +121,16 @@ pass_rates(ramps_table)
 # **Why it still falls** (measured, `robots/README.md`, "Why it falls on the ramps" and
 # "Contact on slopes"). On flat ground the same blind walker walks 10 s with both
 # controllers. At the course's 1.5-1.6° it falls even when IS-MPC is told the true $w$
-# (oracle $w_m$). A 0.14 m sole on 0.2 m ramps lies across a kink 7 times in 10, a convex
-# one (the top of a ramp) about 1 time in 3: there only half of the sole touches, and no
-# ankle compliance can lay it flat (turning the longer half, or the half towards the
-# capture point, down was tried: no change). Meanwhile IS-MPC plans with $w_m = 0$ (as
-# in the paper) and the CoM drifts from the fixed footstep plan: 2 cm behind it on an
-# upslope, 5 cm ahead on a downslope, until the capture point leaves the sole.
+# (oracle $w_m$). IS-MPC plans with $w_m = 0$ (as in the paper), on its fallback (the
+# paper's $r$ is above $d/(2T_c)$), while the CoM reference yields to $\hat w$: the CoM
+# drifts from the fixed footstep plan, 2 cm behind it on an upslope, 5 cm ahead on a
+# downslope, until the capture point leaves the sole. A 0.14 m sole on 0.2 m ramps lies
+# across a kink 7 times in 10, a convex one (the top of a ramp) about 1 time in 3: there
+# only half of the sole touches, and no ankle compliance can lay it flat (turning the
+# longer half, or the half towards the capture point, down was tried: no change). Yet
+# with the certified preset's loop (notebook 07: QPs re-solved every $\delta$, feasible;
+# the reference on $w_m$) the same walker walks all 5 courses with robust IS-MPC, its
+# soles as often half-supported: the loop decides, not the contact.
 #
 # ## Exercise 8.1 — the disturbance of a slope
 #
