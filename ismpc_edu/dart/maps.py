@@ -23,8 +23,10 @@ from typing import Any
 from ismpc_edu.dart.nao_description import total_mass
 
 __all__ = ["NAO_MASS_KG", "PUSH_ACCELERATIONS", "PUSH_FORCES_N", "PUSH_PHASES",
-           "PUSH_POINTS", "push_map_spec", "ramps_map_spec", "push_cases", "pass_rates",
-           "cache_path"]
+           "PUSH_POINTS", "CERTIFIED_METRICS", "MAP_SEEDS", "CERTIFICATE_PUSH_SEEDS",
+           "CERTIFICATE_RAMP_SEEDS", "HELD_OUT_PUSH_SEEDS", "HELD_OUT_RAMP_SEEDS",
+           "push_map_spec", "ramps_map_spec", "push_seeds_spec", "push_cases", "pass_rates",
+           "in_sample", "outcome_counts", "infeasibility_onset", "cache_path"]
 
 NAO_MASS_KG = total_mass()
 PUSH_FORCES_N = tuple(float(f) for f in range(9))
@@ -34,33 +36,133 @@ PUSH_ACCELERATIONS = (0.0, 0.19248, 0.38496, 0.57743, 0.76991, 0.96239, 1.15487,
 PUSH_PHASES = (0.0, 0.3, 0.8)
 PUSH_POINTS = ("com", "torso_com", "pelvis")
 METRICS = ("fell", "fall_time", "steps_completed", "infeasible_steps", "distance_m")
+#: What the certified maps add (ismpc_edu.sweep.run: the infeasibility digest, the band)
+CERTIFIED_METRICS = ("first_infeasible_time", "infeasible_onsets", "infeasible_outside_band",
+                     "infeasible_max_deficit_m", "infeasible_causes", "seen_band_max",
+                     "w_band_max", "w_m_jump_max", "delta_max", "r")
+#: Course seeds of the ramps maps
+MAP_SEEDS = (0, 1, 2, 3, 4)
+#: Seeds the certificate's band was measured on (ismpc_edu.certification.measure)
+CERTIFICATE_PUSH_SEEDS = (0, 1, 2)
+CERTIFICATE_RAMP_SEEDS = (0, 1, 2, 3, 4)
+#: Held-out seeds of the certified evidence (not used to measure the band)
+HELD_OUT_PUSH_SEEDS = (3, 4, 5, 6, 7)
+HELD_OUT_RAMP_SEEDS = (5, 6, 7, 8, 9)
+#: The push scenario's own acceleration (m/s^2, ScenarioOptions.push_acceleration)
+DEFAULT_PUSH = 0.71
 
 
-def push_map_spec(test: bool = False):
-    """The push sweep (module docstring); ``test``: 2 forces x 1 phase x 1 point, 3.5 s."""
+def push_map_spec(test: bool = False, preset: str = "nao_dart"):
+    """The push sweep (module docstring) under ``preset`` (``"nao_dart"``: the paper's
+    gait on the NAO; ``"certified"``: the certified configuration, its r, Delta and loop
+    options); ``test``: 2 forces x 1 phase x 1 point, 3.5 s."""
     from ismpc_edu.sweep import SweepSpec
 
     accelerations = (0.0, PUSH_ACCELERATIONS[-1]) if test else PUSH_ACCELERATIONS
+    certified = preset == "certified"
     return SweepSpec(
-        plant="dart", scenario="push", preset="nao_dart", controller=["nominal", "robust"],
+        plant="dart", scenario="push", preset=preset, controller=["nominal", "robust"],
         duration=3.5 if test else 10.0, seed=0,
-        metrics=[*METRICS, "push_force_n", "mean_lateral_com_offset"],
+        metrics=[*METRICS, "push_force_n", "mean_lateral_com_offset",
+                 *(CERTIFIED_METRICS if certified else ())],
         axes={"push_point": ["com"] if test else list(PUSH_POINTS),
               "push_phase": [0.0] if test else list(PUSH_PHASES),
               "push_acceleration": list(accelerations)},
-        name="dart_push_map")
+        name="dart_push_map" + ("_certified" if certified else ""))
 
 
-def ramps_map_spec(test: bool = False):
-    """The ramps sweep (module docstring); ``test``: 1 seed, 3 s."""
+def ramps_map_spec(test: bool = False, preset: str = "nao_dart",
+                   seeds: tuple[int, ...] = MAP_SEEDS):
+    """The ramps sweep (module docstring) under ``preset`` over the course ``seeds``;
+    ``test``: 1 seed, 3 s. The certified map adds the held-out seeds
+    (:data:`HELD_OUT_RAMP_SEEDS`): ``ramps_map_spec(preset="certified",
+    seeds=MAP_SEEDS + HELD_OUT_RAMP_SEEDS)``."""
+    from ismpc_edu.sweep import SweepSpec
+
+    certified = preset == "certified"
+    return SweepSpec(
+        plant="dart", scenario="ramps", preset=preset, controller=["nominal", "robust"],
+        duration=3.0 if test else 10.0,
+        metrics=[*METRICS, *(CERTIFIED_METRICS if certified else ())],
+        axes={"seed": [seeds[0]] if test else list(seeds), "ramp_length": 0.2,
+              "min_slope_deg": 1.5},
+        name="dart_ramps_map" + ("_certified" if certified else ""))
+
+
+def push_seeds_spec(test: bool = False, preset: str = "certified",
+                    seeds: tuple[int, ...] = CERTIFICATE_PUSH_SEEDS + HELD_OUT_PUSH_SEEDS):
+    """The push scenario as the certificate measured it (its default push, 0.71 m/s^2
+    from 2.5 s at the whole-body CoM) over sensor-noise ``seeds``: the seeds the band was
+    measured on (:data:`CERTIFICATE_PUSH_SEEDS`) and held-out ones
+    (:data:`HELD_OUT_PUSH_SEEDS`); ``test``: 1 seed, 3.5 s."""
     from ismpc_edu.sweep import SweepSpec
 
     return SweepSpec(
-        plant="dart", scenario="ramps", preset="nao_dart", controller=["nominal", "robust"],
-        duration=3.0 if test else 10.0, metrics=list(METRICS),
-        axes={"seed": [0] if test else [0, 1, 2, 3, 4], "ramp_length": 0.2,
-              "min_slope_deg": 1.5},
-        name="dart_ramps_map")
+        plant="dart", scenario="push", preset=preset, controller=["nominal", "robust"],
+        duration=3.5 if test else 10.0,
+        metrics=[*METRICS, "push_force_n", *CERTIFIED_METRICS],
+        axes={"seed": [seeds[-1]] if test else list(seeds)},
+        name="dart_push_seeds" + ("_certified" if preset == "certified" else ""))
+
+
+def in_sample(table) -> list[bool]:
+    """Per row: whether the certificate's band was measured on this run's scenario and
+    seed (push seeds :data:`CERTIFICATE_PUSH_SEEDS` at the default push, ramps seeds
+    :data:`CERTIFICATE_RAMP_SEEDS`). Push-map rows with another force, onset or point
+    are held out even at seed 0."""
+    import pandas as pd
+
+    out = []
+    for _, row in table.iterrows():
+        if row["scenario"] == "ramps":
+            out.append(int(row["seed"]) in CERTIFICATE_RAMP_SEEDS)
+        else:
+            default = (pd.isna(row.get("push_phase")) and row.get("push_point") == "com"
+                       and abs(float(row["push_acceleration"]) - DEFAULT_PUSH) < 1e-9)
+            out.append(bool(default) and int(row["seed"]) in CERTIFICATE_PUSH_SEEDS)
+    return out
+
+
+def outcome_counts(table) -> dict[str, dict[str, Any]]:
+    """Per controller: runs, walked, runs with any infeasible QP, all infeasible QPs,
+    and the runs that walked with 0 infeasible QPs (the certificate's claim), split into
+    ``in_sample`` and ``held_out`` (:func:`in_sample`)."""
+    t = table[table["status"] == "ok"].copy()
+    t["_in"] = in_sample(t)
+    out: dict[str, dict[str, Any]] = {}
+    for ctrl, rows in t.groupby("controller"):
+        d: dict[str, Any] = {}
+        for part, sub in (("in_sample", rows[rows["_in"]]), ("held_out", rows[~rows["_in"]])):
+            walked = ~sub["fell"].astype(bool)
+            inf = sub["infeasible_steps"].astype(int)
+            d[part] = {"runs": int(len(sub)), "walked": int(walked.sum()),
+                       "runs_with_infeasible": int((inf > 0).sum()),
+                       "infeasible_qps": int(inf.sum()),
+                       "walked_all_feasible": int((walked & (inf == 0)).sum())}
+        out[str(ctrl)] = d
+    return out
+
+
+def infeasibility_onset(table) -> dict[str, dict[str, Any]]:
+    """Per controller and push case (point / phase): the smallest force with an infeasible
+    QP (N, None if none), and the seen band (``seen_band_max``, m/s^2) of the runs just
+    below and at that force against the ``delta_max`` the controller was given."""
+    t = push_cases(table[table["status"] == "ok"])
+    out: dict[str, dict[str, Any]] = {}
+    for ctrl, rows in t.groupby("controller"):
+        per: dict[str, Any] = {}
+        for case, sub in rows.groupby("case"):
+            sub = sub.sort_values("push_force_n")
+            bad = sub[sub["infeasible_steps"].astype(int) > 0]
+            f0 = float(bad["push_force_n"].iloc[0]) if len(bad) else None
+            below = sub[sub["push_force_n"] < f0] if f0 is not None else sub
+            per[str(case)] = {
+                "first_infeasible_force_n": f0,
+                "seen_band_below": _round(below["seen_band_max"].max()) if len(below) else None,
+                "seen_band_at": _round(bad["seen_band_max"].iloc[0]) if len(bad) else None,
+                "delta_max": round(float(sub["delta_max"].iloc[0]), 4)}
+        out[str(ctrl)] = per
+    return out
 
 
 def push_cases(table):
@@ -87,6 +189,10 @@ def pass_rates(table) -> dict[str, dict[str, Any]]:
             d["max_force_walked_everywhere_n"] = max(ok) if ok else None
         out[str(ctrl)] = d
     return out
+
+
+def _round(v: Any) -> float | None:
+    return None if v is None or v != v else round(float(v), 4)
 
 
 def cache_path(name: str) -> Path:

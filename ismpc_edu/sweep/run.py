@@ -21,6 +21,12 @@ metrics
     parameter column are prefixed: ``applied_delta_max`` (0 for the nominal controller),
     ``applied_r`` (the slope in use, e.g. Prop. 1's r_min when ``r`` is None),
     ``applied_restriction``, ``applied_push_start``.
+DART metrics
+    ``infeasible_onsets``, ``infeasible_outside_band``, ``infeasible_max_deficit_m``,
+    ``infeasible_causes`` (the ``infeasibility`` digest, :func:`infeasibility_columns`);
+    ``seen_band_max``, ``w_band_max`` when the spec's metrics name them
+    (:func:`seen_band_columns`). The ``certified`` preset runs with its own loop options
+    (:func:`~ismpc_edu.certification.certified_dart_options`).
 ``version``, ``worker``, ``elapsed_s``
     ``ismpc_edu`` version; who ran it; wall time of the whole run (build + loop + summary).
 """
@@ -38,6 +44,8 @@ from .spec import RunConfig
 
 #: Metadata columns, first in the table.
 META = ("params_hash", "status", "error")
+#: Metrics of a DART run computed only when a spec asks for them (:func:`seen_band_columns`).
+BAND_METRICS = ("seen_band_max", "w_band_max", "w_m_jump_max")
 #: Summary keys equal to a parameter column, with the same value: dropped.
 SAME_AS_PARAMETER = ("plant", "scenario", "controller")
 
@@ -60,18 +68,63 @@ def worker_name() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
-def _simulate(cfg: RunConfig):
+def _simulate(cfg: RunConfig, want_band: bool = False):
     if cfg.plant == "lip":
         from ..simulate import run_scenario
 
         return run_scenario(cfg.scenario, cfg.controller, gait=cfg.gait, robust=cfg.robust,
                             duration=cfg.duration, seed=cfg.seed,
                             scenario_options=cfg.options)
-    from ..dart.simulate_dart import run_dart_scenario
+    from ..dart.closed_loop import DartClosedLoop
 
-    return run_dart_scenario(cfg.scenario, cfg.controller, gait=cfg.gait, robust=cfg.robust,
-                             duration=cfg.duration, seed=cfg.seed, progress=False,
-                             scenario_options=cfg.options)
+    options = None
+    if cfg.preset == "certified":  # its loop options belong to the certificate
+        from ..certification import certified_dart_options
+
+        options = certified_dart_options()
+    loop = DartClosedLoop(cfg.scenario, cfg.controller, gait=cfg.gait, robust=cfg.robust,
+                          duration=cfg.duration, seed=cfg.seed, options=options,
+                          scenario_options=cfg.options)
+    res = loop.run()
+    if want_band:
+        res.extra.update(seen_band_columns(res, loop.controller))
+    return res
+
+
+def seen_band_columns(res, controller) -> dict[str, float]:
+    """``seen_band_max``: the largest band the controller saw over the run, as the
+    certificate measures it (:func:`ismpc_edu.dart.infeasibility.seen_disturbance`,
+    m/s^2, both axes; compare with ``delta_max``); ``w_band_max``: the largest
+    ``|w - w_m|`` (the true disturbance against the mid-range, m/s^2);
+    ``w_m_jump_max``: the largest change of ``w_m`` in one tick (Eq. (12), m/s^2; the
+    certified loop rate-limits it to ``MIDRANGE_RATE * control_dt``)."""
+    import numpy as np
+
+    from ..dart.infeasibility import seen_disturbance
+
+    seen = seen_disturbance(res, controller)
+    band = seen["band"][np.isfinite(seen["band"])]
+    jump = seen["jump"][np.isfinite(seen["jump"])]
+    gap = np.abs(res.w - (res.w_m if controller.use_midrange else 0.0))
+    gap = gap[np.isfinite(gap)]
+    return {"seen_band_max": float(band.max()) if band.size else None,
+            "w_band_max": float(gap.max()) if gap.size else None,
+            "w_m_jump_max": float(jump.max()) if jump.size else 0.0}
+
+
+def infeasibility_columns(digest: dict[str, Any] | None) -> dict[str, Any]:
+    """The ``infeasibility`` digest of a DART run
+    (:meth:`ismpc_edu.dart.infeasibility.InfeasibilityReport.summary`) as flat columns:
+    ``infeasible_onsets``, ``infeasible_outside_band`` (events with ``|w - w_m| >
+    Delta^max``), ``infeasible_max_deficit_m`` and ``infeasible_causes`` (``"cause:n"``
+    joined by commas; ``""`` when every QP was feasible)."""
+    if digest is None:
+        return {}
+    causes = digest.get("by_cause", {})
+    return {"infeasible_onsets": int(digest.get("onsets", 0)),
+            "infeasible_outside_band": int(digest.get("outside_band", 0)),
+            "infeasible_max_deficit_m": float(digest.get("max_deficit_m", 0.0)),
+            "infeasible_causes": ",".join(f"{k}:{v}" for k, v in sorted(causes.items()))}
 
 
 def metric_columns(summary: dict[str, Any], params: dict[str, Any],
@@ -94,8 +147,12 @@ def run_one(cfg: RunConfig, metrics: Sequence[str] | None = None) -> dict[str, A
     row: dict[str, Any] = {"params_hash": cfg.params_hash, "status": "ok", "error": None}
     row.update(params)
     try:
-        res = _simulate(cfg)
-        row.update(metric_columns(res.summary(), params, metrics))
+        want_band = cfg.plant == "dart" and metrics is not None and any(
+            m in metrics for m in BAND_METRICS)
+        res = _simulate(cfg, want_band)
+        summary = res.summary()
+        summary.update(infeasibility_columns(res.extra.get("infeasibility")))
+        row.update(metric_columns(summary, params, metrics))
     except Exception as exc:  # noqa: BLE001 - recorded in the row, the sweep goes on
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" (at {tb[-1].name}, {os.path.basename(tb[-1].filename)}:{tb[-1].lineno})" \

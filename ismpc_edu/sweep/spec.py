@@ -21,10 +21,13 @@ The TOML form (the top level may also hold axes; ``[axes]`` is the usual place):
 
     plant = "lip"                        # or "dart"
     scenario = "random"
-    preset = "paper"                     # optional: "paper" (LIP) / "nao_dart" (DART)
+    preset = "paper"                     # optional: "paper" (LIP) / "nao_dart" (DART);
+                                         # "certified": its r, Delta and DART loop options
     controller = ["nominal", "robust"]   # a list at top level is an axis too
     duration = 10.0
     metrics = ["infeasible_steps", "internally_stable"]   # optional: default all
+    [meta]                               # optional, ignored by the runs: provenance
+    commit = "..."
     [axes]
     delta_max = [0.02, 0.05, 0.08]
     r = [0.02, 0.05]
@@ -54,7 +57,7 @@ PLANTS = ("lip", "dart")
 #: Fields of the spec that are not parameters of the gait, robust controller or scenario.
 BASE_FIELDS = ("plant", "scenario", "controller", "preset", "seed", "duration")
 #: Top-level keys of a spec file that are settings, never axes.
-SETTINGS = ("name", "metrics", "batch_seconds", "axes")
+SETTINGS = ("name", "metrics", "batch_seconds", "axes", "meta")
 #: Default preset per plant (the paper's z_c = 0.33 m is out of the DART NAO's reach).
 DEFAULT_PRESET = {"lip": "paper", "dart": "nao_dart"}
 
@@ -126,6 +129,23 @@ def params_hash(plant: str, scenario: str, controller: str, preset_name: str, se
 def _scenario_robust(scenario: str) -> RobustParams:
     """The scenario's own robust parameters (what ``simulate`` starts from)."""
     return make_scenario(scenario, preset("paper")).robust
+
+
+def _robust_overridden(over: Mapping[str, Any]) -> bool:
+    """Whether any override names a RobustParams field (or its alias)."""
+    from ..params import canonical_name
+
+    fields = {f.name for f in dataclasses.fields(RobustParams)}
+    return any(canonical_name(k) in fields for k in over)
+
+
+@lru_cache(maxsize=64)
+def _certified_robust(scenario: str, gait: GaitParams) -> RobustParams:
+    """The ``certified`` preset's robust parameters (its r and Delta, exact bounds), as
+    ``simulate --preset certified`` takes them when no robust parameter is set."""
+    from ..certification import certified_robust
+
+    return certified_robust(scenario, gait)
 
 
 def _expand_values(name: str, value: Any) -> list[Any]:
@@ -222,6 +242,7 @@ class SweepSpec:
     def from_dict(cls, doc: Mapping[str, Any]) -> SweepSpec:
         """Build a spec from a parsed TOML document (or any mapping of the same shape)."""
         doc = dict(doc)
+        doc.pop("meta", None)  # provenance (e.g. the commit a table was made at): no run
         axes = dict(doc.pop("axes", {}) or {})
         kw: dict[str, Any] = {}
         for key in list(doc):
@@ -347,6 +368,8 @@ class SweepSpec:
             try:
                 gait, robust = apply_overrides(preset(preset_name),
                                                _scenario_robust(point["scenario"]), over)
+                if preset_name == "certified" and not _robust_overridden(over):
+                    robust = _certified_robust(point["scenario"], gait)
                 options = _scenario_options(opts)
             except ParameterError as exc:
                 where = ", ".join(f"{k}={point[k]!r}" for k in names if k in varying)
