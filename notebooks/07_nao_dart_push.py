@@ -170,6 +170,77 @@ if ok:
 # proven bound on the robot: the certificate is exact given that band.
 
 # %% [markdown]
+# ## Pass/fail maps under the certified preset
+#
+# One run is not evidence. The same map as above (force 0-8 N x 3 onsets x 3 points,
+# seed 0, 10 s), now under `--preset certified` (its gait, $r$, $\Delta^{max}$ and loop
+# options), nominal against robust: the committed `data/dart_push_map_certified.parquet`
+# (`ismpc-edu sweep data/dart_push_map_certified.toml --workers 2 --out
+# data/dart_push_map_certified.parquet`). Left: did it fall; right: how many QPs were
+# infeasible. The band $\Delta^{max}$ was measured on the default push (3.69 N at
+# 2.5 s, whole-body CoM) with noise seeds 0-2: every other cell of the map is held out.
+
+# %%
+from ismpc_edu.dart.maps import infeasibility_onset, outcome_counts, push_seeds_spec, run_rows
+
+cert_push = load_or_run(push_map_spec(preset="certified"),
+                        cache_path("dart_push_map_certified.parquet"),
+                        test_spec=push_map_spec(test=True, preset="certified"),
+                        progress=False)
+fig_cert_fell = plot_map(push_cases(cert_push), x="push_force_n", y="case", metric="fell",
+                         facet="controller", title="certified preset: fell within 10 s")
+fig_cert_inf = plot_map(push_cases(cert_push), x="push_force_n", y="case",
+                        metric="infeasible_steps", facet="controller",
+                        title="certified preset: infeasible QPs per run")
+pass_rates(cert_push)
+
+# %% [markdown]
+# Where does infeasibility start, and what band did the controller see there? Per
+# case: the smallest force with an infeasible QP, the largest band seen
+# (`seen_band_max`, the margin lost per tick as a constant disturbance, the quantity the
+# certificate bounds) at the forces below it and at it, against $\Delta^{max}$:
+
+# %%
+onset = infeasibility_onset(cert_push)
+onset["robust"]
+
+# %% [markdown]
+# And the push the certificate was measured on, over noise seeds: 0-2 in-sample, 3-7
+# held out (`data/dart_push_seeds_certified.parquet`):
+
+# %%
+cert_seeds = load_or_run(push_seeds_spec(), cache_path("dart_push_seeds_certified.parquet"),
+                         test_spec=push_seeds_spec(test=True), progress=False)
+print(run_rows(cert_seeds).to_string(index=False))
+outcome_counts(cert_seeds)
+
+# %% [markdown]
+# **What the certified preset shows** (the committed tables, made at the commit in their
+# TOMLs' `[meta]`):
+#
+# * **Robust IS-MPC walked 70 of 81** map runs (67 of 81 under the paper's preset, above),
+#   every one of the 70 with **0 infeasible QPs**; every cell up to 5 N, up to 8 N at the
+#   pelvis and at the CoM in mid double support. It fell in 11: at the whole-body CoM at
+#   8 N (lift-off and mid single support) and at the torso's CoM from 6 N at every onset.
+#   Each of the 11 had infeasible QPs (25-69), starting at a measurement kick (1-2
+#   onsets) 0.24-1.0 s after the push began (once 4.4 s: torso's CoM, 6 N, mid double
+#   support), and fell 0.25-0.75 s later.
+# * **Infeasibility and the band.** In all 45 robust runs whose seen band stayed under
+#   $\Delta^{max}$ = 0.160 m/s² every QP was feasible, as the certificate claims. The
+#   band was exceeded in 36 runs (from 3-5 N on): 25 of them stayed feasible all the
+#   same (seen band up to 0.40 m/s², the certificate is sufficient, not necessary), the
+#   other 11 went infeasible at seen bands of 0.39-0.73 m/s², 2.5-4.5 x $\Delta^{max}$:
+#   those pushes are outside the class. The true $|w - w_m|$ is no guide: it reached
+#   0.7-1.6 m/s² in runs that stayed feasible, because the push reaches the model only
+#   through the measurement kick.
+# * **Nominal IS-MPC walked 0 of 81**, also at 0 N: under this preset it falls without
+#   any push (3.79 s, infeasible from 0.84 s on), so the map says nothing about the
+#   push for nominal; under the paper's preset it walked the 9 cells at 0 N.
+# * **The push of the certificate over noise seeds**: robust walks 3 of 3 in-sample and
+#   5 of 5 held-out seeds with 0 infeasible QPs (seen band 0.047-0.135 m/s², under 0.160);
+#   nominal falls on all 8 (2.85-3.51 s).
+
+# %% [markdown]
 # ## Exercise 7.1 — the push force
 #
 # Eq. (9) is per unit mass. Write `push_force(mass, w)`: the force that produces the

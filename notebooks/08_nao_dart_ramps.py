@@ -128,6 +128,45 @@ pass_rates(ramps_table)
 # in the paper) and the CoM drifts from the fixed footstep plan: 2 cm behind it on an
 # upslope, 5 cm ahead on a downslope, until the capture point leaves the sole.
 #
+# ## The certified preset on the ramps: in-sample and held-out courses
+#
+# The same courses under `--preset certified` (notebook 07: the QP re-solved every
+# $\delta$ = 0.01 s, $T_c$ = 0.15 s, $w_m$ rate-limited, blend 0.02, $\Delta^{max}$ = 1.2
+# x the band measured in DART), nominal against robust. Its band was measured on course
+# seeds 0-4 (in-sample); seeds 5-9 are held out. The committed
+# `data/dart_ramps_map_certified.parquet` (`ismpc-edu sweep
+# data/dart_ramps_map_certified.toml --workers 2 --out
+# data/dart_ramps_map_certified.parquet`).
+
+# %%
+from ismpc_edu.dart.maps import HELD_OUT_RAMP_SEEDS, MAP_SEEDS, outcome_counts, run_rows
+
+cert_ramps = load_or_run(ramps_map_spec(preset="certified",
+                                        seeds=MAP_SEEDS + HELD_OUT_RAMP_SEEDS),
+                         cache_path("dart_ramps_map_certified.parquet"),
+                         test_spec=ramps_map_spec(test=True, preset="certified"),
+                         progress=False)
+cert_ramps["course"] = ["in-sample" if s in MAP_SEEDS else "held out"
+                        for s in cert_ramps["seed"]]
+fig_cert_map = plot_map(cert_ramps, x="seed", y="course", metric="fell", facet="controller",
+                        title="certified preset: fell within 10 s (1 = fell)")
+print(run_rows(cert_ramps).to_string(index=False))
+outcome_counts(cert_ramps)
+
+# %% [markdown]
+# **What the certified preset shows** (the committed 20-run table, made at the commit in
+# its TOML's `[meta]`): **robust IS-MPC walks all 10 courses** the 10 s (18 steps,
+# 0.70 m) **with 0 infeasible QPs**, the 5 in-sample seeds and the 5 held-out ones alike.
+# The largest band it saw (`seen_band_max`) was 0.33-0.41 m/s² in-sample and 0.37-0.41
+# held out (seed 7: 0.411, a little above the largest in-sample 0.407), all under
+# $\Delta^{max}$ = 0.489. **Nominal IS-MPC falls on all 10**, at 3.74-4.49 s in-sample and
+# 3.37-4.36 s held out, with 213-324 infeasible QPs per run from 0.93-1.58 s on (onsets:
+# measurement kicks, a few the model's own step). So under the certified preset the
+# full body shows the paper's outcome on the ramps (nominal fails, robust walks), which
+# the paper's preset does not (both fall, above). The certificate is empirical in one
+# place: its band is the largest measured on seeds 0-4 times 1.2, and the held-out
+# courses stayed inside it, the tightest (seed 7) with 16 % to spare.
+#
 # ## Exercise 8.1 — the disturbance of a slope
 #
 # Write `ramp_disturbance(slope_deg, gravity)`: the sagittal $w$ on a ramp of slope

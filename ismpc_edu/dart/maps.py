@@ -26,7 +26,7 @@ __all__ = ["NAO_MASS_KG", "PUSH_ACCELERATIONS", "PUSH_FORCES_N", "PUSH_PHASES",
            "PUSH_POINTS", "CERTIFIED_METRICS", "MAP_SEEDS", "CERTIFICATE_PUSH_SEEDS",
            "CERTIFICATE_RAMP_SEEDS", "HELD_OUT_PUSH_SEEDS", "HELD_OUT_RAMP_SEEDS",
            "push_map_spec", "ramps_map_spec", "push_seeds_spec", "push_cases", "pass_rates",
-           "in_sample", "outcome_counts", "infeasibility_onset", "cache_path"]
+           "in_sample", "outcome_counts", "infeasibility_onset", "run_rows", "cache_path"]
 
 NAO_MASS_KG = total_mass()
 PUSH_FORCES_N = tuple(float(f) for f in range(9))
@@ -37,9 +37,16 @@ PUSH_PHASES = (0.0, 0.3, 0.8)
 PUSH_POINTS = ("com", "torso_com", "pelvis")
 METRICS = ("fell", "fall_time", "steps_completed", "infeasible_steps", "distance_m")
 #: What the certified maps add (ismpc_edu.sweep.run: the infeasibility digest, the band)
-CERTIFIED_METRICS = ("first_infeasible_time", "infeasible_onsets", "infeasible_outside_band",
-                     "infeasible_max_deficit_m", "infeasible_causes", "seen_band_max",
-                     "w_band_max", "w_m_jump_max", "delta_max", "r")
+DIGEST_METRICS = ("first_infeasible_time", "infeasible_onsets", "infeasible_outside_band",
+                  "infeasible_max_deficit_m", "infeasible_causes", "delta_max", "r")
+#: The band the controller saw (ismpc_edu.sweep.run.seen_band_columns; costly, so the
+#: reduced test sweeps leave it out)
+BAND_METRICS = ("seen_band_max", "w_band_max", "w_m_jump_max")
+CERTIFIED_METRICS = DIGEST_METRICS + BAND_METRICS
+#: Columns of :func:`run_rows`
+RUN_COLUMNS = ("controller", "seed", "push_force_n", "fell", "fall_time", "steps_completed",
+               "infeasible_steps", "first_infeasible_time", "seen_band_max", "w_band_max",
+               "delta_max")
 #: Course seeds of the ramps maps
 MAP_SEEDS = (0, 1, 2, 3, 4)
 #: Seeds the certificate's band was measured on (ismpc_edu.certification.measure)
@@ -52,19 +59,26 @@ HELD_OUT_RAMP_SEEDS = (5, 6, 7, 8, 9)
 DEFAULT_PUSH = 0.71
 
 
+def _certified_metrics(test: bool) -> tuple[str, ...]:
+    return DIGEST_METRICS if test else CERTIFIED_METRICS
+
+
 def push_map_spec(test: bool = False, preset: str = "nao_dart"):
     """The push sweep (module docstring) under ``preset`` (``"nao_dart"``: the paper's
     gait on the NAO; ``"certified"``: the certified configuration, its r, Delta and loop
-    options); ``test``: 2 forces x 1 phase x 1 point, 3.5 s."""
+    options); ``test``: 2 forces x 1 phase x 1 point, 3.5 s (certified: 8 N only, and
+    without :data:`BAND_METRICS`)."""
     from ismpc_edu.sweep import SweepSpec
 
-    accelerations = (0.0, PUSH_ACCELERATIONS[-1]) if test else PUSH_ACCELERATIONS
     certified = preset == "certified"
+    accelerations = PUSH_ACCELERATIONS
+    if test:
+        accelerations = PUSH_ACCELERATIONS[-1:] if certified else (0.0, PUSH_ACCELERATIONS[-1])
     return SweepSpec(
         plant="dart", scenario="push", preset=preset, controller=["nominal", "robust"],
         duration=3.5 if test else 10.0, seed=0,
         metrics=[*METRICS, "push_force_n", "mean_lateral_com_offset",
-                 *(CERTIFIED_METRICS if certified else ())],
+                 *(_certified_metrics(test) if certified else ())],
         axes={"push_point": ["com"] if test else list(PUSH_POINTS),
               "push_phase": [0.0] if test else list(PUSH_PHASES),
               "push_acceleration": list(accelerations)},
@@ -83,7 +97,7 @@ def ramps_map_spec(test: bool = False, preset: str = "nao_dart",
     return SweepSpec(
         plant="dart", scenario="ramps", preset=preset, controller=["nominal", "robust"],
         duration=3.0 if test else 10.0,
-        metrics=[*METRICS, *(CERTIFIED_METRICS if certified else ())],
+        metrics=[*METRICS, *(_certified_metrics(test) if certified else ())],
         axes={"seed": [seeds[0]] if test else list(seeds), "ramp_length": 0.2,
               "min_slope_deg": 1.5},
         name="dart_ramps_map" + ("_certified" if certified else ""))
@@ -100,7 +114,7 @@ def push_seeds_spec(test: bool = False, preset: str = "certified",
     return SweepSpec(
         plant="dart", scenario="push", preset=preset, controller=["nominal", "robust"],
         duration=3.5 if test else 10.0,
-        metrics=[*METRICS, "push_force_n", *CERTIFIED_METRICS],
+        metrics=[*METRICS, "push_force_n", *_certified_metrics(test)],
         axes={"seed": [seeds[-1]] if test else list(seeds)},
         name="dart_push_seeds" + ("_certified" if preset == "certified" else ""))
 
@@ -145,9 +159,12 @@ def outcome_counts(table) -> dict[str, dict[str, Any]]:
 
 def infeasibility_onset(table) -> dict[str, dict[str, Any]]:
     """Per controller and push case (point / phase): the smallest force with an infeasible
-    QP (N, None if none), and the seen band (``seen_band_max``, m/s^2) of the runs just
-    below and at that force against the ``delta_max`` the controller was given."""
+    QP (N, None if none), and the largest band seen (``seen_band_max``, m/s^2; None when
+    the table lacks it) over the forces below it and at it, against the ``delta_max`` of
+    the certificate."""
     t = push_cases(table[table["status"] == "ok"])
+    if "seen_band_max" not in t:  # a reduced test sweep
+        t["seen_band_max"] = float("nan")
     out: dict[str, dict[str, Any]] = {}
     for ctrl, rows in t.groupby("controller"):
         per: dict[str, Any] = {}
@@ -160,9 +177,14 @@ def infeasibility_onset(table) -> dict[str, dict[str, Any]]:
                 "first_infeasible_force_n": f0,
                 "seen_band_below": _round(below["seen_band_max"].max()) if len(below) else None,
                 "seen_band_at": _round(bad["seen_band_max"].iloc[0]) if len(bad) else None,
-                "delta_max": round(float(sub["delta_max"].iloc[0]), 4)}
+                "delta_max": _round(sub["delta_max"].iloc[0])}
         out[str(ctrl)] = per
     return out
+
+
+def run_rows(table):
+    """The table's :data:`RUN_COLUMNS` that it has (one line per run, for display)."""
+    return table[[c for c in RUN_COLUMNS if c in table.columns]]
 
 
 def push_cases(table):
