@@ -231,7 +231,7 @@ outcome_counts(cert_seeds)
 #   same (seen band up to 0.40 m/s², the certificate is sufficient, not necessary), the
 #   other 11 went infeasible at seen bands of 0.39-0.73 m/s², 2.5-4.5 x $\Delta^{max}$:
 #   those pushes are outside the class. The true $|w - w_m|$ is no guide: it reached
-#   0.7-1.6 m/s² in runs that stayed feasible, because the push reaches the model only
+#   up to 1.6 m/s² in runs that stayed feasible, because the push reaches the model only
 #   through the measurement kick.
 # * **Nominal IS-MPC walked 0 of 81**, also at 0 N: under this preset it falls without
 #   any push (3.79 s, infeasible from 0.84 s on), so the map says nothing about the
