@@ -155,3 +155,15 @@ def test_certified_push_map_as_the_readme_states():
         "torso_com / phase 0.3": 6.0, "torso_com / phase 0.8": 6.0}
     paper = pass_rates(pd.read_parquet(cache_path("dart_push_map.parquet")))
     assert paper["nominal"]["walked"] == 9 and paper["robust"]["walked"] == 67
+
+
+def test_a_robust_axis_overrides_the_certified_robust_parameters():
+    """As ``simulate --preset certified --set ...``: the certified r and Delta unless a
+    robust parameter is given; the gait stays the preset's either way."""
+    g = preset("certified")
+    plain = SweepSpec(plant="lip", scenario="ramps", preset="certified").runs()[0]
+    assert plain.robust == certified_robust("ramps", g) and plain.gait == g
+    given = SweepSpec(plant="lip", scenario="ramps", preset="certified",
+                      axes={"Delta_max": [0.3]}).runs()[0]
+    assert given.robust.delta_max == 0.3 and given.robust.r != plain.robust.r
+    assert given.gait == g
