@@ -237,7 +237,7 @@ outcome_counts(cert_seeds)
 #   any push (3.79 s, infeasible from 0.84 s on), so the map says nothing about the
 #   push for nominal; under the paper's preset it walked the 9 cells at 0 N.
 # * **The push of the certificate over noise seeds**: robust walks 3 of 3 in-sample and
-#   5 of 5 held-out seeds with 0 infeasible QPs (seen band 0.047-0.135 m/s², under 0.160);
+#   5 of 5 held-out seeds with 0 infeasible QPs (seen band 0.046-0.135 m/s², under 0.160);
 #   nominal falls on all 8 (2.85-3.51 s).
 
 # %% [markdown]
