@@ -13,6 +13,14 @@ The sweeps run through :mod:`ismpc_edu.sweep` (Dask); the specs here are the lib
 
 :func:`push_cases` adds the ``case`` column (``point / phase``) that puts the two push
 axes on one map axis; :func:`pass_rates` summarises a table per controller.
+
+The same maps under ``preset="certified"`` (``dart_*_certified.toml``) add the
+infeasibility digest and the band the controller saw (:data:`CERTIFIED_METRICS`), and
+held-out seeds: the ramps map runs course seeds 0-9 (the band was measured on 0-4), and
+:func:`push_seeds_spec` the certificate's own push over noise seeds 0-7 (measured on
+0-2). :func:`outcome_counts` splits a table into in-sample and held-out runs
+(:func:`in_sample`); :func:`infeasibility_onset` says per push case where infeasible QPs
+start and what band was seen there.
 """
 
 from __future__ import annotations
