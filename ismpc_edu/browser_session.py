@@ -163,19 +163,40 @@ def chromium() -> Iterator[Any]:
             browser.close()
 
 
+def _accept_dialogs(page: Any) -> None:
+    """Accept any modal JupyterLab dialog in the way (e.g. the kernel choice a loaded
+    server can ask for before the session is restored), printing what it said so that
+    a later failure can be read against it."""
+    dialogs = page.locator(".jp-Dialog")
+    for _ in range(3):
+        if dialogs.count() == 0:
+            return
+        text = " ".join(dialogs.first.inner_text().split())
+        print(f"JupyterLab dialog accepted: {text[:200]!r}")
+        accept = dialogs.first.locator(".jp-Dialog-button.jp-mod-accept")
+        if accept.count():
+            accept.first.click()
+        else:
+            page.keyboard.press("Escape")
+        page.wait_for_timeout(300)
+
+
 def run_all_cells(page: Any, timeout_ms: int = 180_000, tries: int = 4) -> None:
     """In an open JupyterLab notebook: wait for the kernel, Run > Run All Cells, and wait
     until the kernel is idle again. A click that did not start the run (the menu can be
-    clicked before the notebook is wired to its kernel) is retried."""
+    clicked before the notebook is wired to its kernel, or a modal dialog was in the way:
+    it is accepted and printed) is retried."""
     page.wait_for_selector(".jp-NotebookPanel .jp-Cell", timeout=90_000)
     page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']",
                            timeout=90_000)
     started = ("() => Array.from(document.querySelectorAll('.jp-InputPrompt'))"
                ".some(e => /\\[(\\*|\\d+)\\]/.test(e.textContent))")
     for attempt in range(tries):
-        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-        page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
         try:
+            _accept_dialogs(page)
+            page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click(timeout=15_000)
+            page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click(
+                timeout=15_000)
             page.wait_for_function(started, timeout=10_000)
             break
         except Exception:  # noqa: BLE001 - not started: try again
