@@ -164,15 +164,22 @@ def chromium() -> Iterator[Any]:
 
 
 def _accept_dialogs(page: Any) -> None:
-    """Accept any modal JupyterLab dialog in the way (e.g. the kernel choice a loaded
-    server can ask for before the session is restored), printing what it said so that
-    a later failure can be read against it."""
+    """Accept any modal JupyterLab dialog in the way, printing what it said so that a
+    later failure can be read against it. On a loaded machine JupyterLab can ask for the
+    kernel ("Select Kernel", measured in the full suite) although the notebook names an
+    installed one: the Python kernel is chosen, not the dialog's "No Kernel"."""
     dialogs = page.locator(".jp-Dialog")
     for _ in range(3):
         if dialogs.count() == 0:
             return
         text = " ".join(dialogs.first.inner_text().split())
         print(f"JupyterLab dialog accepted: {text[:200]!r}")
+        choice = dialogs.first.locator("select")
+        if choice.count():  # "Select Kernel": take the Python kernel, never "No Kernel"
+            labels = choice.first.locator("option").all_inner_texts()
+            python = [t for t in labels if t.strip().startswith("Python")]
+            if python:
+                choice.first.select_option(label=python[0])
         accept = dialogs.first.locator(".jp-Dialog-button.jp-mod-accept")
         if accept.count():
             accept.first.click()
@@ -187,8 +194,13 @@ def run_all_cells(page: Any, timeout_ms: int = 180_000, tries: int = 4) -> None:
     clicked before the notebook is wired to its kernel, or a modal dialog was in the way:
     it is accepted and printed) is retried."""
     page.wait_for_selector(".jp-NotebookPanel .jp-Cell", timeout=90_000)
-    page.wait_for_selector(".jp-Notebook-ExecutionIndicator[data-status='idle']",
-                           timeout=90_000)
+    idle = page.locator(".jp-Notebook-ExecutionIndicator[data-status='idle']")
+    for _ in range(180):  # 90 s: the kernel is up, or a dialog asks for it
+        _accept_dialogs(page)
+        if idle.count():
+            break
+        page.wait_for_timeout(500)
+    idle.first.wait_for(timeout=10_000)
     started = ("() => Array.from(document.querySelectorAll('.jp-InputPrompt'))"
                ".some(e => /\\[(\\*|\\d+)\\]/.test(e.textContent))")
     for attempt in range(tries):
