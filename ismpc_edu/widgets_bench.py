@@ -154,6 +154,7 @@ def bench_loop_updates(reps: int = 2, dump: str | None = None) -> dict[str, Any]
                 dash.compute()
                 times.append((time.perf_counter() - t0) * 1e3)
         out[name] = statistics.median(times)
+        out[name + ".min"] = min(times)
         snap = dash.last
         runs = ([snap.nominal, snap.robust] if which == "disturbance" else [snap.result])
         for i, res in enumerate(runs):
@@ -174,7 +175,8 @@ def compare(rev: str, rounds: int = 3, reps: int = 2) -> dict[str, Any]:
     """:func:`bench_loop_updates` of git revision ``rev`` and of this tree side by side:
     ``rev``'s package is exported to a temporary directory (with this bench module), and
     the two run alternately, ``rounds`` times each, in fresh interpreters. Returns the
-    medians over the rounds, their ratio and the largest difference of any recorded
+    medians over the rounds, their ratio, the fastest move of each (``*_min_ms``, less
+    moved by other work on the machine) and the largest difference of any recorded
     number between the two (``max_abs_diff``; NaN positions must agree)."""
     import json
     import os
@@ -223,7 +225,11 @@ def compare(rev: str, rounds: int = 3, reps: int = 2) -> dict[str, Any]:
     for name in LOOP_SLIDERS:
         old = med(r[name] for r in figures["base"])
         new = med(r[name] for r in figures["new"])
-        rows[name] = {"base_ms": old, "new_ms": new, "ratio": new / old}
+        best_old = min(r[name + ".min"] for r in figures["base"])
+        best_new = min(r[name + ".min"] for r in figures["new"])
+        rows[name] = {"base_ms": old, "new_ms": new, "ratio": new / old,
+                      "base_min_ms": best_old, "new_min_ms": best_new,
+                      "ratio_min": best_new / best_old}
     return {"rev": rev, "rounds": rounds, "reps": reps, "compute_ms": rows,
             "max_abs_diff": diff, "load_average": os.getloadavg()}
 
