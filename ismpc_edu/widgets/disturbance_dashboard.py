@@ -225,10 +225,16 @@ class DisturbanceDashboard(Dashboard):
         self.a_wm.set_data(s.t_class, s.wm_class)
         self.a_lo.set_data(s.t_class, s.wm_class - dm)
         self.a_hi.set_data(s.t_class, s.wm_class + dm)
-        # symmetric, in steps of 0.5: Delta^max and the seed rarely change them (a limit
-        # change costs a full redraw of the background instead of lines only)
+        # symmetric, in steps of 0.5, and as wide as the sliders' extremes (|w_m| + Delta^max):
+        # no slider move changes them, and w_m is seen moving against a fixed axis (a limit
+        # change costs a full redraw and re-send of the background instead of lines only:
+        # in the idle browser bench it made one press in eight of Delta^max and of the seed
+        # take ~210 ms against ~40 ms; limits following w_m made its drags settle in up
+        # to 335 ms)
+        widest = (max(abs(float(self.w_m.min)), abs(float(self.w_m.max)))
+                  + float(self.delta_max.max))
         wabs = max(float(np.max(np.abs(s.w_class))), float(np.max(np.abs(s.wm_class))) + dm,
-                   0.1) + 0.05
+                   widest, 0.1) + 0.05
         set_limits(self.pane, self.axes[0, 0], ylim=nice_limits(-wabs, wabs, 0.5))
         n, r = s.nominal, s.robust
         self.b_cn.set_data(n.t, n.com[:, AXIS])
