@@ -282,6 +282,32 @@ def arrow_pose(
     return T
 
 
+def segment_object(rgba: Sequence[float], key: str = "segment") -> Json:
+    """A unit line segment from the origin to (1, 0, 0); :func:`segment_pose` puts it
+    between two points, so moving it is a transform, not a new object."""
+    return scene_object(
+        buffer_geometry(np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]), key=key),
+        material(rgba, "LineBasicMaterial", key=key),
+        kind="Line",
+        key=key,
+    )
+
+
+def segment_pose(start: Sequence[float], end: Sequence[float]) -> np.ndarray:
+    """Pose of the unit segment of :func:`segment_object` drawn from ``start`` to ``end``:
+    translation to ``start``, rotation of x onto ``end - start``, scale by its length
+    along x (a zero-length segment shrinks to nothing, scale 1e-6)."""
+    a = np.asarray(start, dtype=float)
+    d = np.asarray(end, dtype=float) - a
+    length = float(np.linalg.norm(d))
+    T = translation(a)
+    if length < 1e-9:
+        T[:3, :3] = np.eye(3) * 1e-6
+        return T
+    T[:3, :3] = rotation_from_x(d) @ np.diag([length, 1.0, 1.0])
+    return T
+
+
 def trail_objects(n: int, rgba: Sequence[float], radius: float = 0.006, key: str = "trail"):
     """``n`` dots for a short trail; older dots are more transparent."""
     out: dict[str, Json] = {}

@@ -22,11 +22,12 @@ fixes (the cylinder axis, ellipsoid radii) sit in the object's intrinsic matrix.
 from __future__ import annotations
 
 import base64
+import contextlib
 import html
 import importlib.util
 import weakref
 from collections import deque
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -99,6 +100,20 @@ class SceneState:
         self.objects = {p: c for p, c in self.objects.items() if not inside(p)}
         self.transforms = {p: c for p, c in self.transforms.items() if not inside(p)}
         self.properties = {k: c for k, c in self.properties.items() if not inside(k[0])}
+
+    def holds(self, cmd: Json) -> bool:
+        """Whether the state already holds exactly ``cmd`` (the same object, transform or
+        property value on the same path): sending it again would change nothing."""
+        kind, path = cmd["type"], cmd.get("path", "")
+        if kind == "set_object":
+            old = self.objects.get(path)
+        elif kind == "set_transform":
+            old = self.transforms.get(path)
+        elif kind == "set_property":
+            old = self.properties.get((path, cmd.get("property")))
+        else:
+            return False
+        return old is not None and old == cmd
 
     def commands(self) -> list[Json]:
         """All commands needed to rebuild the scene in a fresh viewer."""
@@ -195,6 +210,10 @@ class MeshcatScene:
     max_rate : float
         Live backends send at most this many messages per second; transforms sent in
         between are coalesced (latest wins).
+    skip_unchanged : bool
+        Do not forward to the live view a command the scene already holds unchanged
+        (a footstep box, a bound or a camera setting that a slider move left as it was);
+        the state, the replay and the static pages are the same either way.
 
     Examples
     --------
@@ -203,8 +222,13 @@ class MeshcatScene:
     >>> for t in ...: world.step(); scene.update(skeleton)   # doctest: +SKIP
     """
 
-    def __init__(self, backend: str = "memory", *, height: int = 420, max_rate: float = 30.0):
+    def __init__(self, backend: str = "memory", *, height: int = 420, max_rate: float = 30.0,
+                 skip_unchanged: bool = False):
         self.state = SceneState()
+        self.skip_unchanged = bool(skip_unchanged)
+        #: commands forwarded to the live view / left out because the scene held them already
+        self.commands_sent = 0
+        self.commands_skipped = 0
         self.backend = backend
         self.height = int(height)
         self.robots: dict[str, MirroredSkeleton] = {}
@@ -227,9 +251,25 @@ class MeshcatScene:
     # ------------------------------------------------------------------ commands
     def send(self, cmd: Json) -> None:
         """Apply one MeshCat command to the state and forward it to the live view."""
+        if self.skip_unchanged and self.state.holds(cmd):
+            self.commands_skipped += 1
+            return
         self.state.apply(cmd)
         if self._live is not None:
             self._live.push(cmd)
+            self.commands_sent += 1
+
+    @contextlib.contextmanager
+    def batch(self) -> Iterator[None]:
+        """Send the commands issued inside to the live view as one message (coalesced,
+        latest per path wins), when the block ends::
+
+            with scene.batch():
+                scene.show_com(...); scene.show_zmp(...)   # one message
+        """
+        hold = getattr(self._live, "hold", None)
+        with hold() if hold is not None else contextlib.nullcontext():
+            yield
 
     def set_object(self, path: str, obj: Json) -> None:
         """``set_object``: put a three.js JSON object (see :mod:`meshcat_geometry`) at ``path``."""

@@ -21,13 +21,14 @@ a trailing flush so the last frame always arrives.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import math
 import os
 import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -61,7 +62,9 @@ class CommandThrottle:
     nothing can resurrect it. When a command arrives less than ``1 / max_rate`` after
     the last message, a timer thread flushes at the end of the interval; if that flush
     raises (e.g. the server has gone), the next :meth:`push` or :meth:`flush` re-raises it
-    in the caller's thread.
+    in the caller's thread. Inside :meth:`hold` nothing is sent (a :meth:`flush` there
+    is done when the hold ends): the commands of one update leave together, as one
+    message, when the outermost ``hold`` ends.
     """
 
     def __init__(
@@ -78,6 +81,8 @@ class CommandThrottle:
         self._last = -math.inf
         self._timer: threading.Timer | None = None
         self._error: Exception | None = None
+        self._held = 0
+        self._flush_asked = False
         self.commands_in = 0
         self.commands_out = 0
         self.messages_out = 0
@@ -98,6 +103,15 @@ class CommandThrottle:
             key = (kind, path, cmd.get("property"))
             self._pending.pop(key, None)
             self._pending[key] = cmd
+            if self._held:
+                return
+            self._send_or_schedule()
+
+    def _send_or_schedule(self) -> None:
+        """Send what is pending if the rate allows, else make sure a timer will."""
+        with self._lock:
+            if not self._pending:
+                return
             now = self.clock()
             if now - self._last >= self.interval:
                 self._flush_locked(now)
@@ -107,10 +121,35 @@ class CommandThrottle:
                 self._timer.daemon = True
                 self._timer.start()
 
+    @contextlib.contextmanager
+    def hold(self) -> Iterator[None]:
+        """Queue (and coalesce) every command pushed inside, send them as one message at
+        the end (now if the rate allows, else at the end of the interval)::
+
+            with throttle.hold():
+                throttle.push(a); throttle.push(b)   # one message [a, b]
+        """
+        with self._lock:
+            self._held += 1
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._held -= 1
+                if self._held == 0:
+                    if self._flush_asked:
+                        self._flush_asked = False
+                        self._flush_locked(self.clock())
+                    else:
+                        self._send_or_schedule()
+
     def flush(self) -> None:
-        """Send everything pending now."""
+        """Send everything pending now (inside :meth:`hold`: when the hold ends)."""
         with self._lock:
             self._raise_error()
+            if self._held:
+                self._flush_asked = True
+                return
             self._flush_locked(self.clock())
 
     @property
@@ -125,6 +164,8 @@ class CommandThrottle:
     def _on_timer(self) -> None:
         with self._lock:
             self._timer = None
+            if self._held:
+                return  # the end of the hold sends (or schedules) what is pending
             try:
                 self._flush_locked(self.clock())
             except Exception as exc:  # no caller in this thread: the next push/flush raises
@@ -205,6 +246,10 @@ class MeshcatWidget(anywidget.AnyWidget):
     def flush(self) -> None:
         """Send pending commands now."""
         self.throttle.flush()
+
+    def hold(self) -> contextlib.AbstractContextManager[None]:
+        """Send the commands pushed inside as one message (see :meth:`CommandThrottle.hold`)."""
+        return self.throttle.hold()
 
     def _transmit(self, cmds: list[Json], view: str | None = None) -> None:
         content: Json = {"type": "meshcat", "n": len(cmds)}
@@ -336,6 +381,9 @@ class ServerSink:
 
     def flush(self) -> None:
         self.throttle.flush()
+
+    def hold(self) -> contextlib.AbstractContextManager[None]:
+        return self.throttle.hold()
 
     def _transmit(self, cmds: list[Json]) -> None:
         for cmd in cmds:

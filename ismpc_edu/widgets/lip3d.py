@@ -6,10 +6,20 @@ current ZMP bounds (5) and the restricted box at the end of the first prediction
 (18), the path of the CoM, and the disturbance as an arrow (scaled by the robot mass).
 It uses :class:`ismpc_edu.viz.meshcat_scene.MeshcatScene`: ``backend="widget"`` for the
 live view over the kernel connection, ``"memory"`` for tests and static pages.
+
+One update (:meth:`LipScene.show`, with :meth:`LipScene.set_path` inside the same
+:meth:`LipScene.batch`) leaves the kernel as one message holding only what changed: every
+overlay is an object created once and moved by its transform (the leg too), and a command
+the scene already holds unchanged (the camera's angles, a bound box that did not move) is
+not sent again. Measured in chromium (``ismpc-edu bench --browser``): the kernel's
+main-thread work after the figure's frame delays the 3D message (ipykernel's IOPub thread
+waits for the GIL), so the less the kernel does per update, the sooner it arrives.
 """
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -47,7 +57,7 @@ class LipScene:
     CAMERA = {"distance": 0.5, "azimuth_deg": -65.0, "elevation_deg": 25.0}
 
     def __init__(self, backend: str = "widget", height: int = 360) -> None:
-        self.scene = MeshcatScene(backend=backend, height=height)
+        self.scene = MeshcatScene(backend=backend, height=height, skip_unchanged=True)
         # a light background: the coloured overlays stand out (MeshCat's default blue
         # gradient swallows the blue footsteps and the dark CoM path on a projector)
         self.scene.set_property("/Background", "top_color", [1.0, 1.0, 1.0])
@@ -65,6 +75,14 @@ class LipScene:
     def widget(self) -> Any:
         """The live widget (``backend="widget"``)."""
         return self.scene.widget
+
+    @contextlib.contextmanager
+    def batch(self) -> Iterator[None]:
+        """Send what is drawn inside (e.g. :meth:`set_path` and :meth:`show`) as one
+        message when the block ends."""
+        with self.scene.batch():
+            yield
+        self.scene.flush()
 
     @property
     def panel(self) -> Any:
@@ -101,14 +119,12 @@ class LipScene:
 
     def _show_leg(self, zmp: np.ndarray, com: np.ndarray) -> None:
         """The massless leg of the inverted pendulum: a segment from the ZMP to the CoM
-        (the LIP of Eq. (1) pivots about the ZMP)."""
-        self._leg_version = getattr(self, "_leg_version", 0) + 1
-        key = f"lip/leg/{self._leg_version}"
-        pts = np.vstack([zmp, com]).astype(np.float32)
-        obj = scene_object(buffer_geometry(pts, key=key),
-                           material(ov.COLORS["trail"], "LineBasicMaterial", key=key),
-                           kind="Line", key=key)
-        self.scene.set_object(self.scene.overlay_path("leg", self.ROBOT), obj)
+        (the LIP of Eq. (1) pivots about the ZMP); a unit segment created once, put in
+        place by its transform."""
+        path = self.scene.overlay_path("leg", self.ROBOT)
+        if path not in self.scene.state.objects:
+            self.scene.set_object(path, ov.segment_object(ov.COLORS["trail"], key="lip/leg"))
+        self.scene.set_transform(path, ov.segment_pose(zmp, com))
 
     def show(self, result: SimulationResult, t: float, restricted: tuple | None = None) -> None:
         """Put the CoM, ZMP, bounds and push arrow of ``result`` at time ``t``.
@@ -122,6 +138,15 @@ class LipScene:
         com = np.array([*result.com[k], z])
         if not np.all(np.isfinite(com)):
             return
+        with self.batch():
+            self._show(result, k, com, restricted)
+        self.shown_time = float(result.t[k])
+        self.shown_com = com
+        self.caption.value = _caption_html(self.shown_time)
+
+    def _show(self, result: SimulationResult, k: int, com: np.ndarray,
+              restricted: tuple | None) -> None:
+        z = result.gait.com_height
         self.scene.show_com(com, robot=self.ROBOT)
         self.scene.show_zmp(result.zmp[k], robot=self.ROBOT)
         self._show_leg(np.array([*result.zmp[k], 0.0]), com)
@@ -139,10 +164,6 @@ class LipScene:
         self.scene.show_push(com, force, scale=0.05, robot=self.ROBOT)
         # framed on the robot: the camera follows the CoM (half-way down to the ground)
         self.scene.frame_camera((float(com[0]), float(com[1]), z / 2), **self.CAMERA)
-        self.scene.flush()
-        self.shown_time = float(result.t[k])
-        self.shown_com = com
-        self.caption.value = _caption(self.shown_time).value
 
 
 def _css(name: str) -> str:
@@ -151,9 +172,15 @@ def _css(name: str) -> str:
 
 
 def _caption(t: float | None) -> Any:
-    """The 3D view's legend: what each colour is (and the instant shown)."""
+    """The 3D view's legend as a widget (created once; :meth:`LipScene.show` only sets its
+    value)."""
     import ipywidgets as widgets
 
+    return widgets.HTML(_caption_html(t))
+
+
+def _caption_html(t: float | None) -> str:
+    """The 3D view's legend: what each colour is (and the instant shown)."""
     when = "" if t is None else f" at t<sub>k</sub> = {t:.2f} s"
     items = [("com", "● CoM at z<sub>c</sub>"), ("zmp", "● ZMP"),
              ("zmp_bounds", "□ ZMP bounds (5)"), ("zmp_restricted", "□ restricted box (18)"),
@@ -161,5 +188,5 @@ def _caption(t: float | None) -> Any:
     legend = " &nbsp; ".join(f"<span style='color:{_css(k)};font-size:18px'>{label[0]}</span>"
                              f"<span style='color:#24292f'>{label[1:]}</span>"
                              for k, label in items)
-    return widgets.HTML(f"<div style='font-size:14px'><b>3D view (MeshCat){when}</b>: "
-                        f"{legend}</div>")
+    return (f"<div style='font-size:14px'><b>3D view (MeshCat){when}</b>: "
+            f"{legend}</div>")

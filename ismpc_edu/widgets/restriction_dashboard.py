@@ -442,15 +442,16 @@ class RestrictionDashboard(Dashboard):
 
     def after_redraw(self) -> None:
         """The MeshCat view at t_k (after the figure's frame; the CoM path only when the
-        closed loop changed)."""
+        closed loop changed), as one message."""
         if self.scene3d is None:
             return
         res, tk = self.last.result, self._tk
         hz = self._ctrl.builder.at(tk)
-        if self._path_stale:
-            self.scene3d.set_path(res)
-            self._path_stale = False
-        self.scene3d.show(res, tk, (hz.lower[0], hz.upper[0]))
+        with self.scene3d.batch():
+            if self._path_stale:
+                self.scene3d.set_path(res)
+                self._path_stale = False
+            self.scene3d.show(res, tk, (hz.lower[0], hz.upper[0]))
 
 
 def restriction_dashboard(**kwargs: Any) -> RestrictionDashboard:
