@@ -66,6 +66,8 @@ class LipScene:
         self.scene.set_property("/Grid", "visible", False)
         self.scene.set_property("/Axes", "visible", False)
         self.caption = _caption(None)
+        self._caption_due = self.caption.value
+        self._batches = 0
         self._plan_id: int | None = None
         self._path_version = 0
         self.shown_time: float | None = None
@@ -77,12 +79,24 @@ class LipScene:
         return self.scene.widget
 
     @contextlib.contextmanager
-    def batch(self) -> Iterator[None]:
+    def batch(self, defer_caption: bool = False) -> Iterator[None]:
         """Send what is drawn inside (e.g. :meth:`set_path` and :meth:`show`) as one
-        message when the block ends."""
-        with self.scene.batch():
-            yield
-        self.scene.flush()
+        message when the block ends, then update the caption (its own message, after the
+        3D one), or leave that to :meth:`update_caption` (``defer_caption``)."""
+        self._batches += 1
+        try:
+            with self.scene.batch():
+                yield
+            self.scene.flush()
+        finally:
+            self._batches -= 1
+        if self._batches == 0 and not defer_caption:
+            self.update_caption()
+
+    def update_caption(self) -> None:
+        """Name the instant last shown in the caption (a message only if it changed)."""
+        if self.caption.value != self._caption_due:
+            self.caption.value = self._caption_due
 
     @property
     def panel(self) -> Any:
@@ -140,9 +154,9 @@ class LipScene:
             return
         with self.batch():
             self._show(result, k, com, restricted)
-        self.shown_time = float(result.t[k])
-        self.shown_com = com
-        self.caption.value = _caption_html(self.shown_time)
+            self.shown_time = float(result.t[k])
+            self.shown_com = com
+            self._caption_due = _caption_html(self.shown_time)
 
     def _show(self, result: SimulationResult, k: int, com: np.ndarray,
               restricted: tuple | None) -> None:

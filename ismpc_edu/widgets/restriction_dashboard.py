@@ -439,15 +439,32 @@ class RestrictionDashboard(Dashboard):
              bool(summ["internally_stable"])),
             ("update", f"{self.timing.total_ms:.0f} ms (previous)", None),
         ])
+        if self.VIEW_3D_FIRST:
+            self._show_3d()
+
+    #: send the 3D view's update before the figure's frame (True) or after it (False):
+    #: measured in chromium (ismpc-edu bench --browser), sent after the figure the 3D
+    #: message reached the page 14-42 ms after the figure's frame (the page draws and
+    #: paints the figure first); sent before it, 3-16 ms before the figure, which it
+    #: delays by the 3D update's kernel time (~1 ms) only
+    VIEW_3D_FIRST = True
 
     def after_redraw(self) -> None:
-        """The MeshCat view at t_k (after the figure's frame; the CoM path only when the
-        closed loop changed), as one message."""
+        """The 3D view's update if it goes after the figure's frame, and its caption."""
+        if self.scene3d is None:
+            return
+        if not self.VIEW_3D_FIRST:
+            self._show_3d()
+        self.scene3d.update_caption()
+
+    def _show_3d(self) -> None:
+        """The MeshCat view at t_k (the CoM path only when the closed loop changed), as
+        one message; the caption follows in :meth:`after_redraw`."""
         if self.scene3d is None:
             return
         res, tk = self.last.result, self._tk
         hz = self._ctrl.builder.at(tk)
-        with self.scene3d.batch():
+        with self.scene3d.batch(defer_caption=True):
             if self._path_stale:
                 self.scene3d.set_path(res)
                 self._path_stale = False
