@@ -42,12 +42,19 @@ function render({ model, el }) {
   // Render only once the commands have paused for QUIET_MS: a browser without a GPU
   // renders WebGL in software, and a frame rendered while a dashboard's figure frame is
   // being decoded delays that figure (measured in chromium: ismpc-edu bench --browser).
+  // `data-renders` counts the frames rendered (what the student sees change, for
+  // benchmarks: it follows the last `data-commands` change by QUIET_MS + the render).
   const QUIET_MS = 40;
   let lastCommand = 0;
+  let renders = 0;
   viewer.animate = () => {
     requestAnimationFrame(() => viewer.animate());
     viewer.animator.update();
-    if (viewer.needs_render && performance.now() - lastCommand >= QUIET_MS) viewer.render();
+    if (viewer.needs_render && performance.now() - lastCommand >= QUIET_MS) {
+      viewer.render();
+      renders += 1;
+      wrapper.dataset.renders = String(renders);
+    }
   };
 
   let received = 0;
