@@ -90,9 +90,14 @@ function render({ model, el }) {
   const ctx = canvas.getContext("2d");
   let bg = null, bgId = -1, loading = null, frames = 0;
 
+  function ratio() {
+    return window.devicePixelRatio || 1;
+  }
+
   function size() {
+    // the backing store has the screen's device pixels; drawing is in CSS pixels
     const w = model.get("width"), h = model.get("height");
-    const dpr = window.devicePixelRatio || 1;
+    const dpr = ratio();
     if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
       canvas.width = Math.round(w * dpr);
       canvas.height = Math.round(h * dpr);
@@ -101,6 +106,29 @@ function render({ model, el }) {
     }
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     return [w, h];
+  }
+
+  // At a fractional devicePixelRatio (1.25, 1.5: laptops, projectors, browser zoom) the
+  // layout can put the canvas at a fractional device-pixel position, and the compositor
+  // then resamples the whole canvas (every line and letter blurred by half a pixel):
+  // shift the canvas onto the device-pixel grid (less than one device pixel).
+  let shift = [0, 0], snapQueued = false;
+  function snap() {
+    snapQueued = false;
+    if (!canvas.isConnected) return;
+    const dpr = ratio();
+    const r = canvas.getBoundingClientRect();
+    const x = (r.left - shift[0]) * dpr, y = (r.top - shift[1]) * dpr;
+    const next = [(Math.round(x) - x) / dpr, (Math.round(y) - y) / dpr];
+    if (Math.abs(next[0] - shift[0]) > 1e-3 || Math.abs(next[1] - shift[1]) > 1e-3) {
+      shift = next;
+      canvas.style.transform = (next[0] || next[1])
+        ? `translate(${next[0]}px, ${next[1]}px)` : "";
+    }
+    canvas.dataset.shift = shift.map((v) => v.toFixed(3)).join(",");
+  }
+  function queueSnap() {
+    if (!snapQueued) { snapQueued = true; requestAnimationFrame(snap); }
   }
 
   function paint() {
@@ -115,6 +143,9 @@ function render({ model, el }) {
     }
     frames += 1;
     canvas.dataset.frames = String(frames);
+    canvas.dataset.background = `${bgId}:${bg.width}x${bg.height}`;
+    queueSnap();
+    if (ratio() !== asked) { watchRatio(); askRatio(); }
   }
 
   async function update() {
@@ -138,16 +169,46 @@ function render({ model, el }) {
     paint();
   }
 
+  // HiDPI: a background at the screen's pixel ratio (at most 2; the lines are drawn at
+  // any ratio), asked again when the ratio changes (browser zoom, another screen: the
+  // media query's event, and a check at each paint where no event comes, e.g. headless
+  // chromium's device metrics override)
+  let asked = 0;
+  function askRatio() {
+    asked = ratio();
+    const want = Math.min(Math.max(ratio(), 1), 2);
+    if (model.get("pixel_ratio") !== want) model.send({ type: "pixel-ratio", value: want });
+  }
+  let media = null;
+  function onRatio() {
+    watchRatio();
+    askRatio();
+    paint();
+  }
+  function watchRatio() {
+    if (media) media.removeEventListener("change", onRatio);
+    media = window.matchMedia(`(resolution: ${ratio()}dppx)`);
+    media.addEventListener("change", onRatio);
+  }
+  const resized = new ResizeObserver(queueSnap);
+  resized.observe(el);
+  window.addEventListener("resize", queueSnap);
+  window.addEventListener("scroll", queueSnap, { capture: true, passive: true });
+
   model.on("change:frame", update);
   // nothing drawn yet (a dashboard that draws on a button): ask the kernel for a frame
   if (model.get("frame") === 0) model.send({ type: "need-frame" });
-  // a HiDPI screen: ask for a sharper background (the lines are drawn at any ratio)
-  const dpr = window.devicePixelRatio || 1;
-  if (dpr > 1 && model.get("pixel_ratio") !== Math.min(dpr, 2)) {
-    model.send({ type: "pixel-ratio", value: Math.min(dpr, 2) });
-  }
+  watchRatio();
+  askRatio();
   update();
-  return () => { model.off("change:frame", update); if (bg && bg.close) bg.close(); };
+  return () => {
+    model.off("change:frame", update);
+    if (media) media.removeEventListener("change", onRatio);
+    resized.disconnect();
+    window.removeEventListener("resize", queueSnap);
+    window.removeEventListener("scroll", queueSnap, { capture: true });
+    if (bg && bg.close) bg.close();
+  };
 }
 
 export default { render };
