@@ -37,6 +37,8 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 TEMPLATES = Path(__file__).resolve().parent / "share" / "nbconvert" / "templates"
+#: the OpenType math font shipped next to the pages (provenance: ismpc-site/ismpc-math.txt)
+MATH_FONT = "ismpc-math.woff2"
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
 MARKER = "ISMPC_SITE_3D:"
@@ -226,6 +228,8 @@ def build_site(out_dir: str | Path, notebooks: Sequence[str | Path] | None = Non
 
     out = Path(out_dir)
     (out / "3d").mkdir(parents=True, exist_ok=True)
+    # the pages' math font (the template's @font-face: stretched delimiters, site_math)
+    shutil.copy2(TEMPLATES / "ismpc-site" / MATH_FONT, out / MATH_FONT)
     paths = [Path(p) for p in (notebooks or course_notebooks())]
     exporter = MathMLHTMLExporter(template_name="ismpc-site",
                                   extra_template_basedirs=[str(TEMPLATES)])

@@ -6,11 +6,21 @@ Python) into MathML, which browsers draw themselves (Chromium >= 109, Firefox, S
 also on a phone, and from ``file://`` without a script). A formula latex2mathml cannot
 convert stays as its TeX source in ``<code class="tex">`` and is counted, so a build
 reports it instead of failing.
+
+Sized delimiters (``\\big( \\Big( \\bigg( \\Bigg(``, ``\\left( ... \\right)``) come out of
+latex2mathml as ``<mo>`` with ``minsize``/``maxsize`` (the TeX sizes 1.2/1.623/2.047/
+2.470 em) or ``stretchy``; a browser stretches them only with a font that has an OpenType
+MATH table, which the pages ship (``ismpc-math.woff2``, see its ``ismpc-math.txt``). Two
+faults of latex2mathml (3.81) are mended in :func:`mend_sized_delimiters`: a sized
+delimiter named by a command (``\\Big\\{``, ``\\Big\\|``, ``\\Big\\langle``) is written as
+the command's text (``\\{``), and ``\\big(`` without ``l``/``r`` carries no ``stretchy``
+(unlike its ``\\bigl(``): made explicit, so it does not hang on the operator dictionary.
 """
 
 from __future__ import annotations
 
 import html
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,6 +35,34 @@ class MathLog:
 
     converted: int = 0
     failed: list[str] = field(default_factory=list)
+
+
+#: what latex2mathml writes for a sized delimiter given by a command -> the character
+SIZED_DELIMITERS = {
+    "\\{": "{", "\\}": "}", "\\lbrace": "{", "\\rbrace": "}",
+    "\\|": "\u2016", "\\Vert": "\u2016", "\\lVert": "\u2016", "\\rVert": "\u2016",
+    "\\vert": "|", "\\lvert": "|", "\\rvert": "|",
+    "\\langle": "\u27e8", "\\rangle": "\u27e9", "\\lfloor": "\u230a", "\\rfloor": "\u230b",
+    "\\lceil": "\u2308", "\\rceil": "\u2309", ".": "",  # \Big. : no delimiter
+}
+_SIZED_MO = re.compile(
+    r'<mo((?: [a-z]+="[^"]*")*) minsize="([^"]+)" maxsize="([^"]+)">([^<]*)</mo>')
+
+
+def mend_sized_delimiters(mathml: str) -> str:
+    """latex2mathml's ``\\big``-family ``<mo>`` made stretchy, with its character.
+
+    ``<mo minsize="1.623em" maxsize="1.623em">\\{</mo>`` (from ``\\Big\\{``) becomes
+    ``<mo stretchy="true" symmetric="true" minsize="1.623em" maxsize="1.623em">{</mo>``.
+    """
+    def fix(m: re.Match) -> str:
+        attrs, lo, hi, text = m.groups()
+        text = SIZED_DELIMITERS.get(text, text)
+        if "stretchy=" not in attrs:
+            attrs += ' stretchy="true" symmetric="true"'
+        return f'<mo{attrs} minsize="{lo}" maxsize="{hi}">{html.escape(text)}</mo>'
+
+    return _SIZED_MO.sub(fix, mathml)
 
 
 def tex_to_mathml(tex: str, display: bool, log: MathLog | None = None) -> str:
@@ -44,7 +82,7 @@ def tex_to_mathml(tex: str, display: bool, log: MathLog | None = None) -> str:
         return f'<code class="tex">{html.escape(tex)}</code>'
     if log is not None:
         log.converted += 1
-    return out
+    return mend_sized_delimiters(out)
 
 
 class MathMLRenderer(IPythonRenderer):

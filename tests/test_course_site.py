@@ -10,6 +10,9 @@ TEST_MODE (same code, shortened runs), then checked page by page.
 * the math is MathML, written at build time (no MathJax, no script): every formula of the
   notebooks converted, no TeX delimiter left in any markdown cell, Eq. (22)'s fractions
   there as ``<mfrac>``; in chromium the fraction is laid out (numerator above denominator);
+* sized delimiters: ``\\Big(`` of Eq. (22) is a stretchy ``<mo>`` of TeX's size 1.623 em,
+  and in chromium, with the math font the pages ship, it is drawn taller than the plain
+  parenthesis of "(22)" (without a font with a MATH table both are 1 em);
 * nothing is fetched from outside: no ``src``/``href`` to http(s) in any page but plain
   links in the text (and in chromium, when installed, every request stays on file://).
 """
@@ -122,6 +125,29 @@ def test_every_formula_of_the_course_converts():
     assert log.converted > 250  # 294 formulas in notebooks 00-09 (after main of 04:20 UTC)
 
 
+def test_big_delimiters_are_sized():
+    """Eq. (22) of notebook 04 as the site converts it: its ``\\Big(``/``\\Big)`` pair is a
+    stretchy ``<mo>`` of TeX's ``\\Big`` size; a delimiter given by a command (``\\Bigg\\{``)
+    keeps its character (latex2mathml writes ``\\{``)."""
+    import nbformat
+
+    from ismpc_edu.site_math import tex_to_mathml
+
+    nb = nbformat.read(ROOT / "notebooks" / "04_zmp_restriction.ipynb", as_version=4)
+    source = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+    eq22 = next(m for m in re.findall(r"\$\$(.*?)\$\$", source, re.S) if "(22)" in m)
+    assert "\\Big(" in eq22 and "\\Big)" in eq22
+    out = tex_to_mathml(eq22, True)
+    sized = re.findall(r"<mo ([^>]*)>([^<]*)</mo>", out)
+    big = [(a, t) for a, t in sized if 'minsize="1.623em"' in a]
+    assert [t for _, t in big] == ["(", ")"], sized
+    assert all('stretchy="true"' in a and 'maxsize="1.623em"' in a for a, _ in big), big
+    braces = tex_to_mathml(r"\Bigg\{ x \Bigg\} + \big\| y \big\| + \Big\langle z \Big\rangle",
+                           False)
+    chars = [t for a, t in re.findall(r"<mo ([^>]*)>([^<]*)</mo>", braces) if "minsize" in a]
+    assert chars == ["{", "}", "\u2016", "\u2016", "\u27e8", "\u27e9"], braces
+
+
 def test_nothing_is_fetched_from_outside(site):
     out, report = site
     for path in [out / "index.html", *(out / p.html for p in report.pages)]:
@@ -154,7 +180,19 @@ def test_pages_open_offline_in_chromium(site, request):
         "() => { const f = document.querySelector('math[display=block] mfrac');"
         " const [n, d] = Array.from(f.children).map(e => e.getBoundingClientRect());"
         " return [n.bottom, d.top, n.height]; }")
+    # Eq. (22)'s \Big( (stretched by the shipped math font) against its plain "(22)"
+    big, plain, font = page.evaluate(
+        "async () => { await document.fonts.ready;"
+        " const m = [...document.querySelectorAll('math[display=block]')]"
+        "   .find(e => e.querySelector('mo[minsize]') && e.textContent.includes('22'));"
+        " const h = o => o.getBoundingClientRect().height;"
+        " const plain = [...m.querySelectorAll('mo')].filter(o => o.textContent === '('"
+        "   && !o.hasAttribute('minsize') && !o.closest('mfrac'));"
+        " return [h(m.querySelector('mo[minsize]')), plain.map(h),"
+        "   document.fonts.check('16px \"ISMPC Math Termes Subset\"')]; }")
     page.close()
+    assert font and plain, (font, plain)
+    assert big > 1.4 * max(plain), f"\\Big( not stretched: {big} px against {plain}"
     assert frac[0] <= frac[1] + 1 and frac[2] > 5, f"the fraction is not stacked: {frac}"
     assert canvases >= 1  # the recorded MeshCat page drew its WebGL canvas
     assert all(u.startswith(("file:", "data:", "blob:", "about:")) for u in urls), \
