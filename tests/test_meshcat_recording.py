@@ -145,3 +145,31 @@ def test_recorded_run_validates_shapes():
         RecordedRun(np.zeros(3), ["a"], np.zeros((3, 2, 4, 4)), {})
     with pytest.raises(ValueError, match="com"):
         RecordedRun(np.zeros(3), ["a"], np.zeros((3, 1, 4, 4)), {}, com=np.zeros((2, 3)))
+
+
+def test_page_runs_its_own_loop_under_a_render_budget():
+    from ismpc_edu.exceptions import ParameterError
+    from ismpc_edu.viz.meshcat_scene import EMBEDDED_RENDER_SHARE, INPUT_HOLD_MS
+
+    sk = make_bot()
+    page = animation_html([_record(sk, seconds=0.5, overlays=False)])
+    # MeshCat's own loop is off; ours renders, with the share picked by embedding
+    assert 'new MeshCat.Viewer(document.getElementById("meshcat-pane"), false)' in page
+    assert "var share = null;" in page
+    assert f"embedded ? {EMBEDDED_RENDER_SHARE!r} : 1.0" in page
+    assert f"embedded ? {INPUT_HOLD_MS} : 0" in page
+    assert "viewer.animator.update();" in page and "viewer.render();" in page
+    scene = recorded_scene([_record(sk, seconds=0.5, overlays=False)])
+    assert "var share = 0.5;" in scene.static_html(render_share=0.5)
+    for bad in (0.0, -0.1, 1.5):
+        with pytest.raises(ParameterError, match="render_share"):
+            scene.static_html(render_share=bad)
+
+
+def test_play_once_sets_one_repetition():
+    sk = make_bot()
+    run = _record(sk, seconds=0.5, overlays=False)
+    once = recorded_scene([run], loop=False).state.animation["options"]
+    looped = recorded_scene([run]).state.animation["options"]
+    assert once == {"play": True, "repetitions": 1}
+    assert looped["repetitions"] == float("inf")

@@ -537,16 +537,18 @@ class MeshcatScene:
 
     # ------------------------------------------------------------------ output
     def static_html(
-        self, title: str = "ismpc_edu MeshCat view", open_controls: bool | None = None
+        self, title: str = "ismpc_edu MeshCat view", open_controls: bool | None = None,
+        render_share: float | None = None,
     ) -> str:
         """A self-contained HTML page of the current scene (and animation, if any).
 
         ``open_controls`` opens MeshCat's control panel (default: when animated, so the
-        play / pause / time controls show).
+        play / pause / time controls show); ``render_share``: see :func:`static_html`.
         """
         if open_controls is None:
             open_controls = self.state.animation is not None
-        return static_html(self.state.commands(), title=title, open_controls=open_controls)
+        return static_html(self.state.commands(), title=title, open_controls=open_controls,
+                           render_share=render_share)
 
     def save_html(self, path: str | Path, **kwargs: Any) -> Path:
         """Write :meth:`static_html` to ``path``."""
@@ -590,6 +592,30 @@ def _viewer_js() -> str:
     return VIEWER_JS.read_text(encoding="utf-8")
 
 
+#: share of the page's time a recorded page's renders may take when it is embedded in
+#: another page (a notebook, a dashboard, the course site): see :data:`PAGE_TEMPLATE`
+EMBEDDED_RENDER_SHARE = 0.3
+#: after a key press, a pointer press/drag or an input on the embedding page, the embedded
+#: view renders nothing for this long (ms), so the page answers the student first
+INPUT_HOLD_MS = 500
+
+#: The page: MeshCat's viewer bundle, the packed commands and our own render loop.
+#:
+#: The viewer is created without its own loop (``new MeshCat.Viewer(pane, false)``) and
+#: the page runs the loop MeshCat's ``animate()`` would (advance the animation, render when
+#: the scene is dirty), with a render budget: the cost of a render is the time from its
+#: start to the next animation frame the page gets (WebGL's work, the compositing and the
+#: readback included), and what exceeds one 60 Hz frame is paid back by waiting
+#: ``excess * (1 - share) / share`` before the next render, so that the renders take at most
+#: ``share`` of the page's time. With a GPU (renders of a few ms, the next frame on time)
+#: nothing is spaced; in software WebGL (headless chromium: ~100-200 ms a frame) the
+#: replay shows fewer frames, at the same speed. Embedded in another page
+#: (``window.parent !== window``), ``share`` is :data:`EMBEDDED_RENDER_SHARE` and nothing is
+#: rendered for :data:`INPUT_HOLD_MS` after the student's input on that page (key, pointer
+#: press or drag); a page of its own renders every frame it is given (``share`` 1).
+#: ``window.meshcatBudget`` holds the figures (``renders``; ``times``: the renders' starts;
+#: ``costs``: ``[start, cost]`` pairs, ms, page clock) and a test hook, ``slowMs``:
+#: busy-wait that long in each render (an artificially slow render).
 PAGE_TEMPLATE = """<!DOCTYPE html>
 <html>
 <head><meta charset="utf-8"><title>{title}</title>
@@ -600,8 +626,53 @@ PAGE_TEMPLATE = """<!DOCTYPE html>
 <script>{viewer_js}</script>
 <script>
 (function () {{
-  var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+  var embedded = window.parent !== window;
+  var share = {render_share};
+  if (share === null) share = embedded ? {embedded_share} : 1.0;
+  var B = window.meshcatBudget = {{
+    share: share, holdMs: embedded ? {hold_ms} : 0, frameMs: 1000 / 60, slowMs: 0,
+    renders: 0, times: [], costs: [], held: 0, spaced: 0, next: 0, heldUntil: 0
+  }};
+  // false: no loop of MeshCat's own; the loop below renders (see PAGE_TEMPLATE's notes)
+  var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"), false);
   window.viewer = viewer;
+  var started = null;
+  function frame() {{
+    requestAnimationFrame(frame);
+    var now = performance.now();
+    if (started !== null) {{
+      var cost = now - started;
+      B.costs.push([started, cost]);
+      started = null;
+      if (B.costs.length > 300) B.costs.shift();
+      var excess = Math.max(0, cost - B.frameMs);
+      B.next = B.share < 1 ? now + excess * (1 - B.share) / B.share : 0;
+    }}
+    if (now < B.heldUntil) {{ B.held++; return; }}
+    if (now < B.next) {{ B.spaced++; return; }}
+    viewer.animator.update();
+    if (!viewer.needs_render) return;
+    started = performance.now();
+    viewer.render();
+    if (B.slowMs > 0) while (performance.now() - started < B.slowMs) {{}}
+    B.renders++;
+    B.times.push(started);
+    if (B.times.length > 300) B.times.shift();
+  }}
+  requestAnimationFrame(frame);
+  if (embedded && B.holdMs > 0) {{
+    try {{
+      var doc = window.parent.document;
+      var hold = function (e) {{
+        if (e.type !== "pointermove" || e.buttons) B.heldUntil = performance.now() + B.holdMs;
+      }};
+      var kinds = ["keydown", "pointerdown", "pointermove", "input"];
+      kinds.forEach(function (k) {{ doc.addEventListener(k, hold, true); }});
+      window.addEventListener("pagehide", function () {{
+        kinds.forEach(function (k) {{ doc.removeEventListener(k, hold, true); }});
+      }});
+    }} catch (err) {{ /* a parent of another origin: no hold */ }}
+  }}
   var commands = [{commands}];
   for (var i = 0; i < commands.length; i++) {{
     var bin = atob(commands[i]), bytes = new Uint8Array(bin.length);
@@ -622,13 +693,22 @@ PAGE_TEMPLATE = """<!DOCTYPE html>
 
 
 def static_html(
-    commands: Iterable[Json], title: str = "ismpc_edu MeshCat view", open_controls: bool = False
+    commands: Iterable[Json], title: str = "ismpc_edu MeshCat view", open_controls: bool = False,
+    render_share: float | None = None,
 ) -> str:
     """A self-contained page: MeshCat's viewer bundle plus the packed commands.
 
     Unlike ``meshcat.Visualizer.static_html()`` this needs no server process; the page
     works offline, from a file, in an iframe ``srcdoc`` and on nbviewer.
+
+    ``render_share`` (0 < share <= 1) caps the share of the page's time its renders take
+    (see :data:`PAGE_TEMPLATE`); default: :data:`EMBEDDED_RENDER_SHARE` when the page is
+    embedded in another, no cap when it is a page of its own.
     """
+    if render_share is not None and not 0.0 < float(render_share) <= 1.0:
+        from ..exceptions import ParameterError
+
+        raise ParameterError(f"render_share must be in (0, 1], got {render_share!r}")
     encoded = ",".join(
         '"' + base64.b64encode(pack(c)).decode("ascii") + '"' for c in commands
     )
@@ -637,6 +717,9 @@ def static_html(
         viewer_js=_viewer_js(),
         commands=encoded,
         open_controls="true" if open_controls else "false",
+        render_share="null" if render_share is None else repr(float(render_share)),
+        embedded_share=repr(EMBEDDED_RENDER_SHARE),
+        hold_ms=int(INPUT_HOLD_MS),
     )
 
 

@@ -7,6 +7,13 @@ a MeshCat animation (:func:`recorded_scene`) exported as a page that embeds Mesh
 viewer and its animation controls (play / pause / reset / time scrubber / speed):
 :func:`animation_html`, :func:`write_html`, :func:`show_runs` (notebook iframe).
 
+Rendering: the page renders under a budget (see
+:data:`ismpc_edu.viz.meshcat_scene.PAGE_TEMPLATE`): embedded in a notebook or dashboard,
+software-rendered WebGL takes at most a fixed share of the page's time, and nothing is
+rendered right after the student's input on the page. A looped replay (``loop=True``)
+still renders all the time within that share; the DART dashboards play it once
+(``loop=False``), so their page goes idle when the replay ends.
+
 Size: frames are resampled to ``fps`` (30 by default) and every track is a float32 typed
 array (msgpack ext, as meshcat packs geometry), with constant tracks dropped, so a 10 s
 run of a 25-shape robot with all overlays stays well under 3 MB, most of which is the
@@ -476,7 +483,8 @@ def recorded_scene(
     fps : float
         Animation frame rate; recorded frames are resampled to it.
     loop, play : bool
-        Animation options (loop forever / start playing on load).
+        Animation options (loop forever, else play once / start playing on load). Once
+        played, MeshCat's play / reset / time controls replay it.
     trail_dots, trail_stride : int
         Short CoM and ZMP trails: that many dots, ``trail_stride`` frames apart.
     camera : bool

@@ -435,7 +435,10 @@ class DartComparison(Dashboard):
             from ..viz.recording import recorded_scene
 
             runs = [self._cache[self._key(k, p)][1] for k in ("nominal", "robust")]
-            html = recorded_scene(runs).embed_html(height=440)
+            # played once (not looped): the page goes idle when the replay ends and
+            # leaves the sliders the browser's time; MeshCat's play / reset / time
+            # controls replay it
+            html = recorded_scene(runs, loop=False).embed_html(height=440)
             self.view3d.value = html
             page = len(html)
         self.last = DartSnapshot(results=results, summaries=summaries, page_bytes=page,
