@@ -32,7 +32,6 @@ from .base import (
     html_status,
     new_figure,
     nice_limits,
-    set_limits,
     slider,
 )
 
@@ -117,6 +116,10 @@ class DisturbanceDashboard(Dashboard):
                                                      ("w_m from observer", "observer")],
                                             value="oracle",
                                             style={"button_width": f"{CONTROLS_WIDTH // 2 - 12}px"})
+        #: panel (a)'s member keeps its varying mid-range within +-this (m/s^2): as far as
+        #: the w_m slider reaches (the walk is reflected, each jump stays <= Delta^max, Eq.
+        #: (12); at Delta^max = 0.5 an unbounded 2 s walk leaves any fixed frame)
+        self.midrange_bound = max(abs(float(self.w_m.min)), abs(float(self.w_m.max)))
         self._watch(self.delta_max, self.seed, self.varying, self.worst_case, self.w_m,
                     self.source)
         self._build()
@@ -147,6 +150,15 @@ class DisturbanceDashboard(Dashboard):
         self.a_w, = a.plot([], [], color="#d62728", lw=1.5, label="w")
         self.a_wm, = a.plot([], [], color=COLOURS["w_hat"], lw=2.5, label="$w_m^k$")
         a.set_xlim(0, 2.0)
+        # fixed, symmetric, in steps of 0.5 and as wide as the sliders' extremes: the
+        # member's mid-range is kept within +-midrange_bound (the w_m slider's reach) and
+        # its deviation within +-Delta^max, so no slider move changes them (a limit change
+        # costs a full redraw and re-send of the background instead of lines only: in the
+        # idle browser bench it made one press in eight of Delta^max and of the seed take
+        # ~210 ms against ~40 ms; limits following w_m made its drags settle in up to
+        # 335 ms)
+        wabs = self.midrange_bound + float(self.delta_max.max) + 0.05
+        a.set_ylim(*nice_limits(-wabs, wabs, 0.5))
         a.set_xlabel("t [s]")
         a.set_ylabel("w [m/s$^2$]")
         a.legend(loc="upper left", fontsize=9, ncol=3)
@@ -192,7 +204,7 @@ class DisturbanceDashboard(Dashboard):
         member = RandomClassDisturbance(
             delta_max=dm, delta=g.delta, duration=2.5, seed=int(self.seed.value),
             step_fraction=1.0 if self.varying.value else 0.0, hold=0.02,
-            worst_case=bool(self.worst_case.value))
+            worst_case=bool(self.worst_case.value), midrange_bound=self.midrange_bound)
         tc = np.arange(0.0, 2.0, 0.005)
         wc = np.array([member.value(x)[0] for x in tc])
         wmc = np.array([member.midrange(x)[0] for x in tc])
@@ -225,17 +237,6 @@ class DisturbanceDashboard(Dashboard):
         self.a_wm.set_data(s.t_class, s.wm_class)
         self.a_lo.set_data(s.t_class, s.wm_class - dm)
         self.a_hi.set_data(s.t_class, s.wm_class + dm)
-        # symmetric, in steps of 0.5, and as wide as the sliders' extremes (|w_m| + Delta^max):
-        # no slider move changes them, and w_m is seen moving against a fixed axis (a limit
-        # change costs a full redraw and re-send of the background instead of lines only:
-        # in the idle browser bench it made one press in eight of Delta^max and of the seed
-        # take ~210 ms against ~40 ms; limits following w_m made its drags settle in up
-        # to 335 ms)
-        widest = (max(abs(float(self.w_m.min)), abs(float(self.w_m.max)))
-                  + float(self.delta_max.max))
-        wabs = max(float(np.max(np.abs(s.w_class))), float(np.max(np.abs(s.wm_class))) + dm,
-                   widest, 0.1) + 0.05
-        set_limits(self.pane, self.axes[0, 0], ylim=nice_limits(-wabs, wabs, 0.5))
         n, r = s.nominal, s.robust
         self.b_cn.set_data(n.t, n.com[:, AXIS])
         self.b_zn.set_data(n.t, n.zmp[:, AXIS])

@@ -28,7 +28,7 @@ from .base import (
     figure_size,
     html_status,
     new_figure,
-    set_limits,
+    nice_limits,
     slider,
 )
 
@@ -139,14 +139,14 @@ class NominalDashboard(Dashboard):
             ax.set_ylabel(f"{name} [m]")
         b.set_ylim(-half - 0.06, half + 0.06)
         b.legend(loc="upper left", ncol=3, fontsize=8)
-        x_end = self.base.step_length * self.base.n_steps
-        d.set_ylim(-0.1, min(x_end, 0.5) + 0.1)
+        x_lo, x_hi = self.forward_limits()
+        d.set_ylim(x_lo, x_hi)
         c.set_title("(c) ground plane")
         plan0 = FootstepPlan.generate(self.base)
         draw_footsteps(c, plan0, self.base.zmp_box, label="ZMP constraint")
         self.c_zmp, = c.plot([], [], color=COLOURS["zmp"], lw=2, label="ZMP")
         self.c_com, = c.plot([], [], color=COLOURS["com"], lw=2, label="CoM")
-        c.set_xlim(-0.1, min(x_end, 0.5) + 0.1)
+        c.set_xlim(x_lo, x_hi)
         c.set_ylim(-half - 0.05, half + 0.05)
         c.set_xlabel("x [m]")
         c.set_ylabel("y [m]")
@@ -157,6 +157,25 @@ class NominalDashboard(Dashboard):
         for lines in self.axis_lines.values():
             animated.extend(lines.values())
         self.pane = FigurePane(fig, animated, legends=True)
+
+    def forward_limits(self) -> tuple[float, float]:
+        """Limits of the forward (x) axis of panels (c) and (d), fixed for every slider value.
+
+        The ZMP box on x (5) as far as the plan takes it within ``duration`` with the
+        fastest timing the sliders allow (shortest single and double support: the most
+        steps in the run; T_c and T_p do not move the plan), with a margin of 0.05 m,
+        rounded out to 0.05 m. The ZMP stays in its
+        box while the QP is feasible and the CoM follows it, so no slider move needs other
+        limits: the figure's background is never redrawn by a slider (a limit change
+        costs a full redraw and re-send of the background: limits following the CoM's
+        reach in 0.5 m steps made one press in eight of the single-support slider take
+        ~310 ms against ~80 ms in the browser benchmark).
+        """
+        fastest = self.base.replace(single_support=float(self.single_support.min),
+                                    double_support=float(self.double_support.min))
+        lo, hi = FootstepPlan.generate(fastest).zmp_bounds(
+            np.linspace(0.0, self.duration, 2001))
+        return nice_limits(float(lo[:, 0].min()) - 0.05, float(hi[:, 0].max()) + 0.05, 0.05)
 
     def gait(self) -> GaitParams:
         """The GaitParams the sliders describe (validated; may raise ParameterError)."""
@@ -235,12 +254,6 @@ class NominalDashboard(Dashboard):
             lines["tk"].set_xdata([tk, tk])
         self.c_zmp.set_data(res.zmp[:, 0], res.zmp[:, 1])
         self.c_com.set_data(res.com[:, 0], res.com[:, 1])
-        # in steps of 0.5 m: a timing slider rarely changes them (a limit change costs a
-        # full redraw of the background instead of lines only)
-        x_hi = max(float(np.nanmax(res.com[:, 0])) if res.t.size else 0.0, 0.3) + 0.1
-        x_hi = float(np.ceil(x_hi / 0.5) * 0.5)
-        set_limits(self.pane, self.axes[1, 0], xlim=(-0.1, x_hi))
-        set_limits(self.pane, self.axes[1, 1], ylim=(-0.1, x_hi))
         summ = self.summary_of(res)
         self.status.value = html_status([
             ("C = T_c/δ, P = T_p/δ", f"{g.C}, {g.P}", None),
