@@ -185,6 +185,11 @@ class ISMPC:
         self.events: list[InfeasibilityEvent] = []
         self.tick_constraint = tick_constraint
         self.qp_log: list[QPProblem] | None = None  # set to [] to record feasible QPs
+        #: set to [] to record every call of the persistent solvers, ``(axis, lower,
+        #: upper)`` (copies), in order: what :meth:`replay_solver_calls` repeats
+        self.solver_log: list[tuple[int, np.ndarray, np.ndarray]] | None = None
+        #: calls of the persistent solvers so far (0: they are as built)
+        self.solver_calls = 0
         self._tick_ratio = self.mats.delta / gait.control_dt
         self._w1 = float(self.mats.zmp_weights[0])
         # [a; G] transposed: r = x @ rows_t gives (a^T x, G x) for one or both axes
@@ -224,6 +229,40 @@ class ISMPC:
     @property
     def is_robust(self) -> bool:
         return self.robust is not None
+
+    def problem_key(self) -> tuple:
+        """What fixes the QPs of a tick and their solutions: two controllers with equal
+        keys, as built, answer the same ticks with the same numbers."""
+        return (self.gait, id(self.plan), self.use_midrange, self.builder.R.tobytes(),
+                self.solver_name, self.tick_constraint, tuple(self._fallback_caps))
+
+    def replay_solver_calls(self, calls: list[tuple[int, np.ndarray, np.ndarray]]) -> None:
+        """Repeat recorded calls of the persistent solvers (:attr:`solver_log`).
+
+        The solvers are warm-started (DAQP keeps its working set from one solve to the
+        next), so a solution depends, in its last digits (measured: up to 8e-12 on the
+        QPs of a 6 s walk), on the solves before it. Replaying the calls of a loop's
+        first ticks on a controller as built leaves its solvers exactly as that loop left
+        them, without the rest of the loop's work (what
+        :func:`~ismpc_edu.simulate.simulate_lip` does to continue a
+        :class:`~ismpc_edu.simulate.LoopPrefix`).
+        """
+        for j, lower, upper in calls:
+            self._call_solver(j, lower, upper)
+
+    def _call_solver(self, j: int, lower: np.ndarray, upper: np.ndarray):
+        """The persistent solver of axis j on rows ``[b, bounds_1..C]``: ``(x, ok)``."""
+        self.solver_calls += 1
+        if self.solver_log is not None:
+            self.solver_log.append((j, lower.copy(), upper.copy()))
+        backend = self.backends[j]
+        if self._fast:
+            x, flag = backend.solve_rows(lower, upper)
+            return x, flag == 1 or flag == 2
+        res = backend.solve(QPProblem(a=self.mats.weights, b=float(lower[0]),
+                                      G=self.mats.integrator, lower=lower[1:].copy(),
+                                      upper=upper[1:].copy()))
+        return res.x, res.ok
 
     def reset(self) -> None:
         """Forget recorded events."""
@@ -443,13 +482,8 @@ class ISMPC:
         if self.qp_log is not None:
             self.qp_log.append(QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator,
                                          lower=bl[1:].copy(), upper=bu[1:].copy()))
-        backend = self.backends[j]
-        if self._fast:
-            x, flag = backend.solve_rows(bl, bu)
-            return x if flag == 1 or flag == 2 else None
-        res = backend.solve(QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator,
-                                      lower=bl[1:].copy(), upper=bu[1:].copy()))
-        return res.x if res.ok else None
+        x, ok = self._call_solver(j, bl, bu)
+        return x if ok else None
 
     def _relax(self, j: int, b: float, scalars: list[float], z0: float, x_u: float,
                reason: str) -> tuple[float, bool, str, tuple[float, float]]:

@@ -11,6 +11,11 @@ Each tick ``t_k = k * control_dt``:
 
 A run stops early once ``|x_u - x_z|`` exceeds 10x the divergence threshold (the CoM has
 run away; ``diverged_at`` records when it first crossed the threshold).
+
+Loops that share their first ticks (pushes of different sizes from the same time on) can
+share them too: :func:`loop_prefix` runs the common ticks once, and
+``simulate_lip(..., prefix=...)`` continues from there, with the same numbers as the
+whole loop (the notebook 03 dashboard's w_m slider re-runs only the ticks after the push).
 """
 
 from __future__ import annotations
@@ -77,79 +82,218 @@ def simulate_lip(
     options: LoopOptions | None = None,
     observer: DisturbanceObserver | None = None,
     label: str = "",
+    prefix: LoopPrefix | None = None,
 ) -> SimulationResult:
-    """Run the LIP closed loop with ``controller`` (see module docstring)."""
+    """Run the LIP closed loop with ``controller`` (see module docstring).
+
+    ``prefix``: continue a loop whose first ticks were run by :func:`loop_prefix` (with
+    ``controller`` as built, ``gait`` and ``options`` as there, and a disturbance equal
+    to this one over those ticks); the result is the same, number for number, as the
+    whole loop run here, at the cost of the remaining ticks only. ``wall_s`` is then
+    the prefix's wall time plus this call's.
+    """
     opt = options or LoopOptions()
-    dt = gait.control_dt
-    n = int(round(opt.duration / dt))
-    plant = DiscreteLIP.build(gait.eta, dt)
-    obs = observer or DisturbanceObserver(gait.eta, dt, ObserverParams())
-    rng = np.random.default_rng(opt.seed)
-    plan = controller.plan
-    c0 = plan.zmp_centre(0.0)
-    state = np.array([c0, [0.0, 0.0], c0])
-    rec = {k: np.full((n, 2), np.nan) for k in SERIES}
-    feas = np.ones((n, 2), dtype=bool)
-    t_arr = dt * np.arange(n)
-    eta = gait.eta
-    threshold = gait.divergence_threshold
-    diverged_at = None
-    source = opt.midrange_source
-    run_observer = (opt.estimate if opt.estimate is not None
-                    else (source == "observer" or observer is not None))
-    no_estimate = np.zeros(2)
-    controller.reset()
-    tick = _TickRecord()
-    wall0 = time.perf_counter()
-    last = n
-    for k in range(n):
-        t = k * dt
-        lists = state.tolist()
-        (c0, c1), (v0, v1), (z0, z1) = lists
-        if not math.isfinite(c0 + c1 + v0 + v1 + z0 + z1):  # (a NaN would pass max())
-            last = k  # the last step left a non-finite state: stop before using it
-            break
-        div = max(abs(c0 + v0 / eta - z0), abs(c1 + v1 / eta - z1))  # |x_u - x_z|, Eq. (2)
-        com = state[0]
-        w_true = disturbance.value(t, com)
-        meas = state
-        if opt.measurement_noise > 0:
-            meas = state.copy()
-            meas[0] += rng.normal(0.0, opt.measurement_noise, 2)
-            lists = meas.tolist()
-        w_hat = obs.update(meas[0], meas[1], meas[2]) if run_observer else no_estimate
-        if source == "observer":
-            w_m = w_hat
-        elif source == "oracle":
-            w_m = disturbance.midrange(t, com)
+    if prefix is None:
+        loop = _Loop(gait, controller, opt, observer)
+    else:
+        loop = prefix.resume(gait, controller, disturbance, opt, observer)
+    loop.run(controller, disturbance, loop.n)
+    return loop.result(controller, label)
+
+
+@dataclass
+class LoopPrefix:
+    """The first ticks of a LIP closed loop, to be continued by
+    :func:`simulate_lip` ``(..., prefix=...)`` with other disturbances that agree with
+    this one on those ticks (e.g. pushes of any size from the prefix's end on: a
+    dashboard's push slider re-runs only the ticks after the push starts).
+
+    It holds the loop's state after tick ``k - 1`` (plant, records, events, observer,
+    noise generator) and the calls of the controller's persistent solvers, which are
+    replayed on the continuing controller (see :meth:`ISMPC.replay_solver_calls`).
+    Made by :func:`loop_prefix`; never changed by a continuation (each one copies it).
+    """
+
+    gait: GaitParams
+    options: LoopOptions
+    problem_key: tuple
+    loop: _Loop
+    solver_calls: list[tuple[int, np.ndarray, np.ndarray]]
+
+    @property
+    def ticks(self) -> int:
+        """Ticks run (``t_0 .. t_{ticks-1}``)."""
+        return self.loop.k
+
+    def resume(self, gait: GaitParams, controller: ISMPC, disturbance: Disturbance,
+               options: LoopOptions, observer: DisturbanceObserver | None) -> _Loop:
+        """A copy of the loop state to continue with ``controller`` and ``disturbance``
+        (checked: the same problem, a controller as built, the same disturbance on the
+        prefix's ticks)."""
+        if observer is not None:
+            raise ParameterError("observer: a loop continued from a prefix uses the "
+                                 "prefix's observer; pass observer=None")
+        if gait != self.gait or options != self.options:
+            raise ParameterError("prefix: made with another gait or other LoopOptions "
+                                 "than this loop's")
+        if controller.problem_key() != self.problem_key:
+            raise ParameterError("prefix: made with a controller for another problem "
+                                 "(gait, plan, restriction, solver or mid-range use)")
+        if controller.solver_calls:
+            raise ParameterError("controller: a loop continued from a prefix needs a "
+                                 "controller as built (its solvers are warm-started), "
+                                 f"this one has solved {controller.solver_calls} QPs")
+        loop = self.loop.copy()
+        rec, dt, k = loop.rec, loop.dt, loop.k
+        # the disturbance must be the prefix's on its ticks (as the loop calls it)
+        ticks = [(i * dt, com) for i, com in enumerate(rec["com"][:k])]
+        w = np.array([disturbance.value(t, com) for t, com in ticks]).reshape(k, 2)
+        bad = np.flatnonzero((w != rec["w"][:k]).any(axis=1))
+        if loop.source == "oracle" and bad.size == 0:
+            w_m = np.array([disturbance.midrange(t, com) for t, com in ticks]).reshape(k, 2)
+            bad = np.flatnonzero((w_m != rec["w_m"][:k]).any(axis=1))
+        if bad.size:
+            raise ParameterError(f"disturbance: differs from the prefix's at t = "
+                                 f"{bad[0] * dt:g} s, within the prefix (t < {k * dt:g} s)")
+        controller.replay_solver_calls(self.solver_calls)
+        controller.events = list(loop.events)
+        return loop
+
+
+def loop_prefix(gait: GaitParams, controller: ISMPC, disturbance: Disturbance,
+                until: float, options: LoopOptions | None = None,
+                observer: DisturbanceObserver | None = None) -> LoopPrefix:
+    """Run the ticks ``t_k < until`` of the closed loop of :func:`simulate_lip`; continue
+    it with ``simulate_lip(..., prefix=...)`` and a fresh controller built like
+    ``controller`` (which this call uses up)."""
+    opt = options or LoopOptions()
+    check_range("until", until, 0.0, opt.duration, unit="s")
+    loop = _Loop(gait, controller, opt, observer)
+    log = controller.solver_log = []
+    try:
+        loop.run(controller, disturbance, min(int(math.ceil(until / loop.dt - 1e-9)),
+                                              loop.n))
+    finally:
+        controller.solver_log = None
+    loop.events = list(controller.events)
+    return LoopPrefix(gait=gait, options=opt, problem_key=controller.problem_key(),
+                      loop=loop.copy(), solver_calls=log)
+
+
+class _Loop:
+    """State of a LIP closed loop between ticks (what :class:`LoopPrefix` keeps)."""
+
+    def __init__(self, gait: GaitParams, controller: ISMPC, opt: LoopOptions,
+                 observer: DisturbanceObserver | None) -> None:
+        self.gait, self.opt = gait, opt
+        self.dt = dt = gait.control_dt
+        self.n = n = int(round(opt.duration / dt))
+        self.plant = DiscreteLIP.build(gait.eta, dt)
+        self.obs = observer or DisturbanceObserver(gait.eta, dt, ObserverParams())
+        self.rng = np.random.default_rng(opt.seed)
+        self.plan = controller.plan
+        c0 = self.plan.zmp_centre(0.0)
+        self.state = np.array([c0, [0.0, 0.0], c0])
+        self.rec = {k: np.full((n, 2), np.nan) for k in SERIES}
+        self.feas = np.ones((n, 2), dtype=bool)
+        self.diverged_at: float | None = None
+        self.source = opt.midrange_source
+        self.run_observer = (opt.estimate if opt.estimate is not None
+                             else (self.source == "observer" or observer is not None))
+        self.k = 0  # next tick
+        self.last: int | None = None  # set when the loop stopped before n
+        self.events: list = []
+        self.wall = 0.0
+        controller.reset()
+
+    def copy(self) -> _Loop:
+        """An independent copy (arrays, observer and noise generator copied)."""
+        import copy
+
+        new = copy.copy(self)
+        new.state = self.state.copy()
+        new.rec = {k: v.copy() for k, v in self.rec.items()}
+        new.feas = self.feas.copy()
+        new.obs = copy.deepcopy(self.obs)
+        new.rng = copy.deepcopy(self.rng)
+        new.events = list(self.events)
+        return new
+
+    def run(self, controller: ISMPC, disturbance: Disturbance, stop: int) -> None:
+        """Ticks ``self.k .. stop - 1`` (fewer if the loop stops)."""
+        if self.last is not None or stop <= self.k:
+            return
+        opt, obs, rng, plant, rec, feas = (self.opt, self.obs, self.rng, self.plant,
+                                           self.rec, self.feas)
+        dt, eta = self.dt, self.gait.eta
+        threshold = self.gait.divergence_threshold
+        diverged_at = self.diverged_at
+        source, run_observer = self.source, self.run_observer
+        no_estimate = np.zeros(2)
+        state = self.state
+        tick = _TickRecord()
+        wall0 = time.perf_counter()
+        last = None
+        k = self.k
+        for k in range(self.k, stop):
+            t = k * dt
+            lists = state.tolist()
+            (c0, c1), (v0, v1), (z0, z1) = lists
+            if not math.isfinite(c0 + c1 + v0 + v1 + z0 + z1):  # (a NaN would pass max())
+                last = k  # the last step left a non-finite state: stop before using it
+                break
+            div = max(abs(c0 + v0 / eta - z0), abs(c1 + v1 / eta - z1))  # |x_u - x_z|, (2)
+            com = state[0]
+            w_true = disturbance.value(t, com)
+            meas = state
+            if opt.measurement_noise > 0:
+                meas = state.copy()
+                meas[0] += rng.normal(0.0, opt.measurement_noise, 2)
+                lists = meas.tolist()
+            w_hat = obs.update(meas[0], meas[1], meas[2]) if run_observer else no_estimate
+            if source == "observer":
+                w_m = w_hat
+            elif source == "oracle":
+                w_m = disturbance.midrange(t, com)
+            else:
+                w_m = np.zeros(2)
+            # the state was checked finite above: only w_m is left to check
+            wl = _two_finite(w_m)
+            if wl is None:
+                if controller.use_midrange:
+                    controller.step(t, meas, w_m)  # raises the ParameterError naming w_m
+                wl = [0.0, 0.0]  # ignored by a controller without the mid-range
+            sol, solved, _, tick.x_u_lower, tick.x_u_upper, tick.relaxation, _, _ = (
+                controller.step_lists(t, lists[0], lists[1], lists[2], wl))
+            record_tick(rec, k, state[0], state[1], state[2], tick, w_true, w_hat, w_m)
+            feas[k] = solved
+            if diverged_at is None and div > threshold:
+                diverged_at = t
+            if div > 10 * threshold:
+                last = k + 1
+                break
+            state = plant.step(state, sol[:, 0], w_true)
         else:
-            w_m = np.zeros(2)
-        # the state was checked finite above: only w_m is left to check
-        wl = _two_finite(w_m)
-        if wl is None:
-            if controller.use_midrange:
-                controller.step(t, meas, w_m)  # raises the ParameterError naming w_m
-            wl = [0.0, 0.0]  # ignored by a controller without the mid-range
-        sol, solved, _, tick.x_u_lower, tick.x_u_upper, tick.relaxation, _, _ = (
-            controller.step_lists(t, lists[0], lists[1], lists[2], wl))
-        record_tick(rec, k, state[0], state[1], state[2], tick, w_true, w_hat, w_m)
-        feas[k] = solved
-        if diverged_at is None and div > threshold:
-            diverged_at = t
-        if div > 10 * threshold:
-            last = k + 1
-            break
-        state = plant.step(state, sol[:, 0], w_true)
-    wall = time.perf_counter() - wall0
-    sl = slice(0, last)
-    fill_derived_series(rec, eta, plan, gait.zmp_box, t_arr[sl])
-    return SimulationResult(
-        label=label or ("robust" if controller.is_robust else "nominal"),
-        plant="lip", gait=gait, plan=plan, t=t_arr[sl],
-        feasible=feas[sl], events=list(controller.events), wall_s=wall,
-        diverged_at=diverged_at,
-        **{k: v[sl] for k, v in rec.items()},
-    )
+            k = stop
+        self.wall += time.perf_counter() - wall0
+        self.state, self.diverged_at = state, diverged_at
+        self.k = k if last is None else last
+        self.last = last
+
+    def result(self, controller: ISMPC, label: str) -> SimulationResult:
+        gait, plan = self.gait, self.plan
+        last = self.n if self.last is None else self.last
+        sl = slice(0, last)
+        t_arr = self.dt * np.arange(self.n)
+        rec = self.rec
+        fill_derived_series(rec, gait.eta, plan, gait.zmp_box, t_arr[sl])
+        return SimulationResult(
+            label=label or ("robust" if controller.is_robust else "nominal"),
+            plant="lip", gait=gait, plan=plan, t=t_arr[sl],
+            feasible=self.feas[sl], events=list(controller.events), wall_s=self.wall,
+            diverged_at=self.diverged_at,
+            **{k: v[sl] for k, v in rec.items()},
+        )
 
 
 class _TickRecord:

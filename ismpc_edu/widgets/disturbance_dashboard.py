@@ -21,7 +21,7 @@ from ..ismpc import ISMPC
 from ..params import GaitParams, RobustParams, preset
 from ..qp import HorizonBuilder
 from ..result import SimulationResult
-from ..simulate import LoopOptions, simulate_lip
+from ..simulate import LoopOptions, LoopPrefix, loop_prefix, simulate_lip
 from ..viz.plots import COLOURS
 from .base import (
     CONTROLS_WIDTH,
@@ -127,6 +127,8 @@ class DisturbanceDashboard(Dashboard):
             [self.delta_max, self.seed, widgets.HBox([self.varying, self.worst_case]),
              self.w_m, self.source], self.pane.widget, self.status)
         self._push_key: tuple | None = None
+        self._member_key: tuple | None = None
+        self._prefixes: dict[str, tuple[LoopPrefix, LoopPrefix]] = {}
         self.update()
 
     def _style_lateral(self, ax, half: float) -> None:
@@ -198,29 +200,62 @@ class DisturbanceDashboard(Dashboard):
             self.b_zr, self.c_xn, self.c_xr, self.c_nlo, self.c_nhi, self.c_rlo, self.c_rhi,
             self.d_r, self.d_n], legends=True)
 
+    def _controllers(self) -> tuple[ISMPC, ISMPC]:
+        """Nominal (7) and robust (15) controllers, as built. Both have the unrestricted
+        box (5): one horizon store, shared by all of them and kept from move to move (it
+        depends on the plan only)."""
+        g = self.gait
+        return (ISMPC(g, self.plan, None, builder=self._horizons),
+                ISMPC(g, self.plan, RobustParams(delta_max=0.0, restriction="none"),
+                      builder=self._horizons))
+
+    def _push_prefixes(self, source: str) -> tuple[LoopPrefix, LoopPrefix]:
+        """The two loops up to ``push_start`` (nominal, robust), the same for every w_m:
+        computed once per mid-range source, then each w_m move runs only the ticks from
+        the push on (the same numbers as whole loops: :class:`LoopPrefix`)."""
+        hit = self._prefixes.get(source)
+        if hit is None:
+            opts = LoopOptions(duration=self.duration, midrange_source=source)
+            before = ConstantPush(acceleration=0.0, start=self.push_start, axis=AXIS)
+            nominal, robust = self._controllers()
+            until = min(self.push_start, self.duration)
+            hit = (loop_prefix(self.gait, nominal, before, until, opts),
+                   loop_prefix(self.gait, robust, before, until, opts))
+            self._prefixes[source] = hit
+        return hit
+
+    def _class_member(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, MembershipReport]:
+        """Panel (a)'s class member, sampled every 5 ms, and its membership check; kept
+        while Delta^max, the seed and the two check boxes stay (a w_m move reuses it)."""
+        dm = float(self.delta_max.value)
+        key = (dm, int(self.seed.value), bool(self.varying.value),
+               bool(self.worst_case.value))
+        if key != self._member_key:
+            member = RandomClassDisturbance(
+                delta_max=dm, delta=self.gait.delta, duration=2.5, seed=key[1],
+                step_fraction=1.0 if key[2] else 0.0, hold=0.02, worst_case=key[3],
+                midrange_bound=self.midrange_bound)
+            tc = np.arange(0.0, 2.0, 0.005)
+            wc = np.array([member.value(x)[0] for x in tc])
+            wmc = np.array([member.midrange(x)[0] for x in tc])
+            self._member = (tc, wc, wmc,
+                            check_membership(tc, wc, dm, self.gait.delta, w_m=wmc))
+            self._member_key = key
+        return self._member
+
     def compute(self) -> None:
         g = self.gait
-        dm = float(self.delta_max.value)
-        member = RandomClassDisturbance(
-            delta_max=dm, delta=g.delta, duration=2.5, seed=int(self.seed.value),
-            step_fraction=1.0 if self.varying.value else 0.0, hold=0.02,
-            worst_case=bool(self.worst_case.value), midrange_bound=self.midrange_bound)
-        tc = np.arange(0.0, 2.0, 0.005)
-        wc = np.array([member.value(x)[0] for x in tc])
-        wmc = np.array([member.midrange(x)[0] for x in tc])
-        report = check_membership(tc, wc, dm, g.delta, w_m=wmc)
+        tc, wc, wmc, report = self._class_member()
         key = (float(self.w_m.value), self.source.value)
         if key != self._push_key:  # the push runs depend on w_m and the source only
             push = ConstantPush(acceleration=key[0], start=self.push_start, axis=AXIS)
             opts = LoopOptions(duration=self.duration, midrange_source=key[1])
-            # both controllers have the unrestricted box (5): one horizon store, shared
-            # by the two loops and kept for the next move (it depends on the plan only)
-            nominal = simulate_lip(g, ISMPC(g, self.plan, None, builder=self._horizons),
-                                   push, opts, label="nominal (7)")
-            robust = simulate_lip(
-                g, ISMPC(g, self.plan, RobustParams(delta_max=0.0, restriction="none"),
-                         builder=self._horizons), push, opts,
-                label="robust stability (15)")
+            before_n, before_r = self._push_prefixes(key[1])
+            nominal_c, robust_c = self._controllers()
+            nominal = simulate_lip(g, nominal_c, push, opts, label="nominal (7)",
+                                   prefix=before_n)
+            robust = simulate_lip(g, robust_c, push, opts, label="robust stability (15)",
+                                  prefix=before_r)
             self._push_runs = (nominal, robust)
             self._push_key = key
         nominal, robust = self._push_runs
