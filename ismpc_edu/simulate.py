@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+import weakref
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -89,8 +90,9 @@ def simulate_lip(
     ``prefix``: continue a loop whose first ticks were run by :func:`loop_prefix` (with
     ``controller`` as built, ``gait`` and ``options`` as there, and a disturbance equal
     to this one over those ticks); the result is the same, number for number, as the
-    whole loop run here, at the cost of the remaining ticks only. ``wall_s`` is then
-    the prefix's wall time plus this call's.
+    whole loop run here, at the cost of the remaining ticks only (``controller`` may
+    also have been primed by :meth:`LoopPrefix.prime`, and have solved nothing since).
+    ``wall_s`` is then the prefix's wall time plus this call's.
     """
     opt = options or LoopOptions()
     if prefix is None:
@@ -119,11 +121,32 @@ class LoopPrefix:
     problem_key: tuple
     loop: _Loop
     solver_calls: list[tuple[int, np.ndarray, np.ndarray]]
+    _primed: weakref.WeakKeyDictionary = field(default_factory=weakref.WeakKeyDictionary,
+                                               repr=False)
 
     @property
     def ticks(self) -> int:
         """Ticks run (``t_0 .. t_{ticks-1}``)."""
         return self.loop.k
+
+    def prime(self, controller: ISMPC) -> ISMPC:
+        """Replay the prefix's solver calls on ``controller`` (as built) now, so that a
+        continuation with it starts at once: the replay is most of a continuation's
+        overhead (1000 solves for two 2.5 s prefixes: ~6-9 ms), and a dashboard can do it
+        while it waits for the next slider move. Returns ``controller``."""
+        self._check_controller(controller)
+        controller.replay_solver_calls(self.solver_calls)
+        self._primed[controller] = controller.solver_calls
+        return controller
+
+    def _check_controller(self, controller: ISMPC) -> None:
+        if controller.problem_key() != self.problem_key:
+            raise ParameterError("prefix: made with a controller for another problem "
+                                 "(gait, plan, restriction, solver or mid-range use)")
+        if controller.solver_calls:
+            raise ParameterError("controller: a loop continued from a prefix needs a "
+                                 "controller as built (its solvers are warm-started), "
+                                 f"this one has solved {controller.solver_calls} QPs")
 
     def resume(self, gait: GaitParams, controller: ISMPC, disturbance: Disturbance,
                options: LoopOptions, observer: DisturbanceObserver | None) -> _Loop:
@@ -136,13 +159,9 @@ class LoopPrefix:
         if gait != self.gait or options != self.options:
             raise ParameterError("prefix: made with another gait or other LoopOptions "
                                  "than this loop's")
-        if controller.problem_key() != self.problem_key:
-            raise ParameterError("prefix: made with a controller for another problem "
-                                 "(gait, plan, restriction, solver or mid-range use)")
-        if controller.solver_calls:
-            raise ParameterError("controller: a loop continued from a prefix needs a "
-                                 "controller as built (its solvers are warm-started), "
-                                 f"this one has solved {controller.solver_calls} QPs")
+        primed = self._primed.pop(controller, None) == controller.solver_calls
+        if not primed:
+            self._check_controller(controller)
         loop = self.loop.copy()
         rec, dt, k = loop.rec, loop.dt, loop.k
         # the disturbance must be the prefix's on its ticks (as the loop calls it)
@@ -155,7 +174,8 @@ class LoopPrefix:
         if bad.size:
             raise ParameterError(f"disturbance: differs from the prefix's at t = "
                                  f"{bad[0] * dt:g} s, within the prefix (t < {k * dt:g} s)")
-        controller.replay_solver_calls(self.solver_calls)
+        if not primed:
+            controller.replay_solver_calls(self.solver_calls)
         controller.events = list(loop.events)
         return loop
 

@@ -52,6 +52,25 @@ def test_continued_loops_equal_whole_loops(source, robust):
         assert stopped > 0  # the nominal loop runs away under the larger pushes
 
 
+def test_primed_controller_continues_without_replay():
+    """A controller primed ahead of time (the replay done while a dashboard waits) gives
+    the same loop; once used, or primed for another prefix, it is refused."""
+    opts = LoopOptions(duration=3.0, midrange_source="oracle")
+    quiet = ConstantPush(0.0, start=1.5)
+    prefix = loop_prefix(GAIT, ISMPC(GAIT, PLAN, ROBUST), quiet, 1.5, opts)
+    other = loop_prefix(GAIT, ISMPC(GAIT, PLAN, ROBUST), quiet, 1.0, opts)
+    push = ConstantPush(acceleration=1.0, start=1.5)
+    primed = prefix.prime(ISMPC(GAIT, PLAN, ROBUST))
+    assert primed.solver_calls == len(prefix.solver_calls) > 0
+    _assert_same(simulate_lip(GAIT, primed, push, opts, prefix=prefix),
+                 simulate_lip(GAIT, ISMPC(GAIT, PLAN, ROBUST), push, opts))
+    with pytest.raises(ParameterError, match="as built"):  # used up by that loop
+        simulate_lip(GAIT, primed, push, opts, prefix=prefix)
+    for_other = other.prime(ISMPC(GAIT, PLAN, ROBUST))
+    with pytest.raises(ParameterError, match="as built"):
+        simulate_lip(GAIT, for_other, push, opts, prefix=prefix)
+
+
 def test_prefix_refuses_what_it_cannot_continue():
     opts = LoopOptions(duration=3.0, midrange_source="oracle")
     prefix = loop_prefix(GAIT, ISMPC(GAIT, PLAN, None), ConstantPush(0.0, start=1.0), 1.0,

@@ -129,6 +129,7 @@ class DisturbanceDashboard(Dashboard):
         self._push_key: tuple | None = None
         self._member_key: tuple | None = None
         self._prefixes: dict[str, tuple[LoopPrefix, LoopPrefix]] = {}
+        self._primed: dict[str, tuple[ISMPC, ISMPC]] = {}  # see after_redraw
         self.update()
 
     def _style_lateral(self, ax, half: float) -> None:
@@ -224,6 +225,16 @@ class DisturbanceDashboard(Dashboard):
             self._prefixes[source] = hit
         return hit
 
+    def after_redraw(self) -> None:
+        """Once the figure is sent: prime the controllers of the next w_m move (replay
+        the prefixes' solver calls, most of a continuation's overhead), so that the next
+        move starts its loops at once."""
+        source = self.source.value
+        if source not in self._primed:
+            before_n, before_r = self._push_prefixes(source)
+            nominal, robust = self._controllers()
+            self._primed[source] = (before_n.prime(nominal), before_r.prime(robust))
+
     def _class_member(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, MembershipReport]:
         """Panel (a)'s class member, sampled every 5 ms, and its membership check; kept
         while Delta^max, the seed and the two check boxes stay (a w_m move reuses it)."""
@@ -251,7 +262,7 @@ class DisturbanceDashboard(Dashboard):
             push = ConstantPush(acceleration=key[0], start=self.push_start, axis=AXIS)
             opts = LoopOptions(duration=self.duration, midrange_source=key[1])
             before_n, before_r = self._push_prefixes(key[1])
-            nominal_c, robust_c = self._controllers()
+            nominal_c, robust_c = self._primed.pop(key[1], None) or self._controllers()
             nominal = simulate_lip(g, nominal_c, push, opts, label="nominal (7)",
                                    prefix=before_n)
             robust = simulate_lip(g, robust_c, push, opts, label="robust stability (15)",
