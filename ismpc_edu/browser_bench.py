@@ -16,7 +16,8 @@ every slider of the dashboard:
   takes to settle after the release (if updates piled up, this grows with the drag).
 
 For notebook 04 (restriction) the MeshCat view's update is also timed (the last change
-of its received-commands counter), reported as ``lip3d.<slider>``.
+of its rendered-frames counter `data-renders`: when the view is drawn), reported as
+``lip3d.<slider>``; ``lip3d_received.<slider>`` is when its commands arrived.
 
 The DART dashboards of notebooks 07/08 (``dart_push``, ``dart_ramps``: not in the default
 set, select them with ``dashboards=``; about 2-3 min each) start from one finished
@@ -98,7 +99,7 @@ DRAGGED = {"restriction": ("delta_max", "r"), "lip": ("x_z",), "disturbance": ("
 PAGE_HOOKS = r"""
 (() => {
   const B = window.__bench = {draws: [], frames: [], keys: [], downs: [], ups: [],
-                              html: [], d3: [], bounds: [], view3d: [], state: []};
+                              html: [], d3: [], d3draw: [], bounds: [], view3d: [], state: []};
   const draw = CanvasRenderingContext2D.prototype.drawImage;
   CanvasRenderingContext2D.prototype.drawImage = function (...args) {
     const out = draw.apply(this, args);
@@ -142,6 +143,7 @@ PAGE_HOOKS = r"""
         if (!el) continue;
         if (el.closest('.ismpc-meshcat')) {
           if (r.attributeName === 'data-commands') B.d3.push(now);
+          if (r.attributeName === 'data-renders') B.d3draw.push(now);
         } else if (el.closest('.widget-html')) {
           B.html.push(now);
           // the DART dashboards' parts (bench-* classes added by DART_SETUP)
@@ -151,7 +153,7 @@ PAGE_HOOKS = r"""
         }
       }
     }).observe(root, {subtree: true, childList: true, characterData: true, attributes: true,
-                      attributeFilter: ['data-commands']});
+                      attributeFilter: ['data-commands', 'data-renders']});
   };
   watch();
 })();
@@ -164,7 +166,7 @@ async ([kind, quiet, timeout, series]) => {
   const ref = (kind === 'key' ? B.keys : B.ups).at(-1);
   const after = (xs) => xs.filter((t) => t > ref);
   const start = performance.now();
-  const watched = series || ['draws', 'html', 'd3'];
+  const watched = series || ['draws', 'html', 'd3', 'd3draw'];
   for (;;) {
     await new Promise((r) => setTimeout(r, 15));
     const events = watched.flatMap((k) => after(B[k]));
@@ -178,7 +180,8 @@ async ([kind, quiet, timeout, series]) => {
   const lastDraw = after(B.draws).at(-1);
   const sent = after(B.sent)[0];
   const recv = lastDraw === undefined ? [] : after(B.recv).filter((t) => t <= lastDraw);
-  return {draw: last(B.draws), html: last(B.html), d3: last(B.d3), bounds: last(B.bounds),
+  return {draw: last(B.draws), html: last(B.html), d3: last(B.d3), d3draw: last(B.d3draw),
+          bounds: last(B.bounds),
           sent: sent === undefined ? null : sent - ref,
           recv: recv.length ? recv.at(-1) - ref : null,
           n_draws: after(B.frames).length,
@@ -400,8 +403,12 @@ class BrowserBench:
                     parts.setdefault("to_kernel", []).append(out["sent"])
                     parts.setdefault("kernel_and_wire", []).append(out["recv"] - out["sent"])
                     parts.setdefault("front_end", []).append(out["draw"] - out["recv"])
+                # the 3D view: when it is drawn (what the student sees), and when its
+                # commands arrived (diagnosis: the rest is the viewer's wait + render)
+                if out["d3draw"] is not None:
+                    slider_ms.setdefault(f"lip3d.{sl}", []).append(out["d3draw"])
                 if out["d3"] is not None:
-                    slider_ms.setdefault(f"lip3d.{sl}", []).append(out["d3"])
+                    slider_ms.setdefault(f"lip3d_received.{sl}", []).append(out["d3"])
             if sl in DRAGGED.get(name, ()):
                 box = handle.bounding_box()
                 x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2

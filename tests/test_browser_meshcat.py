@@ -200,6 +200,19 @@ def test_widget_front_end_decodes_kernel_buffers(browser, monkeypatch):
     n_robot = int(_robot_mask(_centre(shot)).sum())
     print(f"widget view: {len(buffers)} commands decoded, {n_robot} robot pixels")
     assert n_robot > 1000
+    # new commands followed by a live figure's frame (what a dashboard press sends): the
+    # view renders on the next animation frames, not after the 40 ms quiet fallback
+    after = page.evaluate("""async ([c, b]) => {
+        const w = document.querySelector('.ismpc-meshcat');
+        const frame = () => new Promise((r) => requestAnimationFrame(r));
+        await frame();
+        const before = Number(w.dataset.renders);
+        deliver(c, b);
+        window.dispatchEvent(new Event('ismpc-figure-frame'));
+        await frame(); await frame();
+        return Number(w.dataset.renders) - before;
+    }""", [content, encoded])
+    assert after == 1, f"{after} renders in the two frames after the figure's frame"
     page.evaluate("window.cleanup()")
     assert page.evaluate("document.getElementById('host').children.length") == 0
     page.close()

@@ -143,6 +143,8 @@ function render({ model, el }) {
     }
     frames += 1;
     canvas.dataset.frames = String(frames);
+    // tell a 3D view waiting to render (meshcat_widget.js) that this frame is drawn
+    window.dispatchEvent(new Event("ismpc-figure-frame"));
     canvas.dataset.background = `${bgId}:${bg.width}x${bg.height}`;
     queueSnap();
     if (ratio() !== asked) { watchRatio(); askRatio(); }

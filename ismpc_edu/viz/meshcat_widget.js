@@ -39,18 +39,26 @@ function render({ model, el }) {
   const observer = new ResizeObserver(() => viewer.set_3d_pane_size());
   observer.observe(pane);
 
-  // Render only once the commands have paused for QUIET_MS: a browser without a GPU
-  // renders WebGL in software, and a frame rendered while a dashboard's figure frame is
-  // being decoded delays that figure (measured in chromium: ismpc-edu bench --browser).
-  // `data-renders` counts the frames rendered (what the student sees change, for
-  // benchmarks: it follows the last `data-commands` change by QUIET_MS + the render).
+  // When to render after commands arrive. A browser without a GPU renders WebGL in
+  // software (13-14 ms for notebook 04's 560x320 view in Debian chromium, plus the
+  // compositing), and a frame rendered while a dashboard's figure frame waits to be
+  // drawn delays that figure. So the view renders on the first animation frame after
+  // a live figure (live_figure.js) has drawn a frame following the commands (the
+  // dashboards send the 3D commands first, then the figure's frame), or once the
+  // commands have paused for QUIET_MS (a view with no figure beside it, the ipympl
+  // figures, a stream of frames). `data-renders` counts the frames rendered: what the
+  // student sees change (benchmarks time it).
   const QUIET_MS = 40;
   let lastCommand = 0;
+  let figureFrame = 0;
+  const onFigureFrame = () => { figureFrame = performance.now(); };
+  window.addEventListener("ismpc-figure-frame", onFigureFrame);
   let renders = 0;
   viewer.animate = () => {
     requestAnimationFrame(() => viewer.animate());
     viewer.animator.update();
-    if (viewer.needs_render && performance.now() - lastCommand >= QUIET_MS) {
+    const now = performance.now();
+    if (viewer.needs_render && (figureFrame >= lastCommand || now - lastCommand >= QUIET_MS)) {
       viewer.render();
       renders += 1;
       wrapper.dataset.renders = String(renders);
@@ -83,6 +91,7 @@ function render({ model, el }) {
 
   return () => {
     observer.disconnect();
+    window.removeEventListener("ismpc-figure-frame", onFigureFrame);
     model.off("msg:custom", onMessage);
     model.off("change:height", onHeight);
     viewer.animate = () => {}; // stop the render loop
