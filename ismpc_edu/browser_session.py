@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .exceptions import ParameterError
+
 CHROMIUM = "/usr/bin/chromium"
 #: flags measured in shared/GUIDE.md (software WebGL works with these)
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
@@ -71,6 +73,10 @@ class JupyterServer:
 TEMPLATES = Path(__file__).resolve().parent / "share"
 
 
+#: the servers :func:`jupyter_server` starts
+APPS = ("lab", "voila")
+
+
 def _server_command(app: str, root: Path, port: int, token: str) -> list[str]:
     if app == "lab":
         cmd = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
@@ -84,7 +90,7 @@ def _server_command(app: str, root: Path, port: int, token: str) -> list[str]:
                "--Voila.ip=127.0.0.1", "--Voila.port_retries=0", f"--token={token}",
                "--template=ismpc-offline"]
     else:
-        raise ValueError(f"app must be 'lab' or 'voila', got {app!r}")
+        raise ParameterError(f"app must be one of {APPS}, got {app!r}")
     if app == "lab" and hasattr(os, "geteuid") and os.geteuid() == 0:
         cmd.append("--allow-root")
     return cmd
@@ -105,6 +111,8 @@ def jupyter_server(root: Path, app: str = "lab", env: dict[str, str | None] | No
     The server's own state (runtime, config, workspaces, log) goes to a folder beside
     ``root``: serve a copy, not the repository.
     """
+    if app not in APPS:  # before anything is created beside root
+        raise ParameterError(f"app must be one of {APPS}, got {app!r}")
     root = Path(root)
     work = root.parent / f".{root.name}-{app}-state"
     work.mkdir(parents=True, exist_ok=True)

@@ -49,6 +49,7 @@ import numpy as np
 from ismpc_edu.dart.geometry import rotation_error
 from ismpc_edu.dart.model import leg_dof_indices
 from ismpc_edu.dart.nao_description import LEG_JOINTS
+from ismpc_edu.exceptions import ParameterError
 
 __all__ = ["KinematicGains", "FootTarget", "WholeBodyTarget", "KinematicController",
            "KinematicOutput"]
@@ -167,7 +168,7 @@ class KinematicController:
     def __init__(self, skel: dart.dynamics.Skeleton, dt: float = 0.01,
                  gains: KinematicGains | None = None, mode: str = "ramp") -> None:
         if mode not in ("ramp", "hold"):
-            raise ValueError("mode must be 'ramp' or 'hold'")
+            raise ParameterError(f"mode must be 'ramp' or 'hold', got {mode!r}")
         self.skel = skel
         self.dt = dt
         self.mode = mode

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ismpc_edu.dart.geometry import Pose, rpy_matrix
+from ismpc_edu.exceptions import ParameterError
 
 __all__ = ["Footstep", "WalkPlan", "PhaseInfo"]
 
@@ -42,9 +43,9 @@ class Footstep:
 
     def __post_init__(self) -> None:
         if self.side not in ("L", "R"):
-            raise ValueError("side must be 'L' or 'R'")
+            raise ParameterError(f"side must be 'L' or 'R', got {self.side!r}")
         if len(self.position) != 3:
-            raise ValueError("position must be (x, y, z)")
+            raise ParameterError(f"position must be (x, y, z) (3 numbers), got {self.position!r}")
 
     @property
     def pose(self) -> Pose:
@@ -105,18 +106,27 @@ class WalkPlan:
 
     def __post_init__(self) -> None:
         if self.left_start.side != "L" or self.right_start.side != "R":
-            raise ValueError("left_start must be an 'L' footstep and right_start an 'R' one")
+            raise ParameterError("left_start must be an 'L' footstep and right_start an 'R' one, "
+                                 f"got left_start.side={self.left_start.side!r}, "
+                                 f"right_start.side={self.right_start.side!r}")
         if self.swing_times is not None:
             times = np.array(self.swing_times, dtype=float).reshape(-1, 2)
             if len(times) != len(self.steps):
-                raise ValueError("one (t_lift, t_land) per step")
+                raise ParameterError(f"swing_times must hold one (t_lift, t_land) per step "
+                                     f"({len(self.steps)} steps), got {len(times)} pairs")
         else:
             j = np.arange(len(self.steps))
             lift = self.t_start + j * (self.t_ss + self.t_ds)
             times = np.column_stack([lift, lift + self.t_ss])
-        if len(times) and (np.any(times[:, 1] <= times[:, 0])
-                           or np.any(times[1:, 0] < times[:-1, 1])):
-            raise ValueError("swing intervals must be positive and ordered")
+        bad = np.flatnonzero((times[:, 1] <= times[:, 0])
+                             | np.r_[False, times[1:, 0] < times[:-1, 1]])
+        if len(bad):
+            i = int(bad[0])
+            raise ParameterError(
+                "swing intervals (t_lift, t_land) must have t_land > t_lift and not overlap "
+                "the previous one (set by swing_times, or t_start, t_ss, t_ds), got step "
+                f"{i}: {tuple(float(t) for t in times[i])}"
+                + (f" after {tuple(float(t) for t in times[i - 1])}" if i else ""))
         object.__setattr__(self, "_times", times)
 
     @classmethod

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ismpc_edu.dart.geometry import Pose, exp_rot, log_rot
+from ismpc_edu.exceptions import ParameterError, check_range
 
 __all__ = ["SwingSample", "SwingTrajectory"]
 
@@ -57,9 +58,8 @@ class SwingTrajectory:
 
     def __post_init__(self) -> None:
         if not self.t1 > self.t0:
-            raise ValueError("t1 must be after t0")
-        if self.height < 0:
-            raise ValueError("height must be non-negative")
+            raise ParameterError(f"t1 must be after t0 (t0={self.t0!r} s), got t1={self.t1!r} s")
+        check_range("height", self.height, 0.0, None, unit="m")
 
     def sample(self, t: float) -> SwingSample:
         """Desired pose and twist at time ``t``."""

@@ -125,7 +125,7 @@ class DartWalker:
                  com_x_offset: float = 0.0, mode: str = "ramp",
                  push_point: str = "com") -> None:
         if push_point not in PUSH_POINTS:
-            raise ValueError(f"push_point must be one of {PUSH_POINTS}, got {push_point!r}")
+            raise ParameterError(f"push_point must be one of {PUSH_POINTS}, got {push_point!r}")
         self.push_point = push_point
         self.plan = plan
         self.height = walking_height

@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 import dartpy as dart
 import numpy as np
 
+from ismpc_edu.exceptions import ParameterError, check_range
+
 __all__ = [
     "PhysicsOptions",
     "RampTerrain",
@@ -69,14 +71,17 @@ class PhysicsOptions:
     gravity: float = 9.81
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.time_step <= 0.01:
-            raise ValueError("time_step must be in (0, 0.01] s")
+        check_range("time_step", self.time_step, 0.0, 0.01, low_open=True, unit="s")
         if self.collision_detector not in _DETECTORS:
-            raise ValueError(f"collision_detector must be one of {sorted(_DETECTORS)}")
+            raise ParameterError(f"collision_detector must be one of {sorted(_DETECTORS)}, "
+                                 f"got {self.collision_detector!r}")
 
 
 def make_collision_detector(name: str) -> dart.collision.CollisionDetector:
     """Instantiate a DART collision detector by short name (``dart``, ``fcl``, ...)."""
+    if name not in _DETECTORS:
+        raise ParameterError(f"collision_detector must be one of {sorted(_DETECTORS)}, "
+                             f"got {name!r}")
     cls = getattr(dart.collision, _DETECTORS[name])
     return cls()
 
@@ -109,9 +114,13 @@ class RampTerrain:
 
     def __post_init__(self) -> None:
         if len(self.slopes_deg) != len(self.lengths):
-            raise ValueError("slopes_deg and lengths must have the same length")
-        if any(abs(s) >= 30.0 for s in self.slopes_deg) or any(L <= 0 for L in self.lengths):
-            raise ValueError("slopes must be in (-30, 30) deg and lengths positive")
+            raise ParameterError(f"slopes_deg and lengths must have the same length, got "
+                                 f"{len(self.slopes_deg)} slopes_deg {tuple(self.slopes_deg)} "
+                                 f"and {len(self.lengths)} lengths {tuple(self.lengths)}")
+        for i, (s, L) in enumerate(zip(self.slopes_deg, self.lengths, strict=True)):
+            check_range(f"slopes_deg[{i}]", s, -30.0, 30.0, low_open=True, high_open=True,
+                        unit="deg")
+            check_range(f"lengths[{i}]", L, 0.0, None, low_open=True, unit="m")
         knots = [(self.x_start, 0.0)]
         for s, L in zip(self.slopes_deg, self.lengths, strict=True):
             x0, z0 = knots[-1]

@@ -16,6 +16,7 @@ from __future__ import annotations
 import cvxpy as cp
 import numpy as np
 
+from ..exceptions import ParameterError
 from .base import QPBackend, QPProblem, QPSolution
 
 
@@ -56,7 +57,8 @@ class CvxpyBackend(QPBackend):
         self.lo.value = np.asarray(problem.lower, dtype=float)
         self.hi.value = np.asarray(problem.upper, dtype=float)
         if weight != self.soft_weight:
-            raise ValueError(f"weight must be {self.soft_weight:g} for the cvxpy backend")
+            raise ParameterError(f"weight must be {self.soft_weight:g} for the cvxpy backend "
+                                 f"(fixed when the problem is built), got {weight!r}")
         return self._run(self.soft_problem)
 
     def _run(self, prob: cp.Problem) -> QPSolution:

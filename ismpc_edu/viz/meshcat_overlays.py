@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..exceptions import ParameterError
 from .meshcat_geometry import (
     Y_TO_Z,
     Json,
@@ -324,8 +325,9 @@ def trail_poses(history: np.ndarray, n: int, stride: int = 1) -> dict[str, np.nd
     than ``n`` samples exist, the missing dots sit on the oldest one.
     """
     h = np.asarray(history, dtype=float)
-    if h.ndim != 2 or len(h) == 0:
-        raise ValueError("trail history must be a non-empty (m, 2|3) array")
+    if h.ndim != 2 or len(h) == 0 or h.shape[1] not in (2, 3):
+        raise ParameterError(f"history (the trail's points) must be a non-empty (m, 2) or (m, 3) "
+                             f"array, got shape {h.shape}")
     if h.shape[1] == 2:
         h = np.column_stack([h, np.full(len(h), GROUND_EPS)])
     out = {}

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 import umsgpack
 
+from ..exceptions import ParameterError
 from . import meshcat_overlays as ov
 from .meshcat_geometry import Json, column_major, shape_node_object
 
@@ -245,7 +246,7 @@ class MeshcatScene:
 
             self._live = ServerSink(max_rate=max_rate)
         elif backend != "memory":
-            raise ValueError(f"backend must be 'memory', 'widget' or 'server', not {backend!r}")
+            raise ParameterError(f"backend must be 'memory', 'widget' or 'server', got {backend!r}")
         self.frame_camera((0.0, 0.0, 0.3), distance=1.4)
 
     # ------------------------------------------------------------------ commands
@@ -362,7 +363,8 @@ class MeshcatScene:
     def _robot(self, name: str | None) -> MirroredSkeleton:
         if name is None:
             if len(self.robots) != 1:
-                raise ValueError("several robots in the scene: say which one (name=...)")
+                raise ParameterError(f"name must be one of {sorted(self.robots)} (the scene "
+                                     f"holds {len(self.robots)} robots), got None")
             return next(iter(self.robots.values()))
         try:
             return self.robots[clean_name(name)]

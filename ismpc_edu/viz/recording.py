@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 import umsgpack
 
+from ..exceptions import ParameterError
 from . import meshcat_overlays as ov
 from .meshcat_geometry import Json, shape_node_object
 from .meshcat_scene import (
@@ -100,12 +101,14 @@ class RecordedRun:
         self.transforms = np.asarray(self.transforms, dtype=float)
         n = len(self.times)
         if self.transforms.shape != (n, len(self.node_names), 4, 4):
-            raise ValueError(
+            raise ParameterError(
                 f"transforms must be (n_frames={n}, n_nodes={len(self.node_names)}, 4, 4), "
                 f"got {self.transforms.shape}"
             )
         if n and np.any(np.diff(self.times) < 0):
-            raise ValueError("times must be non-decreasing")
+            i = int(np.argmax(np.diff(self.times) < 0))
+            raise ParameterError(f"times must be non-decreasing, got times[{i}]={self.times[i]:g}"
+                                 f" > times[{i + 1}]={self.times[i + 1]:g}")
         for f in _OVERLAY_FIELDS:
             value = getattr(self, f)
             if value is not None:
@@ -113,7 +116,7 @@ class RecordedRun:
                 if f == "zmp" and value.ndim == 2 and value.shape[1] == 2:
                     value = np.column_stack([value, np.zeros(len(value))])
                 if value.shape != (n, _WIDTH[f]):
-                    raise ValueError(f"{f} must be ({n}, {_WIDTH[f]}), got {value.shape}")
+                    raise ParameterError(f"{f} must be ({n}, {_WIDTH[f]}), got {value.shape}")
                 setattr(self, f, value)
 
     @property
@@ -484,10 +487,11 @@ def recorded_scene(
     """
     runs = list(runs)
     if not runs:
-        raise ValueError("no runs to show")
+        raise ParameterError("runs must hold at least one RecordedRun, got 0 runs")
     offsets = default_offsets(len(runs)) if offsets is None else [tuple(o) for o in offsets]
     if len(offsets) != len(runs):
-        raise ValueError("one offset per run")
+        raise ParameterError(f"offsets must hold one offset per run ({len(runs)} runs), "
+                             f"got {len(offsets)} offsets")
     scene = MeshcatScene("memory")
     idxs = [resample(r.times, fps) for r in runs]
     n_frames = max(len(i) for i in idxs)

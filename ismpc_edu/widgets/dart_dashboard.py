@@ -35,6 +35,7 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
+from ..exceptions import ParameterError
 from ..feasibility import restriction_margin, restriction_slope_bounds
 from ..params import RESTRICTION_KINDS, GaitParams, RobustParams, preset
 from ..result import SimulationResult
@@ -143,7 +144,7 @@ class DartComparison(Dashboard):
         from ..scenarios import make_scenario
 
         if scenario not in ("push", "ramps"):
-            raise ValueError(f"scenario must be 'push' or 'ramps', got {scenario!r}")
+            raise ParameterError(f"scenario must be 'push' or 'ramps', got {scenario!r}")
         self.scenario = scenario
         self.gait = gait or preset("nao_dart")
         self.seed = int(seed)
