@@ -21,7 +21,7 @@ from ..ismpc import ISMPC
 from ..params import GaitParams, RobustParams, preset
 from ..qp import HorizonBuilder
 from ..result import SimulationResult
-from ..simulate import LoopOptions, simulate_lip
+from ..simulate import LoopOptions, LoopPrefix, loop_prefix, simulate_lip
 from ..viz.plots import COLOURS
 from .base import (
     CONTROLS_WIDTH,
@@ -32,7 +32,6 @@ from .base import (
     html_status,
     new_figure,
     nice_limits,
-    set_limits,
     slider,
 )
 
@@ -117,6 +116,10 @@ class DisturbanceDashboard(Dashboard):
                                                      ("w_m from observer", "observer")],
                                             value="oracle",
                                             style={"button_width": f"{CONTROLS_WIDTH // 2 - 12}px"})
+        #: panel (a)'s member keeps its varying mid-range within +-this (m/s^2): as far as
+        #: the w_m slider reaches (the walk is reflected, each jump stays <= Delta^max, Eq.
+        #: (12); at Delta^max = 0.5 an unbounded 2 s walk leaves any fixed frame)
+        self.midrange_bound = max(abs(float(self.w_m.min)), abs(float(self.w_m.max)))
         self._watch(self.delta_max, self.seed, self.varying, self.worst_case, self.w_m,
                     self.source)
         self._build()
@@ -124,6 +127,9 @@ class DisturbanceDashboard(Dashboard):
             [self.delta_max, self.seed, widgets.HBox([self.varying, self.worst_case]),
              self.w_m, self.source], self.pane.widget, self.status)
         self._push_key: tuple | None = None
+        self._member_key: tuple | None = None
+        self._prefixes: dict[str, tuple[LoopPrefix, LoopPrefix]] = {}
+        self._primed: dict[str, tuple[ISMPC, ISMPC]] = {}  # see after_redraw
         self.update()
 
     def _style_lateral(self, ax, half: float) -> None:
@@ -147,6 +153,15 @@ class DisturbanceDashboard(Dashboard):
         self.a_w, = a.plot([], [], color="#d62728", lw=1.5, label="w")
         self.a_wm, = a.plot([], [], color=COLOURS["w_hat"], lw=2.5, label="$w_m^k$")
         a.set_xlim(0, 2.0)
+        # fixed, symmetric, in steps of 0.5 and as wide as the sliders' extremes: the
+        # member's mid-range is kept within +-midrange_bound (the w_m slider's reach) and
+        # its deviation within +-Delta^max, so no slider move changes them (a limit change
+        # costs a full redraw and re-send of the background instead of lines only: in the
+        # idle browser bench it made one press in eight of Delta^max and of the seed take
+        # ~210 ms against ~40 ms; limits following w_m made its drags settle in up to
+        # 335 ms)
+        wabs = self.midrange_bound + float(self.delta_max.max) + 0.05
+        a.set_ylim(*nice_limits(-wabs, wabs, 0.5))
         a.set_xlabel("t [s]")
         a.set_ylabel("w [m/s$^2$]")
         a.legend(loc="upper left", fontsize=9, ncol=3)
@@ -186,29 +201,72 @@ class DisturbanceDashboard(Dashboard):
             self.b_zr, self.c_xn, self.c_xr, self.c_nlo, self.c_nhi, self.c_rlo, self.c_rhi,
             self.d_r, self.d_n], legends=True)
 
+    def _controllers(self) -> tuple[ISMPC, ISMPC]:
+        """Nominal (7) and robust (15) controllers, as built. Both have the unrestricted
+        box (5): one horizon store, shared by all of them and kept from move to move (it
+        depends on the plan only)."""
+        g = self.gait
+        return (ISMPC(g, self.plan, None, builder=self._horizons),
+                ISMPC(g, self.plan, RobustParams(delta_max=0.0, restriction="none"),
+                      builder=self._horizons))
+
+    def _push_prefixes(self, source: str) -> tuple[LoopPrefix, LoopPrefix]:
+        """The two loops up to ``push_start`` (nominal, robust), the same for every w_m:
+        computed once per mid-range source, then each w_m move runs only the ticks from
+        the push on (the same numbers as whole loops: :class:`LoopPrefix`)."""
+        hit = self._prefixes.get(source)
+        if hit is None:
+            opts = LoopOptions(duration=self.duration, midrange_source=source)
+            before = ConstantPush(acceleration=0.0, start=self.push_start, axis=AXIS)
+            nominal, robust = self._controllers()
+            until = min(self.push_start, self.duration)
+            hit = (loop_prefix(self.gait, nominal, before, until, opts),
+                   loop_prefix(self.gait, robust, before, until, opts))
+            self._prefixes[source] = hit
+        return hit
+
+    def after_redraw(self) -> None:
+        """Once the figure is sent: prime the controllers of the next w_m move (replay
+        the prefixes' solver calls, most of a continuation's overhead), so that the next
+        move starts its loops at once."""
+        source = self.source.value
+        if source not in self._primed:
+            before_n, before_r = self._push_prefixes(source)
+            nominal, robust = self._controllers()
+            self._primed[source] = (before_n.prime(nominal), before_r.prime(robust))
+
+    def _class_member(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, MembershipReport]:
+        """Panel (a)'s class member, sampled every 5 ms, and its membership check; kept
+        while Delta^max, the seed and the two check boxes stay (a w_m move reuses it)."""
+        dm = float(self.delta_max.value)
+        key = (dm, int(self.seed.value), bool(self.varying.value),
+               bool(self.worst_case.value))
+        if key != self._member_key:
+            member = RandomClassDisturbance(
+                delta_max=dm, delta=self.gait.delta, duration=2.5, seed=key[1],
+                step_fraction=1.0 if key[2] else 0.0, hold=0.02, worst_case=key[3],
+                midrange_bound=self.midrange_bound)
+            tc = np.arange(0.0, 2.0, 0.005)
+            wc = np.array([member.value(x)[0] for x in tc])
+            wmc = np.array([member.midrange(x)[0] for x in tc])
+            self._member = (tc, wc, wmc,
+                            check_membership(tc, wc, dm, self.gait.delta, w_m=wmc))
+            self._member_key = key
+        return self._member
+
     def compute(self) -> None:
         g = self.gait
-        dm = float(self.delta_max.value)
-        member = RandomClassDisturbance(
-            delta_max=dm, delta=g.delta, duration=2.5, seed=int(self.seed.value),
-            step_fraction=1.0 if self.varying.value else 0.0, hold=0.02,
-            worst_case=bool(self.worst_case.value))
-        tc = np.arange(0.0, 2.0, 0.005)
-        wc = np.array([member.value(x)[0] for x in tc])
-        wmc = np.array([member.midrange(x)[0] for x in tc])
-        report = check_membership(tc, wc, dm, g.delta, w_m=wmc)
+        tc, wc, wmc, report = self._class_member()
         key = (float(self.w_m.value), self.source.value)
         if key != self._push_key:  # the push runs depend on w_m and the source only
             push = ConstantPush(acceleration=key[0], start=self.push_start, axis=AXIS)
             opts = LoopOptions(duration=self.duration, midrange_source=key[1])
-            # both controllers have the unrestricted box (5): one horizon store, shared
-            # by the two loops and kept for the next move (it depends on the plan only)
-            nominal = simulate_lip(g, ISMPC(g, self.plan, None, builder=self._horizons),
-                                   push, opts, label="nominal (7)")
-            robust = simulate_lip(
-                g, ISMPC(g, self.plan, RobustParams(delta_max=0.0, restriction="none"),
-                         builder=self._horizons), push, opts,
-                label="robust stability (15)")
+            before_n, before_r = self._push_prefixes(key[1])
+            nominal_c, robust_c = self._primed.pop(key[1], None) or self._controllers()
+            nominal = simulate_lip(g, nominal_c, push, opts, label="nominal (7)",
+                                   prefix=before_n)
+            robust = simulate_lip(g, robust_c, push, opts, label="robust stability (15)",
+                                  prefix=before_r)
             self._push_runs = (nominal, robust)
             self._push_key = key
         nominal, robust = self._push_runs
@@ -225,17 +283,6 @@ class DisturbanceDashboard(Dashboard):
         self.a_wm.set_data(s.t_class, s.wm_class)
         self.a_lo.set_data(s.t_class, s.wm_class - dm)
         self.a_hi.set_data(s.t_class, s.wm_class + dm)
-        # symmetric, in steps of 0.5, and as wide as the sliders' extremes (|w_m| + Delta^max):
-        # no slider move changes them, and w_m is seen moving against a fixed axis (a limit
-        # change costs a full redraw and re-send of the background instead of lines only:
-        # in the idle browser bench it made one press in eight of Delta^max and of the seed
-        # take ~210 ms against ~40 ms; limits following w_m made its drags settle in up
-        # to 335 ms)
-        widest = (max(abs(float(self.w_m.min)), abs(float(self.w_m.max)))
-                  + float(self.delta_max.max))
-        wabs = max(float(np.max(np.abs(s.w_class))), float(np.max(np.abs(s.wm_class))) + dm,
-                   widest, 0.1) + 0.05
-        set_limits(self.pane, self.axes[0, 0], ylim=nice_limits(-wabs, wabs, 0.5))
         n, r = s.nominal, s.robust
         self.b_cn.set_data(n.t, n.com[:, AXIS])
         self.b_zn.set_data(n.t, n.zmp[:, AXIS])
