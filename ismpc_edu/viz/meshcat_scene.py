@@ -708,8 +708,6 @@ def static_html(
     embedded in another, no cap when it is a page of its own.
     """
     if render_share is not None and not 0.0 < float(render_share) <= 1.0:
-        from ..exceptions import ParameterError
-
         raise ParameterError(f"render_share must be in (0, 1], got {render_share!r}")
     encoded = ",".join(
         '"' + base64.b64encode(pack(c)).decode("ascii") + '"' for c in commands
