@@ -615,6 +615,9 @@ INPUT_HOLD_MS = 500
 #: (``window.parent !== window``), ``share`` is :data:`EMBEDDED_RENDER_SHARE` and nothing is
 #: rendered for :data:`INPUT_HOLD_MS` after the student's input on that page (key, pointer
 #: press or drag); a page of its own renders every frame it is given (``share`` 1).
+#: Measured (``python -m ismpc_edu.browser_bench --dashboards dart_push --modes canvas``,
+#: 4 rounds alternated with the page before this loop, load 1.2-5.4): the page's frame
+#: interval while notebook 07's replay plays, p50 100-217 ms before, 17 ms with the budget.
 #: ``window.meshcatBudget`` holds the figures (``renders``; ``times``: the renders' starts;
 #: ``costs``: ``[start, cost]`` pairs, ms, page clock) and a test hook, ``slowMs``:
 #: busy-wait that long in each render (an artificially slow render).
