@@ -228,6 +228,17 @@ def adversary_study(duration: float = 6.0) -> list[dict]:
     return rows
 
 
+#: Margins of x_u below this (m) are float64 rounding of a zero margin: their sign and digits
+#: depend on the CPU's vector path (seen: -9.76e-18 on one x86_64 machine, -3.47e-18 on
+#: another), so the report prints them as 0.
+ROUNDOFF_TOL_M = 1e-12
+
+
+def format_margin(margin: float, tol: float = ROUNDOFF_TOL_M) -> str:
+    """A margin of x_u (m) for the report: ``0`` when ``|margin| < tol``, else 3 digits."""
+    return "0" if abs(margin) < tol else f"{margin:.2e}"
+
+
 def markdown(duration: float = 10.0) -> str:
     """The whole report as Markdown."""
     lines = ["# Paper check: Sect. IV recomputed by `ismpc_edu`", "",
@@ -264,19 +275,21 @@ def markdown(duration: float = 10.0) -> str:
               "MPC re-solved every delta, initial double support 2 s, mid-range known to "
               "the controller, adversaries from 0.5 s on, 6 s per run. Each entry: the "
               "smallest margin of x_u to the edge of the region (21) over the run (m; "
-              "negative: outside) / QPs infeasible (beyond `FEAS_TOL_XU` = 1e-6 m) / "
+              "negative: outside; 0: zero within "
+              f"{ROUNDOFF_TOL_M:.0e} m, the float64 rounding) / QPs infeasible (beyond "
+              "`FEAS_TOL_XU` = 1e-6 m) / "
               "signal in the class (11)-(12). Derivation: `docs/theorem_derivation.md`; "
               "whole grid: `ismpc-edu theorem`.", "",
               "| cell | r from | r | greedy | receding (3 delta) | footstep bang-bang |",
               "|---|---|---|---|---|---|"]
     for row in adversary_study():
-        cells = " | ".join(f"{m:.2e} / {n} / {mem}" for m, n, mem in
+        cells = " | ".join(f"{format_margin(m)} / {n} / {mem}" for m, n, mem in
                            (row[k] for k in ("greedy", "receding", "footstep")))
         lines.append(f"| {row['cell']} | {row['form']} | {row['r']:.6f} | {cells} |")
     lines += ["", "With r from the printed (22)-(23) every adversary drives x_u out of the "
               "region (QPs infeasible, the fallback takes over). With r from the exact "
-              "condition (A12) they hold x_u on the edge (margins of a few 1e-17 m, the "
-              "float64 rounding of the margin) and never outside: the condition is "
+              "condition (A12) they hold x_u on the edge (margin 0 within the rounding) "
+              "and never outside: the condition is "
               "sufficient for the QP as posed and, being reached, tight.", ""]
     return "\n".join(lines)
 

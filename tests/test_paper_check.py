@@ -1,3 +1,8 @@
+import re
+from pathlib import Path
+
+import pytest
+
 from ismpc_edu.paper_check import claim_study, section_iv_checks
 
 
@@ -26,12 +31,37 @@ def test_claims_nominal_fails_robust_survives_and_guarantee_where_satisfiable():
     assert not get[("push", "robust", 0.05, 0.2, "paper")].class_member
 
 
+_NUMBER = re.compile(r"-?\d+\.\d+(?:e[+-]\d+)?|-?\d+e[+-]\d+")
+
+
+def _split_numbers(text: str) -> tuple[list[str], list[float]]:
+    """The text with every decimal number replaced by a mark, and the numbers."""
+    numbers = [float(m) for m in _NUMBER.findall(text)]
+    return _NUMBER.split(text), numbers
+
+
 def test_docs_paper_check_is_up_to_date():
     """docs/paper_check.md is generated: regenerate it if this fails
-    (``python -m ismpc_edu.paper_check > docs/paper_check.md``)."""
-    from pathlib import Path
+    (``python -m ismpc_edu.paper_check > docs/paper_check.md``).
 
+    The words, counts and flags must match exactly; the decimals to within the precision
+    they are printed at (one unit of the last printed digit), so that a CPU with another
+    vector path (which moves the float64 rounding) still passes, while a changed result
+    does not."""
     from ismpc_edu.paper_check import markdown
 
     committed = (Path(__file__).resolve().parents[1] / "docs" / "paper_check.md").read_text()
-    assert markdown().strip() == committed.strip()
+    words_now, nums_now = _split_numbers(markdown().strip())
+    words_doc, nums_doc = _split_numbers(committed.strip())
+    assert words_now == words_doc
+    assert len(nums_now) == len(nums_doc)
+    for now, doc in zip(nums_now, nums_doc, strict=True):
+        assert now == pytest.approx(doc, rel=1e-2, abs=1e-12), (now, doc)
+
+
+def test_roundoff_margins_print_as_zero():
+    from ismpc_edu.paper_check import ROUNDOFF_TOL_M, format_margin
+
+    assert format_margin(-9.76e-18) == format_margin(3.47e-18) == "0"
+    assert format_margin(-2 * ROUNDOFF_TOL_M) == "-2.00e-12"
+    assert format_margin(-1.99e-2) == "-1.99e-02"
