@@ -79,7 +79,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise ParameterError("--figure needs --plant dart and --scenario push (Fig. 3) or "
                              "ramps (Fig. 4)")
     base = make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration).robust
-    sets = resolve_sets(args.set, gait, base, scenario_knobs=True)
+    items, loop_items = args.set, {}
+    if args.plant == "dart":  # the DART loop's gains (ismpc_edu.dart.loop_sets)
+        from .dart.loop_sets import split_loop_sets
+
+        items, loop_items = split_loop_sets(args.set)
+    sets = resolve_sets(items, gait, base, scenario_knobs=True)
     gait, robust = sets.gait, sets.robust
     # the scenario again, with the --set gait and knobs (validated before any run)
     make_scenario(args.scenario, gait, seed=args.seed, duration=args.duration,
@@ -106,9 +111,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             options = certified_dart_options(sets.midrange_source)
         else:
             options = DartOptions(midrange_source=sets.midrange_source)
+        from .dart.loop_sets import apply_loop_sets
+
+        options = apply_loop_sets(options, loop_items)
         kw = dict(gait=gait, robust=robust, duration=args.duration, seed=args.seed,
                   solver=args.solver, progress=not args.json, options=options,
-                  scenario_options=_dart_scenario_options(sets.scenario))
+                  scenario_options=_dart_scenario_options(sets.scenario, sets.given))
         if args.html:
             from .viz.dart_recording import record_dart_scenario
 
@@ -152,6 +160,15 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _loop_epilog() -> str:
+    """The DART loop's ``--set`` names (empty when dartpy is not installed)."""
+    try:
+        from .dart.loop_sets import loop_sets_epilog
+    except ImportError:  # pragma: no cover
+        return ""
+    return loop_sets_epilog()
+
+
 def _dart_terrain(scenario: str, gait, seed: int, options):
     """The DART ramps of a scenario (for Fig. 4), None for flat ground."""
     from .dart.simulate_dart import terrain_from_disturbance
@@ -161,18 +178,18 @@ def _dart_terrain(scenario: str, gait, seed: int, options):
     return terrain_from_disturbance(sc.disturbance)
 
 
-def _dart_scenario_options(options):
+def _dart_scenario_options(options, given=()):
     """The DART plant's scenario knobs: :data:`~ismpc_edu.scenarios.DART_DEFAULTS` with the
-    fields that ``--set`` changed from the LIP defaults."""
+    fields that ``--set`` gave (``given``: their names; a value equal to the LIP default,
+    e.g. ``min_slope_deg=0``, is kept)."""
     import dataclasses
 
-    from .scenarios import DART_DEFAULTS, ScenarioOptions
+    from .scenarios import DART_DEFAULTS
 
     if options is None:
         return None
-    lip = ScenarioOptions()
     changed = {f.name: getattr(options, f.name) for f in dataclasses.fields(options)
-               if getattr(options, f.name) != getattr(lip, f.name)}
+               if f.name in given}
     return dataclasses.replace(DART_DEFAULTS, **changed)
 
 
@@ -255,7 +272,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=cmd_bounds)
 
     s = sub.add_parser("simulate", help="closed-loop simulation of a scenario",
-                       epilog=parameters_epilog(scenario_knobs=True))
+                       epilog=parameters_epilog(scenario_knobs=True) + "\n"
+                       + _loop_epilog())
     s.add_argument("--plant", default="lip", choices=["lip", "dart"],
                    help="lip: linear inverted pendulum; dart: full-body NAO in DART")
     s.add_argument("--scenario", default="push", choices=SCENARIOS,

@@ -176,6 +176,8 @@ class BlindWalker(DartWalker):
         self.touchdowns: list[dict] = []
         #: (dx_c, dxdot_c) of the last frame move in plan coordinates (carry_reference)
         self.frame_moved: tuple[np.ndarray, np.ndarray] | None = None
+        #: per sole, the stabilizer's stance offsets (``stabilizer.FootCommand``) or None
+        self.foot_offsets: dict | None = None
 
     # ------------------------------------------------------------------ frame
     def _planned(self, side: str, step: int) -> np.ndarray:
@@ -398,11 +400,33 @@ class BlindWalker(DartWalker):
         contacts = self._contacts_by_foot()
         left = self._foot_target("L", t_ref, contacts)
         right = self._foot_target("R", t_ref, contacts)
+        if self.foot_offsets is not None:
+            left = self._offset_target("L", t_ref, left)
+            right = self._offset_target("R", t_ref, right)
         h = self.height if com_z is None else com_z
         com = self.frame.to_world((float(com_xy[0]), float(com_xy[1]), h))
         vel = self.frame.vector_to_world((float(com_vxy[0]), float(com_vxy[1]), com_vz))
         target = WholeBodyTarget(com, vel, left, right)
         return self._advance(target, external_force, pushes)
+
+    def in_stance(self, side: str, t: float | None = None) -> bool:
+        """``side`` is a landed foot that is not swinging at ``t`` (default: now)."""
+        t = self.time if t is None else t
+        return self._landed[side] and self.plan.phase(t).swing != side
+
+    def _offset_target(self, side: str, t_ref: float, target: FootTarget) -> FootTarget:
+        """A stance target turned and lifted by the stabilizer's foot offsets."""
+        fc = self.foot_offsets.get(side)
+        if fc is None or not self.in_stance(side, t_ref):
+            return target
+        r = np.asarray(target.rotation)
+        tilt = np.array([fc.tilt[0], fc.tilt[1], 0.0])
+        rot = r @ exp_rot(tilt)
+        pos = np.asarray(target.position, dtype=float) + np.array([0.0, 0.0, fc.height])
+        omega = np.asarray(target.angular_velocity, dtype=float) + r @ np.array(
+            [fc.tilt_rate[0], fc.tilt_rate[1], 0.0])
+        vel = np.asarray(target.velocity, dtype=float) + np.array([0.0, 0.0, fc.height_rate])
+        return FootTarget(pos, rot, vel, omega, target.feedback)
 
     def in_plan(self, tick: WalkerTick) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """CoM, CoM velocity and ZMP of ``tick`` in plan coordinates (support frame).

@@ -54,6 +54,7 @@ from ismpc_edu.dart.centroidal import MomentumSensor, lip_residual
 from ismpc_edu.dart.infeasibility import diagnose
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.sensing import NoisySensors, SensorNoise
+from ismpc_edu.dart.stabilizer import Stabilizer, foot_wrenches, polygon_distance, sole_corners
 from ismpc_edu.dart.walker import PUSH_POINTS, DartWalker
 from ismpc_edu.exceptions import ParameterError
 from ismpc_edu.footsteps import FootstepPlan
@@ -70,6 +71,14 @@ from ismpc_edu.scenarios import (
 )
 
 __all__ = ["DartTick", "DartClosedLoop", "PUSH_POINTS", "TickCallback"]
+
+#: a contact ZMP farther than this outside the support polygon counts as outside, m
+#: (the centre of pressure of unilateral contacts lies in the hull of the contact points:
+#: an exact-arithmetic ZMP on an edge the foot rocks about comes out ~1e-7 m off it)
+POLYGON_TOLERANCE = 1e-5
+#: a contact ZMP closer than this to the polygon's edge counts as "at the edge", m (the
+#: sole is rocking about that edge, or about to)
+EDGE_MARGIN = 1e-3
 
 
 @dataclass(frozen=True)
@@ -226,6 +235,16 @@ class DartClosedLoop:
         self._zdot = np.zeros(2)
         c0 = self.plan.zmp_centre(0.0)
         self._state = np.array([c0, [0.0, 0.0], c0])
+        # feedback="estimate": the stabilizer between IS-MPC and the kinematic layer
+        self.stabilizer = None
+        if opt.feedback == "estimate":
+            self.stabilizer = Stabilizer(opt.stabilizer, controller.model, gait.eta, self.dt)
+            self.stabilizer.reset(c0, (0.0, 0.0))
+            self.walker.foot_offsets = self.stabilizer.feet
+        self._soles = {"L": self.walker.skel.getBodyNode("l_sole"),
+                       "R": self.walker.skel.getBodyNode("r_sole")}
+        self._cop_rng = np.random.default_rng(
+            [opt.noise_seed if opt.noise_seed is not None else seed, 2])
         self._com = self.walker.frame.to_plan(self.walker.skel.getCOM())
         self._vel = np.zeros(3)
         self._com_world = np.array(self.walker.skel.getCOM())
@@ -242,6 +261,8 @@ class DartClosedLoop:
         self._pitch = np.full(n, np.nan)
         self._feas = np.ones((n, 2), dtype=bool)
         self._force = np.zeros((n, 3))
+        self._zmp_margin = np.full(n, np.nan)  # contact ZMP to the support polygon's edge
+        self._zmp_desired = np.full((n, 2), np.nan)
         ndof = self.walker.skel.getNumDofs()
         self._q = np.full((n, ndof), np.nan) if opt.record_joints else None
         self._dq = np.full((n, ndof), np.nan) if opt.record_joints else None
@@ -356,7 +377,12 @@ class DartClosedLoop:
         if self._q is not None:
             self._q[k] = self.walker.skel.getPositions()
             self._dq[k] = self.walker.skel.getVelocities()
+        if self.stabilizer is not None:
+            self._zmp_desired[k] = self.stabilizer.zmp_desired
         tick = self.walker.tick(nxt[0], nxt[1], pushes=pushes)
+        self._zmp_margin[k] = self._polygon_margin(tick)
+        if self.stabilizer is not None:
+            self._damp_feet(tick)
         moved = getattr(self.walker, "frame_moved", None)
         if moved is not None:  # the frame moved (BlindOptions.carry_reference): the
             # model's CoM and the observer's positions re-expressed in the new frame
@@ -364,6 +390,8 @@ class DartClosedLoop:
             nxt[0] += moved[0]
             nxt[1] += moved[1]
             self.observer.shift(moved[0])
+            if self.stabilizer is not None:
+                self.stabilizer.shift(moved[0], moved[1])
         self._state = nxt
         self._next_state[k] = nxt  # the model/reference state the next tick starts from
         self._frame_origin[k] = self.walker.frame.origin
@@ -393,6 +421,34 @@ class DartClosedLoop:
                         feasible=out.feasible, force=force, pushes=tuple(pushes), output=out,
                         fell=tick.fell)
 
+    def _polygon_margin(self, tick) -> float:
+        """Signed distance (m, positive inside) of the tick's contact ZMP (exact, world x-y)
+        to the edge of the support polygon: the convex hull of the soles that touched
+        the ground during the tick (NaN without contact)."""
+        if tick.zmp is None:
+            return np.nan
+        loaded = (tick.measurement.left_force > 0.0, tick.measurement.right_force > 0.0)
+        corners = [sole_corners(self._soles[s].getWorldTransform())
+                   for s, on in zip(("L", "R"), loaded, strict=True) if on]
+        if not corners:
+            return np.nan
+        return polygon_distance(tick.zmp[:2], np.vstack(corners))
+
+    def _damp_feet(self, tick) -> None:
+        """Foot damping and force difference control from each sole's measured wrench."""
+        walker = self.walker
+        noise = self.sensors.noise.zmp
+        wr = foot_wrenches(walker.sensor, self._soles, walker.substeps, noise, self._cop_rng)
+        tfs = {s: self._soles[s].getWorldTransform() for s in ("L", "R")}
+        corners = {s: sole_corners(tfs[s]) for s in tfs}
+        rots = {s: np.asarray(tfs[s].rotation()) for s in tfs}
+        t_next = walker.time
+        stance = {s: walker.in_stance(s, t_next) for s in ("L", "R")}
+        # the desired ZMP in world x-y (the stabilizer works in plan coordinates)
+        zd = self.stabilizer.zmp_desired
+        world = walker.frame.to_world((float(zd[0]), float(zd[1]), 0.0))
+        self.stabilizer.damp_feet(wr, corners, rots, stance, zmp=np.asarray(world[:2]))
+
     def _measure_momentum(self, tick) -> None:
         """Normal contact force (mean over the tick) and ``L_dot`` over the tick in the
         support frame, noisy (for :func:`~ismpc_edu.dart.centroidal.lip_residual`)."""
@@ -407,7 +463,9 @@ class DartClosedLoop:
                         zmp_m: np.ndarray) -> np.ndarray:
         """The state ``(x_c, xdot_c, x_z)`` IS-MPC is fed (``DartOptions.feedback``)."""
         fb = self.options.feedback
-        if fb == "estimate":
+        if fb == "estimate":  # observer CoM, IS-MPC's own (commanded) ZMP
+            return np.array([est[0], est[1], self._state[2]])
+        if fb == "observer":
             return est[:3].copy()
         meas = np.array([com_m[:2], vel_m[:2], zmp_m[:2]])
         if fb == "measured":
@@ -420,7 +478,21 @@ class DartClosedLoop:
     def _reference(self, state: np.ndarray, out: StepOutput, w_m, w_hat) -> np.ndarray:
         """The CoM reference at ``t_{k+1}`` for the kinematic controller: the model from
         ``state`` over one tick with the first ZMP velocity and the acceleration the
-        whole-body layer lets the CoM take (``DartOptions.wholebody``)."""
+        whole-body layer lets the CoM take (``DartOptions.wholebody``).
+
+        With the stabilizer (``feedback="estimate"``) the CoM and its velocity are the
+        stabilizer's reference (DCM feedback on IS-MPC's ZMP, :mod:`.stabilizer`) and the
+        ZMP is IS-MPC's own commanded one, carried to the next tick."""
+        if self.stabilizer is not None:
+            if self.options.wholebody == "admittance":
+                w = w_m if self.options.reference_w == "w_m" else w_hat
+            else:
+                w = w_m
+            est = self.observer.state
+            ref = self.stabilizer.reference(est[0], est[1], state[2], out.zmp_velocity,
+                                            np.asarray(w, dtype=float))
+            own = self.controller.integrate_model(state, out.zmp_velocity, w_m)
+            return np.array([ref[0], ref[1], own[2]])
         if self.options.wholebody == "admittance":
             w = w_m if self.options.reference_w == "w_m" else w_hat
             return self.controller.model.step(state, out.zmp_velocity,
@@ -443,6 +515,17 @@ class DartClosedLoop:
         return self.result()
 
     # ------------------------------------------------------------------ result
+    def _polygon_summary(self, last: int) -> dict:
+        """Ticks with the contact ZMP outside the support polygon, the largest excursion
+        and the smallest margin inside (m)."""
+        m = self._zmp_margin[:last]
+        m = m[np.isfinite(m)]
+        out = m[m < -POLYGON_TOLERANCE]
+        return {"zmp_outside_polygon_ticks": int(out.size),
+                "zmp_at_polygon_edge_ticks": int(np.sum(m < EDGE_MARGIN)),
+                "zmp_outside_polygon_max_m": float(-out.min()) if out.size else 0.0,
+                "zmp_polygon_margin_min_m": float(m.min()) if m.size else None}
+
     def result(self) -> SimulationResult:
         """The :class:`~ismpc_edu.result.SimulationResult` of the ticks run so far."""
         last = self.k
@@ -482,6 +565,9 @@ class DartClosedLoop:
                                            dtype=float).reshape(-1)
                                 if self.terrain is not None else np.zeros(last)),
             "touchdowns": list(self.walker.touchdowns),
+            **self._polygon_summary(last),
+            "zmp_margin": self._zmp_margin[sl].copy(),
+            "zmp_desired": self._zmp_desired[sl].copy(),
             **self.extra,
         }
         if self._q is not None:

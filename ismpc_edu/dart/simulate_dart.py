@@ -13,11 +13,14 @@ Each control tick ``t_k = k * control_dt`` (100 Hz), in
    never reads the true push or slope;
 3. ``w_m^k`` is the observer's estimate (push), the true w (``"oracle"``) or 0 (ramps);
 4. IS-MPC (:meth:`~ismpc_edu.ismpc.ISMPC.step`) is fed the robot's state
-   (``DartOptions.feedback``, default: the model's state pulled towards the
-   measurements);
-5. the whole-body layer integrates the LIP (9) with ``w_hat`` over the tick from that state
-   with the first ZMP velocity (``DartOptions.wholebody="admittance"``): that CoM is the
-   reference of the kinematic controller; the physics runs one tick with the pushes (a
+   (``DartOptions.feedback``, default ``"estimate"``: the observer's CoM position and
+   velocity, and its own last commanded ZMP);
+5. the stabilizer (:mod:`ismpc_edu.dart.stabilizer`) integrates the LIP (9) with ``w_hat``
+   over the tick from its CoM reference with IS-MPC's first ZMP velocity and the DCM
+   feedback on the ZMP (``DartOptions.wholebody="admittance"``): that CoM is the
+   reference of the kinematic controller, and the stance feet get the foot damping and
+   force difference offsets from their measured wrenches; the physics runs one tick with
+   the pushes (a
    force ``total mass x w`` at a point of :data:`~ismpc_edu.dart.walker.PUSH_POINTS`; the
    paper's 0.71 m/s^2 gives 5.1954 x 0.71 = 3.69 N); ramps are real terrain that the
    walker does not read.
@@ -46,6 +49,7 @@ from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.plan import Footstep as DartFootstep
 from ismpc_edu.dart.plan import WalkPlan
 from ismpc_edu.dart.sensing import SensorNoise
+from ismpc_edu.dart.stabilizer import StabilizerGains
 from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT
 from ismpc_edu.dart.world import PhysicsOptions
 from ismpc_edu.dart.world import RampTerrain as DartRamps
@@ -68,7 +72,7 @@ DART_NPZ_KEYS = ("slope_under_com", "frame_pitch", "com_world", "mpc_state", "co
                  "zmp_ref", "force", "com_z")
 
 
-FEEDBACKS = ("estimate", "blend", "measured", "model")
+FEEDBACKS = ("estimate", "blend", "observer", "measured", "model")
 WHOLEBODY = ("admittance", "stiff")
 OBSERVER_MODELS = ("lip", "whole_body")
 
@@ -87,13 +91,16 @@ class DartOptions:
         ``"observer"``, ``"oracle"`` (the true w) or ``"zero"``; ``None`` takes the
         scenario's (push: observer, ramps: zero).
     feedback : str
-        The state IS-MPC is fed at every tick: ``"blend"`` (default: the prediction
-        model's state pulled towards the measured CoM, CoM velocity and ZMP with
-        ``blend_gains``, the authors' "quasi-closed loop"), ``"estimate"`` (the
-        :class:`~ismpc_edu.observer.StateObserver` estimate from the same measurements),
-        ``"measured"`` (the noisy measurements themselves) or ``"model"`` (the prediction
-        model's own roll-out, the open loop of earlier versions, for comparison only).
-        Measured outcomes of each are in ``robots/README.md``.
+        The state IS-MPC is fed at every tick: ``"estimate"`` (default: the CoM position
+        and velocity of the :class:`~ismpc_edu.observer.StateObserver`, the ZMP state its
+        own last commanded ZMP; the :class:`~ismpc_edu.dart.stabilizer.Stabilizer` keeps the
+        CoM reference of the kinematic layer and answers for commanded vs measured ZMP),
+        ``"blend"`` (the prediction model's state pulled towards the measured CoM, CoM
+        velocity and ZMP with ``blend_gains``, the authors' "quasi-closed loop"),
+        ``"observer"`` (the whole observer estimate, its ZMP included), ``"measured"``
+        (the noisy measurements themselves) or ``"model"`` (the prediction model's own
+        roll-out, the open loop of earlier versions, for comparison only).  Measured
+        outcomes of each are in ``robots/README.md``.
     blend_gains : (3,) floats
         Gains on ``(x_c, xdot_c, x_z)`` of ``"blend"``, in [0, 1].
     wholebody : str
@@ -140,12 +147,16 @@ class DartOptions:
         The disturbance the ``"admittance"`` reference integrates: ``"w_hat"`` (default,
         the observer's estimate) or ``"w_m"`` (the mid-range IS-MPC is given, so that the
         model carried to the next tick sees no ``w_hat - w_m``).
+    stabilizer : StabilizerGains
+        Gains of the stabilizer of ``feedback="estimate"`` (DCM feedback, foot damping,
+        foot force difference; :mod:`ismpc_edu.dart.stabilizer`, their derivations and the
+        measured choice of the defaults).
     """
 
     physics: PhysicsOptions = PhysicsOptions()
     swing_height: float = 0.02
     midrange_source: str | None = None
-    feedback: str = "blend"
+    feedback: str = "estimate"
     blend_gains: tuple[float, float, float] = (0.1, 0.1, 0.1)
     wholebody: str = "admittance"
     sensor_noise: SensorNoise | None = SensorNoise()
@@ -158,6 +169,7 @@ class DartOptions:
     blind: BlindOptions | None = None
     midrange_rate: float | None = None
     reference_w: str = "w_hat"
+    stabilizer: StabilizerGains = StabilizerGains()
 
     def __post_init__(self) -> None:
         if self.reference_w not in ("w_hat", "w_m"):
