@@ -319,14 +319,20 @@ def certified_robust(scenario: str, gait: GaitParams) -> RobustParams:
 
 
 def certified_dart_options(midrange_source: str | None = None):
-    """The DART loop options of the certified configuration: blend gain
-    :data:`BLEND_GAIN`, w_m rate-limited to :data:`MIDRANGE_RATE`, the reference on
-    w_m (module docstring)."""
+    """The DART loop options of the certified configuration: ``feedback="blend"`` with
+    gain :data:`BLEND_GAIN`, w_m rate-limited to :data:`MIDRANGE_RATE`, the reference on
+    w_m (module docstring).
+
+    The certificate (the band of ``share/certification_measured.json``) was measured with
+    this loop; fed the observer's estimate (``feedback="estimate"``, the default of
+    :class:`~ismpc_edu.dart.simulate_dart.DartOptions`) the loop injects a band an order
+    of magnitude larger (``python -m ismpc_edu.dart.outcomes``)."""
     from .dart.simulate_dart import DartOptions
     from .params import preset
 
     dt = preset("certified").control_dt
-    return DartOptions(midrange_source=midrange_source, blend_gains=(BLEND_GAIN,) * 3,
+    return DartOptions(midrange_source=midrange_source, feedback="blend",
+                       blend_gains=(BLEND_GAIN,) * 3,
                        midrange_rate=MIDRANGE_RATE * dt, reference_w="w_m")
 
 

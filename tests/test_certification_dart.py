@@ -42,7 +42,8 @@ def earlier_push():
     rp = RobustParams(delta_max=0.08, r=0.0951, proposition=1, bound_form="exact")
     # the loop as it was measured for the earlier preset: the LIP-only observer with the
     # earlier disturbance rate (robots/README.md, "Certified configuration")
-    opts = DartOptions(observer_model="lip", observer=StateObserverParams(disturbance_rate=3.0))
+    opts = DartOptions(observer_model="lip", observer=StateObserverParams(disturbance_rate=3.0),
+                       feedback="blend")
     loop = DartClosedLoop("push", "robust", gait=g, robust=rp, duration=10.0, options=opts)
     return loop, loop.run()
 

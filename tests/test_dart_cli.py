@@ -21,7 +21,7 @@ def test_dart_push_nominal_falls_json(capsys):
     assert code == 0 and DART_KEYS <= set(data)
     assert data["fell"] is True and 2.5 < data["fall_time"] < 5.0
     assert data["steps_completed"] < 8
-    assert data["feedback"] == "blend" and data["midrange_source"] == "observer"
+    assert data["feedback"] == "estimate" and data["midrange_source"] == "observer"
 
 
 def test_dart_html_page(tmp_path, capsys):

@@ -59,16 +59,17 @@ def test_terrain_follows_the_core_ramps():
 
 
 def test_mpc_state_is_the_robot_state(push_runs):
-    """Closed loop: at every tick IS-MPC is fed the measured robot (blend of the model
-    with the noisy CoM, CoM velocity and contact ZMP), never a pure roll-out."""
+    """Closed loop (feedback="estimate"): at every tick IS-MPC is fed the observer's CoM
+    and CoM velocity from the noisy measurements, and its own commanded ZMP."""
     res = push_runs["robust"]
-    st = res.extra["mpc_state"]
-    assert res.extra["feedback"] == "blend" and res.extra["wholebody"] == "admittance"
+    st, est = res.extra["mpc_state"], res.extra["estimate"]
+    assert res.extra["feedback"] == "estimate" and res.extra["wholebody"] == "admittance"
+    np.testing.assert_array_equal(st[:, :2], est[:, :2])
     assert np.max(np.abs(st[:, 0] - res.com)) < 1e-3             # CoM, m
     assert np.median(np.abs(st[:, 1] - res.com_velocity)) < 3e-3  # CoM velocity, m/s
-    # the swing leg moves the contact ZMP by ~1 cm, which the LIP does not model: the
-    # blended ZMP state stays within about that of the measured one
-    assert np.median(np.abs(st[:, 2] - res.zmp)) < 1e-2
+    # the ZMP state is the one IS-MPC commanded for this tick at the last one
+    np.testing.assert_allclose(st[1:, 2], res.extra["next_state"][:-1, 2], atol=1e-12)
+    assert not np.allclose(st[1:, 2], est[1:, 2], atol=1e-4)  # not the observer's ZMP
 
 
 def test_a_push_unknown_to_the_model_moves_the_mpc_state():
