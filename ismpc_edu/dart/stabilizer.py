@@ -7,26 +7,25 @@ tracking", and Caron et al., ICRA 2019, the HRP-4 ``lipm_walking_controller``): 
 stabilizer between the pattern generator and the joints, with three parts.
 
 1. **DCM (capture-point) feedback** on the ZMP command.  IS-MPC commands the ZMP
-   ``z_mpc`` (its own ZMP state); the stabilizer keeps a smooth CoM reference
-   ``(c_r, cdot_r)`` (the kinematic layer tracks it) and compares its divergent component
-   ``xi_r = c_r + cdot_r / eta`` with the observer's ``xi_hat = c_hat + cdot_hat / eta``.
-   The ZMP the reference is integrated with is
+   ``z_mpc`` (its own ZMP state).  The stabilizer keeps a *pattern* ``(c_p, cdot_p)``,
+   the LIP (9) integrated with ``z_mpc``, IS-MPC's ZMP velocity and ``w``, and a
+   *command* ``(c_r, cdot_r)``, the same LIP integrated with the corrected ZMP
 
-   .. math:: z_d = z_{mpc} + k\\,(\\hat\\xi - \\xi_r), \\qquad k = ``dcm_gain``.
+   .. math:: z_d = z_{mpc} + k\\,(\\hat\\xi - \\xi_p), \\qquad k = ``dcm_gain``,
 
-   With ``xi_dot = eta (xi - z)`` for both the robot and the reference, the DCM error
-   ``xi_e = xi - xi_r`` obeys ``xi_e_dot = eta (1 - k) xi_e``: it decays at the rate
-   ``eta (k - 1)`` for ``k > 1`` (``k = 1`` only stops its growth, ``k < 1`` lets it
-   diverge at ``eta (1 - k)``).  Tuning rule: ``k = 1 + 1 / (eta T_xi)`` for a DCM error
-   time constant ``T_xi``; the default ``k = 2`` gives ``T_xi = 1 / eta`` (0.16 s at
-   ``eta = 6.14``), well above the 10 ms tick and the observer's lag, so the noise of
-   ``xi_hat`` (about a millimetre after the observer) moves ``z_d`` by ``k`` times
-   that.  The correction is clipped to ``max_zmp_offset``.
-
-   The reference is then one tick of the LIP (9) from ``(c_r, cdot_r, z_d)`` with IS-MPC's
-   ZMP velocity and the observer's ``w_hat``: the CoM yields to the estimated external force
-   (the CoM admittance of the existing ``wholebody="admittance"``), so the commanded
-   contact ZMP is ``z_d``.
+   ``xi_p = c_p + cdot_p / eta`` and ``xi_hat = c_hat + cdot_hat / eta`` the observer's.
+   The kinematic layer tracks the command (the robot is position controlled), so the
+   command realises ``z_d``.  With ``xi_dot = eta (xi - z)`` for the robot (ZMP ``z_d``)
+   and for the pattern (ZMP ``z_mpc``), the DCM error ``xi_e = xi - xi_p`` obeys
+   ``xi_e_dot = eta (1 - k) xi_e``: it decays at the rate ``eta (k - 1)`` for ``k > 1``
+   (``k = 1`` stops its growth, ``k < 1`` lets it diverge at ``eta (1 - k)``); with
+   ``z_d`` held over a tick ``dt``, exactly ``xi_e <- (e^{eta dt} + k (1 - e^{eta dt}))
+   xi_e``.  Tuning rule: ``k = 1 + 1 / (eta T_xi)`` for a DCM error time constant
+   ``T_xi`` (``k = 2``: ``T_xi = 1 / eta``, 0.16 s at ``eta = 6.14``); the noise of
+   ``xi_hat`` moves ``z_d`` by ``k`` times as much.  The correction is clipped to
+   ``max_zmp_offset``.  The LIP is integrated with the observer's ``w_hat``: the CoM
+   yields to the estimated external force (the CoM admittance of
+   ``wholebody="admittance"``, driven by the measured ZMP through the observer).
 
 2. **ZMP distribution** in double support (Kajita 2010): the desired ZMP ``z_d`` is split
    between the feet with the ratio ``alpha`` of its projection on the segment between the
@@ -58,6 +57,31 @@ stabilizer between the pattern generator and the joints, with three parts.
      (N/m) the force error decays with ``T_f = 1 / (force_admittance K_z)``; on rigid
      contact, from the rate: a 10 N error moves the feet at ``10 * force_admittance``
      m/s (default 1e-4 m/(N s): 1 mm/s).
+
+Measured choice of the defaults
+-------------------------------
+On the ``nao_dart`` gait, ``--scenario none``, 10 s, nominal IS-MPC, noise seeds 0-4
+(``python -m ismpc_edu.dart.outcomes`` prints the same quantities):
+
+* all three parts off (the defaults): 5/5 walk, 0 ticks of contact ZMP outside the
+  support polygon, 12-30 ticks within 1 mm of its edge, 0-6 infeasible QPs per run;
+* DCM feedback ``k = 1.5``: 5/5 walk, up to 72 edge ticks; ``k = 2``: 2/5 fall (5.3 and
+  9.8 s);
+* foot damping ``cop_admittance = 2`` (seed 0): walks, but 285 edge ticks and 30 mm RMS
+  between commanded and measured ZMP (9 mm off); the opposite sign falls within 2.4 s;
+  with ``k = 2`` and ``cop_admittance = 0.3``: 3/5 fall;
+* force difference ``force_admittance = 1e-4`` (seed 0): 76 edge ticks; with ``k = 2``
+  and ``2e-5``: 4/5 fall.
+
+Why: the DART NAO has servo (velocity-controlled) joints and rigid contacts.  The
+damping controls of Kajita 2010 move the centre of pressure through a compliance (the
+ankle's, the sole's rubber) that this model does not have: a tilt command on a loaded
+rigid sole rocks it onto an edge, or turns the body about it while the CoM task holds
+the CoM.  And the CoM follows its command to 0.1-0.2 mm, so the robot's DCM is the
+command's: the DCM loop is closed by IS-MPC itself, re-planned from ``xi_hat`` every
+tick, and a second DCM loop on top adds noise.  The parts stay available (``--set``
+names of :data:`STABILIZER_GAIN_HELP`) for a model with compliance and for the
+sensitivity maps.
 
 The gains are :class:`StabilizerGains` (``DartOptions.stabilizer``); the
 :class:`Stabilizer` is used by :class:`~ismpc_edu.dart.closed_loop.DartClosedLoop` with
@@ -100,7 +124,7 @@ class StabilizerGains:
     ----------
     dcm_gain : float
         DCM feedback gain ``k`` (dimensionless), in [0, 10].  ``k > 1``: the DCM error
-        decays at ``eta (k - 1)``; 0 turns the DCM feedback off.
+        decays at ``eta (k - 1)``; 0 (default, module docstring) turns it off.
     max_zmp_offset : float
         Largest DCM correction of the ZMP command per axis, m.
     cop_admittance : float
@@ -264,6 +288,8 @@ class Stabilizer:
         self.gains, self.model, self.eta, self.dt = gains, model, eta, dt
         self.com = np.zeros(2)
         self.com_velocity = np.zeros(2)
+        self.pattern_com = np.zeros(2)
+        self.pattern_velocity = np.zeros(2)
         self.zmp_desired = np.zeros(2)
         self.dcm_error = np.zeros(2)
         self.feet = {"L": FootCommand(), "R": FootCommand()}
@@ -272,12 +298,16 @@ class Stabilizer:
         """Start the CoM reference at ``com`` (2,) with velocity ``com_velocity`` (2,)."""
         self.com = np.asarray(com, dtype=float)[:2].copy()
         self.com_velocity = np.asarray(com_velocity, dtype=float)[:2].copy()
+        self.pattern_com, self.pattern_velocity = self.com.copy(), self.com_velocity.copy()
         self.feet = {"L": FootCommand(), "R": FootCommand()}
 
     def shift(self, offset, velocity_offset=(0.0, 0.0)) -> None:
         """Re-express the CoM reference after a move of the plan frame."""
         self.com = self.com + np.asarray(offset, dtype=float)
         self.com_velocity = self.com_velocity + np.asarray(velocity_offset, dtype=float)
+        self.pattern_com = self.pattern_com + np.asarray(offset, dtype=float)
+        self.pattern_velocity = self.pattern_velocity + np.asarray(velocity_offset,
+                                                                   dtype=float)
 
     def reference(self, com_hat, com_velocity_hat, zmp_command, zmp_velocity,
                   w) -> np.ndarray:
@@ -286,14 +316,20 @@ class Stabilizer:
         and the disturbance ``w`` (2,).  Returns ``(c, cdot, z)`` (3, 2) at ``t_{k+1}``
         (``z`` the desired ZMP carried over the tick)."""
         g = self.gains
+        zd = np.asarray(zmp_velocity, dtype=float)
+        w = np.asarray(w, dtype=float)
+        z_mpc = np.asarray(zmp_command, dtype=float)
         xi_hat = np.asarray(com_hat, dtype=float) + np.asarray(com_velocity_hat) / self.eta
-        xi_ref = self.com + self.com_velocity / self.eta
+        xi_ref = self.pattern_com + self.pattern_velocity / self.eta
         self.dcm_error = xi_hat - xi_ref
         offset = np.clip(g.dcm_gain * self.dcm_error, -g.max_zmp_offset, g.max_zmp_offset)
-        self.zmp_desired = np.asarray(zmp_command, dtype=float) + offset
-        state = np.array([self.com, self.com_velocity, self.zmp_desired])
-        nxt = self.model.step(state, np.asarray(zmp_velocity, dtype=float),
-                              np.asarray(w, dtype=float))
+        self.zmp_desired = z_mpc + offset
+        # the pattern: the LIP with IS-MPC's ZMP; the command: with the corrected ZMP
+        pat = self.model.step(np.array([self.pattern_com, self.pattern_velocity, z_mpc]),
+                              zd, w)
+        nxt = self.model.step(np.array([self.com, self.com_velocity, self.zmp_desired]),
+                              zd, w)
+        self.pattern_com, self.pattern_velocity = pat[0].copy(), pat[1].copy()
         self.com, self.com_velocity = nxt[0].copy(), nxt[1].copy()
         return nxt
 
