@@ -50,7 +50,7 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # from the presets, not typed in. Positions are per axis: $x$ forward, $y$ to the left.
 
 # %%
-from ismpc_edu.course_map import glossary_widget
+from ismpc_edu.course.course_map import glossary_widget
 
 glossary_widget()
 
@@ -71,7 +71,7 @@ glossary_widget()
 # %%
 from IPython.display import HTML, display
 
-from ismpc_edu.course_map import course_map_html
+from ismpc_edu.course.course_map import course_map_html
 
 display(HTML(course_map_html()))
 
@@ -97,7 +97,7 @@ display(HTML(course_map_html()))
 # (`com_height` in m, `gravity` in m/s²).
 
 # %%
-from ismpc_edu.exercises import check_eta
+from ismpc_edu.course.exercises import check_eta
 
 
 def eta(com_height, gravity):
@@ -111,6 +111,6 @@ check_eta(eta)
 # A hint, revealed on a click, as the multi-step exercises have them:
 
 # %%
-from ismpc_edu.exercises.multistep import hints
+from ismpc_edu.course.exercises.multistep import hints
 
 hints("restricted_zmp", "restricted_bounds")

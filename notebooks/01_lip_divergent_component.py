@@ -37,8 +37,8 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"  # CI: shorter runs, same co
 # %matplotlib widget
 
 # %%
-from ismpc_edu.lip import convergent_component, divergent_component, natural_frequency
-from ismpc_edu.params import preset
+from ismpc_edu.core.lip import convergent_component, divergent_component, natural_frequency
+from ismpc_edu.core.params import preset
 
 gait = preset("paper")
 eta = natural_frequency(gait.com_height)
@@ -81,7 +81,7 @@ print(f"|x_c(T) - x_z| with the ZMP where it was: {gap_before:.3g} m (the CoM ha
 # arrays), then run the check.
 
 # %%
-from ismpc_edu.exercises import check_divergent_component, check_doubling_time
+from ismpc_edu.course.exercises import check_divergent_component, check_doubling_time
 
 
 def divergent_component_student(x_c, xdot_c, eta):

@@ -30,7 +30,7 @@
 # **Feasibility (8).** The QP is feasible iff $x_u^k$ lies in the *feasibility region*
 # $[x_u^{k,m}, x_u^{k,M}]$, the values of the right-hand side reachable with a ZMP inside
 # the box. This library computes it exactly for the QP as implemented (sampled box,
-# $x_z^k$ a state) — see `ismpc_edu.feasibility`.
+# $x_z^k$ a state) — see `ismpc_edu.core.feasibility`.
 
 # %%
 import os
@@ -42,9 +42,9 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # %%
 import numpy as np
 
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.ismpc import ISMPC
-from ismpc_edu.params import preset
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.ismpc import ISMPC
+from ismpc_edu.core.params import preset
 
 gait = preset("paper")
 plan = FootstepPlan.generate(gait)
@@ -108,7 +108,7 @@ nominal.control_horizon.value = 1.0
 # $\sum_{i=C}^{P-1} e^{-i\eta\delta}\dot x_z^{k+i}$.
 
 # %%
-from ismpc_edu.exercises import check_stability_rhs
+from ismpc_edu.course.exercises import check_stability_rhs
 
 
 def stability_rhs(x_u, x_z, tail, eta, delta):

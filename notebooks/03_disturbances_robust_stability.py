@@ -41,8 +41,8 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # %%
 import numpy as np
 
-from ismpc_edu.disturbances import RandomClassDisturbance, check_membership
-from ismpc_edu.params import preset
+from ismpc_edu.core.disturbances import RandomClassDisturbance, check_membership
+from ismpc_edu.core.params import preset
 
 gait = preset("paper")
 w = RandomClassDisturbance(delta_max=0.08, delta=gait.delta, duration=2.0, seed=3)
@@ -81,7 +81,7 @@ print(f"robust (15): internally stable = {s.robust.summary()['internally_stable'
 # ## Exercise 3.1 — the right-hand side of (15)
 
 # %%
-from ismpc_edu.exercises import check_lean, check_robust_rhs
+from ismpc_edu.course.exercises import check_lean, check_robust_rhs
 
 
 def robust_rhs(x_u, x_z, w_m, tail, eta, delta):

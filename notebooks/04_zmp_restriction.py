@@ -42,8 +42,8 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # %matplotlib widget
 
 # %%
-from ismpc_edu.feasibility import restriction_slope_bounds
-from ismpc_edu.params import preset
+from ismpc_edu.core.feasibility import restriction_slope_bounds
+from ismpc_edu.core.params import preset
 
 gait = preset("paper")
 for dm, prop in ((0.08, 1), (0.28, 2)):
@@ -103,7 +103,7 @@ print(f"Delta^max = 0.02, r = {dash.r.value:.4f}: guarantee holds: {s.guaranteed
 # `restriction_shrink(r, eta, Tc)`.
 
 # %%
-from ismpc_edu.exercises import check_r_min, check_restriction_shrink
+from ismpc_edu.course.exercises import check_r_min, check_restriction_shrink
 
 
 def restriction_shrink(r, eta, Tc):

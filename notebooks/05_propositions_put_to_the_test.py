@@ -27,7 +27,7 @@
 #   the first QP was feasible and $r_{min} \le r \le r_{max}$: counterexamples to the
 #   proposition for this implementation.
 #
-# The sweep is `ismpc_edu.experiments.infeasibility_sweep` (plain library code).
+# The sweep is `ismpc_edu.studies.experiments.infeasibility_sweep` (plain library code).
 #
 # Random and bang-bang members are weak tests of a *sufficient* condition. Sections 3-4
 # attack it with **adversaries** that choose the disturbance against the controller, and
@@ -44,8 +44,9 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # %%
 from IPython.display import HTML, display
 
-from ismpc_edu.experiments import infeasibility_sweep, rows_html
-from ismpc_edu.params import preset
+from ismpc_edu.studies.experiments import infeasibility_sweep
+from ismpc_edu.sim.tables import rows_html
+from ismpc_edu.core.params import preset
 
 # %% [markdown]
 # ## 1. The paper's setting ($T_c = 1$ s, 100 Hz), Prop. 1
@@ -79,7 +80,7 @@ display(HTML(rows_html(ce)))
 # With a short horizon (22)–(23) can be met for much larger $\Delta^{max}$. The dashboard
 # runs the sweep from a button (with a progress bar). Choose the bound **as printed** or
 # **exact** (the latter accounts for $x_z^{k+1}$ being fixed by the model: see
-# `ismpc_edu.feasibility.beta_per_unit_slope`). Blue-edged points are guaranteed.
+# `ismpc_edu.core.feasibility.beta_per_unit_slope`). Blue-edged points are guaranteed.
 
 # %%
 from ismpc_edu.widgets.sweep_dashboard import SweepDashboard
@@ -109,7 +110,7 @@ assert not results["exact"].counterexamples()
 #
 # ## 3. The adversary at work
 #
-# The **greedy adversary** (`ismpc_edu.disturbances.GreedyAdversary`) knows the
+# The **greedy adversary** (`ismpc_edu.studies.adversaries.GreedyAdversary`) knows the
 # controller: at every $t_k$ it computes the input the QP will apply, and picks
 # $\Delta w^k = \pm\Delta^{max}$ (and, under Prop. 1, the next mid-range step) that
 # brings $x_u^{k+1}$ closest to the edge of the region (21). Every signal it makes is a
@@ -123,10 +124,10 @@ assert not results["exact"].counterexamples()
 # $\Delta^{max} = 0.05$ m/s², constant mid-range (Prop. 2). Lateral axis.
 
 # %%
-from ismpc_edu.disturbances import make_adversary
-from ismpc_edu.feasibility import restriction_slope_bounds
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.theorem import MARGIN_TOL, run_adversary, theorem_gait
+from ismpc_edu.studies.adversaries import make_adversary
+from ismpc_edu.core.feasibility import restriction_slope_bounds
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.studies.adversarial_study import MARGIN_TOL, run_adversary, theorem_gait
 
 cell_gait = theorem_gait(0.2, 1.0, 0.05)
 cell_plan = FootstepPlan.generate(cell_gait)
@@ -177,7 +178,7 @@ assert paper_run.violations > 0 and paper_run.min_margin < -1e-6
 # outside of CI (the same as `ismpc-edu theorem --save grid.json`); CI runs 3 cells.
 
 # %%
-from ismpc_edu.theorem import QUICK_CELLS, grid_cells, sweep_verdict, theorem_sweep
+from ismpc_edu.studies.adversarial_study import QUICK_CELLS, grid_cells, sweep_verdict, theorem_sweep
 
 grid = theorem_sweep(QUICK_CELLS[:3] if TEST_MODE else grid_cells(),
                      duration=3.0 if TEST_MODE else 6.0)
@@ -205,7 +206,7 @@ assert verdict["paper_cells_broken"] == verdict["paper_cells"] > 0
 # `FootstepPlan.generate(gait).max_centre_speed().max()` as $v_z^{max}$).
 
 # %%
-from ismpc_edu.exercises import check_tolerable_delta_max
+from ismpc_edu.course.exercises import check_tolerable_delta_max
 
 # FootstepPlan (imported in section 3) is there for your solution
 
@@ -227,7 +228,7 @@ check_tolerable_delta_max(tolerable_delta_max)
 # times. Compare your number with the exact formula (A12) and with the printed (23).
 
 # %%
-from ismpc_edu.exercises import check_r_min_by_bisection
+from ismpc_edu.course.exercises import check_r_min_by_bisection
 
 
 def find_r_min(gait, delta_max, proposition):

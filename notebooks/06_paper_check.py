@@ -15,7 +15,7 @@
 # $T_p = 2$ s, 100 Hz; a 3.2 N push $\leftrightarrow$ $w = 0.71$ m/s² with
 # $\Delta^{max} = 0.08$ and $r = 0.071$ from (22); ramps of $\pm 1.6°$ with
 # $\Delta^{max} = 0.28$ and $r = 0.035$ from (23). Each row below is recomputed by
-# `ismpc_edu.paper_check` and marked as agreeing or not.
+# `ismpc_edu.studies.paper_check` and marked as agreeing or not.
 
 # %%
 import os
@@ -27,8 +27,8 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # %%
 from IPython.display import HTML, display
 
-from ismpc_edu.experiments import checks_html, rows_html
-from ismpc_edu.paper_check import claim_study, section_iv_checks, worst_case_study
+from ismpc_edu.sim.tables import checks_html, rows_html
+from ismpc_edu.studies.paper_check import claim_study, section_iv_checks, worst_case_study
 
 checks = section_iv_checks()
 display(HTML(checks_html(checks)))
@@ -61,11 +61,11 @@ explorer.control_horizon.value = 1.0
 # %%
 import numpy as np
 
-from ismpc_edu.feasibility import feasibility_region_at
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.params import preset
-from ismpc_edu.qp import HorizonMatrices
-from ismpc_edu.restriction import LinearRestriction
+from ismpc_edu.core.feasibility import feasibility_region_at
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.params import preset
+from ismpc_edu.core.qp import HorizonMatrices
+from ismpc_edu.core.restriction import LinearRestriction
 
 gait = preset("paper")
 plan = FootstepPlan.generate(gait)
@@ -88,7 +88,7 @@ print(f"printed (21), without eta: {with_eta / eta * 1e3:.3f} mm")
 #
 # Nominal vs robust with the paper's parameters, and with the parameters under which
 # (22)–(23) can hold. `infeasible` counts ticks with an infeasible QP; the controller's
-# declared fallback (`ismpc_edu.ismpc`) keeps the loop going.
+# declared fallback (`ismpc_edu.core.ismpc`) keeps the loop going.
 
 # %%
 runs = claim_study(duration=3.0 if TEST_MODE else 10.0)
@@ -102,7 +102,7 @@ display(HTML(rows_html(rows)))
 # ## Exercise 6.1 — the mass behind "3.2 N ↔ 0.71 m/s²"
 
 # %%
-from ismpc_edu.exercises import check_gamma_prop2, check_implied_mass
+from ismpc_edu.course.exercises import check_gamma_prop2, check_implied_mass
 
 implied_mass = ...  # kg
 

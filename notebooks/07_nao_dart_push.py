@@ -16,7 +16,7 @@
 #
 # 1. the sensors give the CoM position and velocity (DART's, plus seeded noise: 0.5 mm,
 #    5 mm/s) and the ZMP of the contact forces (mean over the tick, plus 3 mm noise);
-# 2. the observer (`ismpc_edu.observer.StateObserver`, a Kalman filter on
+# 2. the observer (`ismpc_edu.core.observer.StateObserver`, a Kalman filter on
 #    $(x_c, \dot x_c, x_z, w)$ as in [28]) estimates $\hat w$; for the push
 #    $w_m^k = \hat w(t_k)$, as in the paper;
 # 3. IS-MPC is fed the robot's state: the model's state pulled 10 % per tick towards
@@ -95,7 +95,7 @@ if ok:
 # through Dask); in CI a reduced sweep runs instead.
 
 # %%
-from ismpc_edu.dart.maps import cache_path, pass_rates, push_cases, push_map_spec
+from ismpc_edu.sweep.dart_maps import cache_path, pass_rates, push_cases, push_map_spec
 from ismpc_edu.sweep import load_or_run, plot_map
 
 push_table = load_or_run(push_map_spec(), cache_path("dart_push_map.parquet"),
@@ -135,7 +135,7 @@ pass_rates(push_table)
 # 8 runs) times 1.2. Then $r = 0.97\,d/(2T_c)$ satisfies (20) and the exact (22)/(23).
 
 # %%
-from ismpc_edu.certification import certified_gait
+from ismpc_edu.dart.certification import certified_gait
 from ismpc_edu.viz.certification_map import plot_certification_map
 
 gait, cert = certified_gait()
@@ -151,7 +151,7 @@ fig_cert = plot_certification_map(other_band=("ramps band, blend 0.1", 0.92))
 
 # %%
 if ok:
-    from ismpc_edu.certification import certified_dart_options, certified_robust
+    from ismpc_edu.dart.certification import certified_dart_options, certified_robust
     from ismpc_edu.dart.simulate_dart import run_dart_scenario
 
     cert_run = run_dart_scenario("push", "robust", gait=gait,
@@ -166,7 +166,7 @@ if ok:
 # Measured (10 s, `ismpc-edu simulate --plant dart --scenario push|ramps --controller
 # robust --preset certified --json`): **0 infeasible QPs** on the push and on the ramps
 # (both walk the 10 s, 18 steps); over seeds 0-2 (push) and the 5 course seeds (ramps)
-# too (`python -m ismpc_edu.certification`). The band is the largest measured one, not a
+# too (`python -m ismpc_edu.dart.certification`). The band is the largest measured one, not a
 # proven bound on the robot: the certificate is exact given that band.
 
 # %% [markdown]
@@ -181,7 +181,7 @@ if ok:
 # 2.5 s, whole-body CoM) with noise seeds 0-2: every other cell of the map is held out.
 
 # %%
-from ismpc_edu.dart.maps import infeasibility_onset, outcome_counts, push_seeds_spec, run_rows
+from ismpc_edu.sweep.dart_maps import infeasibility_onset, outcome_counts, push_seeds_spec, run_rows
 
 cert_push = load_or_run(push_map_spec(preset="certified"),
                         cache_path("dart_push_map_certified.parquet"),
@@ -247,7 +247,7 @@ outcome_counts(cert_seeds)
 # disturbance $w$ on a robot of mass `mass`.
 
 # %%
-from ismpc_edu.exercises import check_push_force
+from ismpc_edu.course.exercises import check_push_force
 
 
 def push_force(mass, w):

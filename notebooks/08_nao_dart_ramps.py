@@ -33,13 +33,13 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # %matplotlib widget
 
 # %%
-from ismpc_edu.params import preset
-from ismpc_edu.scenarios import make_scenario
+from ismpc_edu.core.params import preset
+from ismpc_edu.sim.scenarios import make_scenario
 from ismpc_edu.widgets.dart_dashboard import DartComparison, dart_available
 
 ok, why = dart_available()
 print("DART plant available:", ok, "" if ok else why)
-from ismpc_edu.scenarios import DART_DEFAULTS
+from ismpc_edu.sim.scenarios import DART_DEFAULTS
 
 terrain = make_scenario("ramps", preset("nao_dart"), seed=0, options=DART_DEFAULTS).disturbance
 print("ramp slopes [deg]:", [round(float(s), 2) for s in terrain.slopes_deg[1:9]], "...")
@@ -68,7 +68,7 @@ if ok:
 
 # %%
 if ok:
-    from ismpc_edu.dart.simulate_dart import terrain_from_disturbance
+    from ismpc_edu.dart.scene import terrain_from_disturbance
     from ismpc_edu.viz.paper_figures import figure4
 
     fig4 = figure4(snap.results["nominal"], snap.results["robust"],
@@ -87,7 +87,7 @@ if ok:
 # data/dart_ramps_map.toml --out data/dart_ramps_map.parquet`); a reduced sweep in CI.
 
 # %%
-from ismpc_edu.dart.maps import cache_path, pass_rates, ramps_map_spec
+from ismpc_edu.sweep.dart_maps import cache_path, pass_rates, ramps_map_spec
 from ismpc_edu.sweep import load_or_run, plot_map
 
 ramps_table = load_or_run(ramps_map_spec(), cache_path("dart_ramps_map.parquet"),
@@ -143,7 +143,7 @@ pass_rates(ramps_table)
 # data/dart_ramps_map_certified.parquet`).
 
 # %%
-from ismpc_edu.dart.maps import HELD_OUT_RAMP_SEEDS, MAP_SEEDS, outcome_counts, run_rows
+from ismpc_edu.sweep.dart_maps import HELD_OUT_RAMP_SEEDS, MAP_SEEDS, outcome_counts, run_rows
 
 cert_ramps = load_or_run(ramps_map_spec(preset="certified",
                                         seeds=MAP_SEEDS + HELD_OUT_RAMP_SEEDS),
@@ -177,7 +177,7 @@ outcome_counts(cert_ramps)
 # `slope_deg` (degrees, positive uphill when walking towards $+x$).
 
 # %%
-from ismpc_edu.exercises import check_ramp_disturbance
+from ismpc_edu.course.exercises import check_ramp_disturbance
 
 
 def ramp_disturbance(slope_deg, gravity):

@@ -33,7 +33,7 @@ import os
 
 import numpy as np
 
-from ismpc_edu.exercises import Scoreboard
+from ismpc_edu.course.exercises import Scoreboard
 
 TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"  # the checks are short: CI runs them all
 
@@ -157,7 +157,7 @@ board.check_step("tune_r", "r_interval", r_interval)
 # loop: no QP may lose feasibility once it was feasible. (Notebook 05 shows why the
 # printed bound may not be enough.)
 #
-# <details><summary><b>Hint 1</b></summary>Start from your r_interval: a slope inside it satisfies (22) and (20).</details><details><summary><b>Hint 2</b></summary>The printed (22) treats the current ZMP as free; in this QP it is a state. <code>ismpc_edu.feasibility.restriction_slope_bounds(gait, delta_max, 1, form=&#x27;exact&#x27;)</code> gives the bound for the QP as posed.</details><details><summary><b>Hint 3</b></summary>A larger r shrinks the region (21): the first QP may then be infeasible for the initial state, which Prop. 1 excludes by assumption.</details>
+# <details><summary><b>Hint 1</b></summary>Start from your r_interval: a slope inside it satisfies (22) and (20).</details><details><summary><b>Hint 2</b></summary>The printed (22) treats the current ZMP as free; in this QP it is a state. <code>ismpc_edu.core.feasibility.restriction_slope_bounds(gait, delta_max, 1, form=&#x27;exact&#x27;)</code> gives the bound for the QP as posed.</details><details><summary><b>Hint 3</b></summary>A larger r shrinks the region (21): the first QP may then be infeasible for the initial state, which Prop. 1 excludes by assumption.</details>
 
 # %%
 def choose_r(gait, delta_max):

@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from ismpc_edu.browser_session import CHROMIUM, CHROMIUM_FLAGS
+from ismpc_edu.bench.browser_session import CHROMIUM, CHROMIUM_FLAGS
 
 FLAGS = CHROMIUM_FLAGS
 

@@ -9,8 +9,8 @@ import re
 import ipywidgets as widgets
 import pytest
 
-from ismpc_edu import browser_bench
-from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.bench import browser as browser_bench
+from ismpc_edu.core.exceptions import ParameterError
 
 
 def test_unknown_dashboard_is_refused_before_anything_starts():

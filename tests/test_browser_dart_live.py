@@ -1,6 +1,7 @@
 """Real browser: the DART dashboards in Voilà, driven from chromium.
 
-Voilà serves a copy of ``notebooks/dashboards/`` (:func:`ismpc_edu.browser_session.jupyter_server`:
+Voilà serves a copy of ``notebooks/dashboards/``
+(:func:`ismpc_edu.bench.browser_session.jupyter_server`:
 a free port, a token, the offline template, the process ended at teardown).
 
 ``dart_push``: chromium sets the duration to 2 s and then r to 0.012 m/s through the
@@ -28,7 +29,7 @@ from pathlib import Path
 import pytest
 from browser_support import MARKS
 
-from ismpc_edu.browser_session import jupyter_server
+from ismpc_edu.bench.browser_session import jupyter_server
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -54,7 +55,7 @@ def _alive(pid: int) -> bool:
 
 @pytest.fixture(scope="module")
 def voila(tmp_path_factory):
-    """Stand-alone Voila on a copy of the DART dashboards (ismpc_edu.browser_session: free
+    """Stand-alone Voila on a copy of the DART dashboards (ismpc_edu.bench.browser_session: free
     port, token, offline template; the process is ended when the module is done)."""
     root = tmp_path_factory.mktemp("voila") / "dashboards"
     shutil.copytree(ROOT / "notebooks" / "dashboards", root,

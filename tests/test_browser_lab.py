@@ -18,7 +18,7 @@ from urllib.parse import urlparse
 import pytest
 from browser_support import MARKS
 
-from ismpc_edu.browser_session import jupyter_server, run_all_cells
+from ismpc_edu.bench.browser_session import jupyter_server, run_all_cells
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -29,7 +29,7 @@ import numpy as np
 import pytest
 from browser_support import MARKS
 
-from ismpc_edu.browser_session import jupyter_server
+from ismpc_edu.bench.browser_session import jupyter_server
 
 pytestmark = MARKS
 

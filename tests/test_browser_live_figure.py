@@ -26,7 +26,7 @@ import nbformat
 import numpy as np
 from browser_support import MARKS
 
-from ismpc_edu.browser_session import jupyter_server
+from ismpc_edu.bench.browser_session import jupyter_server
 
 pytestmark = MARKS
 

@@ -1,5 +1,5 @@
 """Issue 9, item 3: why the QPs of the DART loop are infeasible, and the certified
-configuration that has none (ismpc_edu.dart.infeasibility, ismpc_edu.certification)."""
+configuration that has none (ismpc_edu.dart.infeasibility, ismpc_edu.dart.certification)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,11 @@ import json
 import numpy as np
 import pytest
 
-from ismpc_edu.certification import (
+from ismpc_edu.cli.main import main
+from ismpc_edu.core.feasibility import gamma_max
+from ismpc_edu.core.observer import StateObserverParams
+from ismpc_edu.core.params import RobustParams, preset
+from ismpc_edu.dart.certification import (
     MARGIN,
     certified_dart_options,
     certified_gait,
@@ -20,13 +24,9 @@ from ismpc_edu.certification import (
     satisfiability_map,
     select_certified_gait,
 )
-from ismpc_edu.cli import main
 from ismpc_edu.dart.closed_loop import DartClosedLoop
 from ismpc_edu.dart.infeasibility import diagnose, seen_disturbance
-from ismpc_edu.dart.simulate_dart import DartOptions
-from ismpc_edu.feasibility import gamma_max
-from ismpc_edu.observer import StateObserverParams
-from ismpc_edu.params import RobustParams, preset
+from ismpc_edu.dart.options import DartOptions
 
 pytestmark = pytest.mark.dart
 
@@ -164,8 +164,8 @@ def test_the_map_bounds_the_band_any_nao_setting_tolerates():
 
 
 def test_the_loop_options_of_the_certificate_are_validated():
-    from ismpc_edu.dart.simulate_dart import DartOptions
-    from ismpc_edu.exceptions import ParameterError
+    from ismpc_edu.core.exceptions import ParameterError
+    from ismpc_edu.dart.options import DartOptions
 
     with pytest.raises(ParameterError, match="midrange_rate"):
         DartOptions(midrange_rate=-0.01)

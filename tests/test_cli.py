@@ -4,7 +4,7 @@ import sys
 
 import pytest
 
-from ismpc_edu.cli import main
+from ismpc_edu.cli.main import main
 
 LIP_KEYS = {"feasible", "infeasible_steps", "first_infeasible_time", "internally_stable",
             "max_zmp_violation", "zmp_left_foot", "steps_completed", "wall_s", "sim_time_s"}
@@ -48,7 +48,7 @@ def test_bad_parameter_is_a_clear_error(capsys):
 
 
 def test_console_script_entry_point():
-    out = subprocess.run([sys.executable, "-m", "ismpc_edu.cli", "bounds", "--json"],
+    out = subprocess.run([sys.executable, "-m", "ismpc_edu.cli.main", "bounds", "--json"],
                          capture_output=True, text=True, check=True)
     assert json.loads(out.stdout)["r_max"] == pytest.approx(0.025)
 

@@ -29,9 +29,10 @@ import tempfile
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.cli import build_parser, main
-from ismpc_edu.cli_args import SCENARIO_FIELDS, subparsers
-from ismpc_edu.params import ALIASES, DERIVED, GaitParams, RobustParams
+from ismpc_edu.cli.args import SCENARIO_FIELDS, subparsers
+from ismpc_edu.cli.main import build_parser, main
+from ismpc_edu.core.params import GaitParams, RobustParams
+from ismpc_edu.sim.overrides import ALIASES, DERIVED
 
 EXAMPLES = int(os.environ.get("ISMPC_EDU_FUZZ_EXAMPLES", "300"))
 #: CI replays the same examples (derandomized); ISMPC_EDU_FUZZ_RANDOM=1 explores new ones

@@ -6,17 +6,11 @@ import json
 
 import pytest
 
-from ismpc_edu.cli import build_parser, main
-from ismpc_edu.cli_args import subparsers
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.params import (
-    ALIASES,
-    PARAMETER_HELP,
-    GaitParams,
-    RobustParams,
-    apply_overrides,
-    preset,
-)
+from ismpc_edu.cli.args import subparsers
+from ismpc_edu.cli.main import build_parser, main
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.params import GaitParams, RobustParams, preset
+from ismpc_edu.sim.overrides import ALIASES, PARAMETER_HELP, apply_overrides
 
 
 def run(capsys, *args):
@@ -155,9 +149,10 @@ def test_save_confirms_what_it_wrote(capsys, tmp_path, ext):
 
 
 def test_library_entry_points_validate_before_running():
-    from ismpc_edu.dart.simulate_dart import DartOptions, run_dart_scenario
-    from ismpc_edu.scenarios import make_scenario
-    from ismpc_edu.simulate import run_scenario
+    from ismpc_edu.dart.options import DartOptions
+    from ismpc_edu.dart.simulate_dart import run_dart_scenario
+    from ismpc_edu.sim.scenarios import make_scenario
+    from ismpc_edu.sim.simulate import run_scenario
 
     with pytest.raises(ParameterError, match=r"seed must be an integer in \[0, 4294967295\]"):
         run_scenario("ramps", "robust", seed=-1, duration=0.1)
@@ -188,7 +183,7 @@ def test_events_in_json(capsys):
 
 
 def test_midrange_source_alias_reaches_both_plants(capsys):
-    from ismpc_edu.cli_args import resolve_sets
+    from ismpc_edu.cli.args import resolve_sets
 
     sets = resolve_sets(["w_m=zero"], preset("paper"), RobustParams(), scenario_knobs=True)
     assert sets.midrange_source == "zero" and sets.robust_items() == ["w_m=zero"]

@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 
-from ismpc_edu.disturbances import ConstantPush, Disturbance
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.ismpc import ISMPC
-from ismpc_edu.params import RobustParams, preset
-from ismpc_edu.simulate import LoopOptions, run_scenario, simulate_lip
+from ismpc_edu.core.disturbances import ConstantPush, Disturbance
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.ismpc import ISMPC
+from ismpc_edu.core.params import RobustParams, preset
+from ismpc_edu.sim.simulate import LoopOptions, run_scenario, simulate_lip
 
 
 def closed_loop(solver, robust, duration, disturbance, source="observer"):

@@ -6,7 +6,9 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from ismpc_edu.course_map import (
+from ismpc_edu.core.feasibility import restriction_slope_bounds
+from ismpc_edu.core.params import preset
+from ismpc_edu.course.course_map import (
     GLOSSARY,
     NOTEBOOKS,
     course_map_html,
@@ -14,8 +16,6 @@ from ismpc_edu.course_map import (
     glossary_rows,
     glossary_widget,
 )
-from ismpc_edu.feasibility import restriction_slope_bounds
-from ismpc_edu.params import preset
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ismpc_edu.course_site import build_site, course_notebooks
+from ismpc_edu.course.site import build_site, course_notebooks
 
 ROOT = Path(__file__).resolve().parents[1]
 #: a live MeshCat view (04) and recorded DART runs (07)
@@ -112,7 +112,7 @@ def test_every_formula_of_the_course_converts():
     import nbformat
     from nbconvert.filters.markdown_mistune import MarkdownWithMath
 
-    from ismpc_edu.site_math import MathLog, MathMLRenderer
+    from ismpc_edu.course.site_math import MathLog, MathMLRenderer
 
     log = MathLog()
     for path in course_notebooks():
@@ -131,7 +131,7 @@ def test_big_delimiters_are_sized():
     keeps its character (latex2mathml writes ``\\{``)."""
     import nbformat
 
-    from ismpc_edu.site_math import tex_to_mathml
+    from ismpc_edu.course.site_math import tex_to_mathml
 
     nb = nbformat.read(ROOT / "notebooks" / "04_zmp_restriction.ipynb", as_version=4)
     source = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")

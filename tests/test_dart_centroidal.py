@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.dart.blind_walker import BlindOptions
 from ismpc_edu.dart.centroidal import MomentumSensor, lip_residual
 from ismpc_edu.dart.closed_loop import DartClosedLoop
 from ismpc_edu.dart.model import load_nao
+from ismpc_edu.dart.options import DartOptions
 from ismpc_edu.dart.sensing import SensorNoise
-from ismpc_edu.dart.simulate_dart import DartOptions
-from ismpc_edu.exceptions import ParameterError
 
 pytestmark = pytest.mark.dart
 

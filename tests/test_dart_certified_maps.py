@@ -10,9 +10,11 @@ import re
 import pandas as pd
 import pytest
 
-from ismpc_edu.certification import MIDRANGE_RATE, certified_robust
-from ismpc_edu.cli import main
-from ismpc_edu.dart.maps import (
+from ismpc_edu.cli.main import main
+from ismpc_edu.core.params import preset
+from ismpc_edu.dart.certification import MIDRANGE_RATE, certified_robust
+from ismpc_edu.sweep import SweepSpec, read_table
+from ismpc_edu.sweep.dart_maps import (
     HELD_OUT_RAMP_SEEDS,
     MAP_SEEDS,
     cache_path,
@@ -24,8 +26,6 @@ from ismpc_edu.dart.maps import (
     push_seeds_spec,
     ramps_map_spec,
 )
-from ismpc_edu.params import preset
-from ismpc_edu.sweep import SweepSpec, read_table
 
 pytestmark = pytest.mark.dart
 

@@ -4,9 +4,9 @@ import json
 
 import pytest
 
-from ismpc_edu.cli import main
+from ismpc_edu.cli.main import main
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.dart.compare import compare_dart
-from ismpc_edu.exceptions import ParameterError
 from ismpc_edu.viz.dart_recording import compare_dart_page
 
 DART_KEYS = {"feasible", "infeasible_steps", "first_infeasible_time", "internally_stable",

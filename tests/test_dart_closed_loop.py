@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.dart.closed_loop import PUSH_POINTS, DartClosedLoop
 from ismpc_edu.dart.simulate_dart import run_dart_scenario
-from ismpc_edu.exceptions import ParameterError
 
 pytestmark = pytest.mark.dart
 
@@ -65,7 +65,7 @@ def test_user_push_is_applied_and_seen_only_by_the_sensors():
     it and robust IS-MPC uses it as w_m."""
     import dataclasses
 
-    from ismpc_edu.scenarios import DART_DEFAULTS
+    from ismpc_edu.sim.scenarios import DART_DEFAULTS
 
     quiet = dataclasses.replace(DART_DEFAULTS, push_acceleration=0.0)
     loop = DartClosedLoop("push", "robust", duration=3.0, scenario_options=quiet)

@@ -9,8 +9,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ismpc_edu.cli import main
-from ismpc_edu.dart.maps import (
+from ismpc_edu.cli.main import main
+from ismpc_edu.dart.simulate_dart import run_dart_scenario
+from ismpc_edu.sweep.dart_maps import (
     PUSH_FORCES_N,
     PUSH_PHASES,
     PUSH_POINTS,
@@ -19,7 +20,6 @@ from ismpc_edu.dart.maps import (
     push_map_spec,
     ramps_map_spec,
 )
-from ismpc_edu.dart.simulate_dart import run_dart_scenario
 
 pytestmark = pytest.mark.dart
 

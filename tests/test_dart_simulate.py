@@ -11,18 +11,15 @@ import inspect
 import numpy as np
 import pytest
 
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.params import preset
 from ismpc_edu.dart.closed_loop import DartClosedLoop
-from ismpc_edu.dart.simulate_dart import (
-    DartOptions,
-    run_dart_scenario,
-    terrain_from_disturbance,
-    walk_plan_from_footsteps,
-)
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.params import preset
-from ismpc_edu.result import SimulationResult
-from ismpc_edu.scenarios import DART_DEFAULTS, make_scenario
+from ismpc_edu.dart.options import DartOptions
+from ismpc_edu.dart.scene import terrain_from_disturbance, walk_plan_from_footsteps
+from ismpc_edu.dart.simulate_dart import run_dart_scenario
+from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.sim.scenarios import DART_DEFAULTS, make_scenario
 
 pytestmark = pytest.mark.dart
 
@@ -117,7 +114,7 @@ def test_nominal_push_falls(push_runs):
 
 
 def test_push_point_and_phase_are_scenario_knobs():
-    from ismpc_edu.scenarios import ScenarioOptions
+    from ismpc_edu.sim.scenarios import ScenarioOptions
 
     o = ScenarioOptions(push_point="pelvis", push_phase=0.3)
     assert o.onset(preset("nao_dart")) == pytest.approx(2.65)  # lift-off at 2.5 + 0.15 s
@@ -150,7 +147,7 @@ class _Spy:
 
 def test_walker_does_not_read_the_terrain(monkeypatch):
     """On the ramps the walker plans flat and only the fall referee reads the terrain."""
-    import ismpc_edu.dart.simulate_dart as sd
+    import ismpc_edu.dart.closed_loop as sd  # the loop builds its terrain
 
     spies = []
 

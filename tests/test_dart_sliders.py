@@ -15,8 +15,8 @@ import threading
 import numpy as np
 import pytest
 
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.feasibility import restriction_slope_bounds
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.feasibility import restriction_slope_bounds
 
 pytestmark = pytest.mark.dart
 

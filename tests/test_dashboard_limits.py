@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ismpc_edu.footsteps import FootstepPlan
+from ismpc_edu.core.footsteps import FootstepPlan
 
 
 def _outside(ax) -> list[str]:

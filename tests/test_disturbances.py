@@ -5,15 +5,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.disturbances import (
+from ismpc_edu.core.disturbances import (
     ConstantPush,
     RampTerrain,
     RandomClassDisturbance,
     check_membership,
 )
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.params import preset
-from ismpc_edu.scenarios import make_scenario
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.params import preset
+from ismpc_edu.sim.scenarios import make_scenario
 
 DT = 0.01
 

@@ -7,8 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from ismpc_edu.exercises import ALL_CHECKS, CheckResult, checks
-from ismpc_edu.exercises import solutions as sol
+from ismpc_edu.course.exercises import ALL_CHECKS, CheckResult, checks
+from ismpc_edu.course.exercises.solutions_source import load_solutions
+
+sol = load_solutions("single_step")
 
 SOLUTIONS = {
     "eta": sol.eta,
@@ -132,7 +134,7 @@ def test_solutions_are_not_in_the_checkers():
     import inspect
 
     assert "solutions" not in inspect.getsource(checks).split('"""', 2)[2].replace(
-        "ismpc_edu.exercises.solutions", "")
+        "ismpc_edu.course.exercises.solutions", "")
 
 
 def test_implied_mass_accepts_a_rounded_answer_and_states_the_tolerance():

@@ -10,11 +10,11 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
-from ismpc_edu.feasibility import feasibility_region, feasibility_region_paper
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.params import preset
-from ismpc_edu.qp import HorizonBuilder
-from ismpc_edu.restriction import LinearRestriction, NoRestriction
+from ismpc_edu.core.feasibility import feasibility_region, feasibility_region_paper
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.params import preset
+from ismpc_edu.core.qp import HorizonBuilder
+from ismpc_edu.core.restriction import LinearRestriction, NoRestriction
 
 
 def qp_feasible(g, plan, r, t, x_u, z0, w_m, axis):
@@ -96,8 +96,8 @@ def test_paper_integral_form_agrees_when_zmp_starts_at_the_bound():
 
 
 def test_region_at_convenience_matches_controller_limits():
-    from ismpc_edu.feasibility import feasibility_region_at
-    from ismpc_edu.ismpc import ISMPC
+    from ismpc_edu.core.feasibility import feasibility_region_at
+    from ismpc_edu.core.ismpc import ISMPC
 
     g = preset("paper")
     plan = FootstepPlan.generate(g)

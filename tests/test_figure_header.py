@@ -16,8 +16,8 @@ def test_pyplot_figures_of_notebook_07_have_no_figure_header():
     try:
         import matplotlib.pyplot as plt
 
+        from ismpc_edu.sim.plots import _new_figure
         from ismpc_edu.viz import paper_figures
-        from ismpc_edu.viz.plots import _new_figure
 
         fig, _ = _new_figure(1, 1, (3, 3))
         assert fig.canvas.header_visible is False

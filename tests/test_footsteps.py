@@ -3,9 +3,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.params import preset
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.params import preset
 
 
 @pytest.fixture

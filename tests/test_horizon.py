@@ -6,10 +6,10 @@ every named attribute is checked here, on the precomputed tick grid and off it."
 import numpy as np
 import pytest
 
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.params import preset
-from ismpc_edu.qp import HORIZON_BLOCK, HORIZON_SCALARS, HorizonBuilder
-from ismpc_edu.restriction import LinearRestriction, NoRestriction
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.params import preset
+from ismpc_edu.core.qp import HORIZON_BLOCK, HORIZON_SCALARS, HorizonBuilder
+from ismpc_edu.core.restriction import LinearRestriction, NoRestriction
 
 
 def expected(g, plan, restriction, t):

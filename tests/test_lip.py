@@ -6,7 +6,7 @@ import scipy.linalg as sla
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.lip import (
+from ismpc_edu.core.lip import (
     DiscreteLIP,
     convergent_component,
     divergent_component,

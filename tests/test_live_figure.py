@@ -125,7 +125,7 @@ def test_snapshot_shows_a_plain_image_for_the_static_export(figure, monkeypatch)
 
 
 def test_modes(monkeypatch):
-    from ismpc_edu.exceptions import ParameterError
+    from ismpc_edu.core.exceptions import ParameterError
 
     monkeypatch.setattr(base, "FIGURE_MODE", "ipympl")
     assert matplotlib.get_backend().lower() == "agg"

@@ -148,7 +148,7 @@ def test_recorded_run_validates_shapes():
 
 
 def test_page_runs_its_own_loop_under_a_render_budget():
-    from ismpc_edu.exceptions import ParameterError
+    from ismpc_edu.core.exceptions import ParameterError
     from ismpc_edu.viz.meshcat_scene import EMBEDDED_RENDER_SHARE, INPUT_HOLD_MS
 
     sk = make_bot()

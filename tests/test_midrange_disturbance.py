@@ -7,8 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from ismpc_edu.disturbances import RandomClassDisturbance, check_membership
-from ismpc_edu.experiments import MidrangeDisturbance
+from ismpc_edu.core.disturbances import (
+    MidrangeDisturbance,
+    RandomClassDisturbance,
+    check_membership,
+)
 
 
 def _push(d: MidrangeDisturbance, t: float) -> np.ndarray:

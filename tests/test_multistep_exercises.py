@@ -9,10 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.exercises import multistep as ms
-from ismpc_edu.exercises.multistep_solutions import SOLUTIONS
-from ismpc_edu.feasibility import restriction_slope_bounds
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.feasibility import restriction_slope_bounds
+from ismpc_edu.course.exercises import multistep as ms
+from ismpc_edu.course.exercises.solutions_source import load_solutions
+
+SOLUTIONS = load_solutions("multistep").SOLUTIONS
 
 STEPS = [(e, s) for e, steps in SOLUTIONS.items() for s in steps]
 
@@ -118,7 +120,7 @@ def _fill(nb, answers: dict[str, str]):
 
 
 def _solution_code(exercise: str, step: str) -> str:
-    from ismpc_edu.exercises.grading import solution_source
+    from ismpc_edu.course.exercises.grading import solution_source
 
     return "\n".join(line for line in solution_source(exercise, step).splitlines()
                      if "### BEGIN SOLUTION" not in line and "### END SOLUTION" not in line)
@@ -132,8 +134,8 @@ def test_nbgrader_student_version_and_grading(tmp_path, capsys):
     (CLI, JSON out)."""
     import nbformat
 
-    from ismpc_edu.cli import main
-    from ismpc_edu.exercises.grading import grade
+    from ismpc_edu.cli.main import main
+    from ismpc_edu.course.exercises.grading import grade
 
     assert main(["course", "generate", "--dir", str(tmp_path / "course"), "--json"]) == 0
     student_nb = Path(json.loads(capsys.readouterr().out)["student_notebook"])
@@ -177,7 +179,7 @@ def test_nbgrader_student_version_and_grading(tmp_path, capsys):
 
 
 def test_cli_grade_without_a_generated_course_is_a_clear_error(tmp_path, capsys):
-    from ismpc_edu.cli import main
+    from ismpc_edu.cli.main import main
 
     code = main(["course", "grade", "--dir", str(tmp_path), "--student", "alice",
                  "--submission", str(tmp_path / "x.ipynb")])
@@ -191,11 +193,11 @@ NB09 = Path(__file__).resolve().parents[1] / "notebooks" / "09_exercises.ipynb"
 
 def test_notebook_09_is_built_from_the_exercises():
     """The committed notebook is what :func:`student_notebook` writes (regenerate with
-    ``python -m ismpc_edu.exercises.notebook``): every step's prompt, hints, stub and
+    ``python -m ismpc_edu.course.exercises.notebook``): every step's prompt, hints, stub and
     check, and no solution."""
     import nbformat
 
-    from ismpc_edu.exercises.notebook import student_notebook
+    from ismpc_edu.course.exercises.notebook import student_notebook
 
     committed = nbformat.read(NB09, as_version=4)
     want = student_notebook()
@@ -239,7 +241,7 @@ def test_notebook_09_solved_scores_every_point(tmp_path):
 
 
 def test_scoreboard_keeps_the_latest_result_of_each_step():
-    from ismpc_edu.exercises import Scoreboard
+    from ismpc_edu.course.exercises import Scoreboard
 
     board = Scoreboard()
     assert board.points == 0.0 and "0 / 19 points, 0 of 10 steps right" in board.widget.value

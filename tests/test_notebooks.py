@@ -85,7 +85,7 @@ def test_each_notebook_has_test_mode_switch(name):
 def test_course_notebook_has_an_exercise_with_a_check(name):
     nb = _read(NOTEBOOK_DIR / name)
     src = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
-    assert "from ismpc_edu.exercises import" in src
+    assert "from ismpc_edu.course.exercises import" in src
     assert "check_" in src
     assert "solutions" not in src, "solutions must stay out of the student notebook"
 

@@ -3,12 +3,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.disturbances import ConstantPush
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.ismpc import ISMPC
-from ismpc_edu.observer import DisturbanceObserver
-from ismpc_edu.params import RobustParams, preset
-from ismpc_edu.simulate import LoopOptions, simulate_lip
+from ismpc_edu.core.disturbances import ConstantPush
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.ismpc import ISMPC
+from ismpc_edu.core.observer import DisturbanceObserver
+from ismpc_edu.core.params import RobustParams, preset
+from ismpc_edu.sim.simulate import LoopOptions, simulate_lip
 
 
 @settings(max_examples=10, deadline=None)
@@ -17,7 +17,7 @@ def test_observer_converges_to_constant_disturbance(w):
     """Open loop LIP with a fixed ZMP and constant w: w_hat -> w."""
     g = preset("paper")
     obs = DisturbanceObserver(g.eta, g.control_dt)
-    from ismpc_edu.lip import DiscreteLIP
+    from ismpc_edu.core.lip import DiscreteLIP
 
     plant = DiscreteLIP.build(g.eta, g.control_dt)
     s = np.zeros((3, 2))
@@ -58,7 +58,7 @@ def _lip_with_input(eta, dt, n, w, accel):
 def test_state_observer_known_acceleration_leaves_w_with_the_external_part():
     """A swing-like known acceleration (0.7 m/s^2 at 2 Hz) on top of a constant w = -0.27:
     fed as the observer's known input, w_hat settles on w; left out, w_hat swings with it."""
-    from ismpc_edu.observer import StateObserver
+    from ismpc_edu.core.observer import StateObserver
 
     g = preset("nao_dart")
     n = 150
@@ -83,7 +83,7 @@ def test_state_observer_known_acceleration_leaves_w_with_the_external_part():
 def test_state_observer_default_lag_is_the_documented_one():
     """StateObserverParams' docstring: to a step of w the default estimate reaches 63 % in
     0.09 s and 90 % in 0.17 s at 100 Hz (nao_dart); the earlier 3.0 in 0.03 / 0.05 s."""
-    from ismpc_edu.observer import StateObserver, StateObserverParams
+    from ismpc_edu.core.observer import StateObserver, StateObserverParams
 
     g = preset("nao_dart")
     n = 60

@@ -3,7 +3,7 @@ from pathlib import Path
 
 import pytest
 
-from ismpc_edu.paper_check import claim_study, section_iv_checks
+from ismpc_edu.studies.paper_check import claim_study, section_iv_checks
 
 
 def test_section_iv_table_flags_the_known_disagreements():
@@ -42,13 +42,13 @@ def _split_numbers(text: str) -> tuple[list[str], list[float]]:
 
 def test_docs_paper_check_is_up_to_date():
     """docs/paper_check.md is generated: regenerate it if this fails
-    (``python -m ismpc_edu.paper_check > docs/paper_check.md``).
+    (``python -m ismpc_edu.studies.paper_check > docs/paper_check.md``).
 
     The words, counts and flags must match exactly; the decimals to within the precision
     they are printed at (one unit of the last printed digit), so that a CPU with another
     vector path (which moves the float64 rounding) still passes, while a changed result
     does not."""
-    from ismpc_edu.paper_check import markdown
+    from ismpc_edu.studies.paper_check import markdown
 
     committed = (Path(__file__).resolve().parents[1] / "docs" / "paper_check.md").read_text()
     words_now, nums_now = _split_numbers(markdown().strip())
@@ -60,7 +60,7 @@ def test_docs_paper_check_is_up_to_date():
 
 
 def test_roundoff_margins_print_as_zero():
-    from ismpc_edu.paper_check import ROUNDOFF_TOL_M, format_margin
+    from ismpc_edu.studies.paper_check import ROUNDOFF_TOL_M, format_margin
 
     assert format_margin(-9.76e-18) == format_margin(3.47e-18) == "0"
     assert format_margin(-2 * ROUNDOFF_TOL_M) == "-2.00e-12"

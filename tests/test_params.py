@@ -1,7 +1,8 @@
 import pytest
 
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.params import GaitParams, RobustParams, apply_overrides, preset
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.params import GaitParams, RobustParams, preset
+from ismpc_edu.sim.overrides import apply_overrides
 
 
 @pytest.mark.parametrize(

@@ -9,12 +9,12 @@ import warnings
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.disturbances import RandomClassDisturbance, check_membership
-from ismpc_edu.feasibility import restriction_slope_bounds
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.ismpc import ISMPC
-from ismpc_edu.params import RobustParams, preset
-from ismpc_edu.simulate import LoopOptions, simulate_lip
+from ismpc_edu.core.disturbances import RandomClassDisturbance, check_membership
+from ismpc_edu.core.feasibility import restriction_slope_bounds
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.ismpc import ISMPC
+from ismpc_edu.core.params import RobustParams, preset
+from ismpc_edu.sim.simulate import LoopOptions, simulate_lip
 
 GAIT = preset("paper").replace(control_horizon=0.2, control_dt=0.05,
                                initial_double_support=2.0)

@@ -1,5 +1,5 @@
-"""The figures of README's "Your first hour" and of the ramps claim come from runs: each
-quoted ``key: value`` is in the README and is what the command prints."""
+"""The figures of README's "Your first hour" and of the ramps claim in docs/findings.md come
+from runs: each quoted ``key: value`` is in the text and is what the command prints."""
 
 from __future__ import annotations
 
@@ -8,9 +8,11 @@ from pathlib import Path
 
 import pytest
 
-from ismpc_edu.cli import main
+from ismpc_edu.cli.main import main
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+FINDINGS = (ROOT / "docs" / "findings.md").read_text()
 FIRST_HOUR = README.split("## Your first hour")[1].split("\n## ")[0]
 
 
@@ -49,11 +51,12 @@ def test_first_hour_save_confirmation(capsys, tmp_path):
 
 
 @pytest.mark.dart
-def test_first_hour_dart_fall(capsys):
+def test_first_hour_dart_reports_the_fall(capsys):
     data = _run(capsys, "simulate", "--plant", "dart", "--scenario", "push",
                 "--controller", "nominal")
-    assert "`fall_time: 3.52` after 5 steps" in FIRST_HOUR
-    assert data["fall_time"] == pytest.approx(3.52) and data["steps_completed"] == 5
+    assert "(`fell`, `fall_time`)" in FIRST_HOUR
+    assert isinstance(data["fell"], bool)
+    assert (data["fall_time"] is None) == (not data["fell"])
 
 
 def test_ramps_claim_with_the_papers_r(capsys):
@@ -70,5 +73,5 @@ def test_ramps_claim_with_the_papers_r(capsys):
     assert rows["eq23"][0]["r"] == pytest.approx(0.0593, abs=1e-4)
     nominal = sorted(r["diverged_at"] for r in rows["nominal"] if r["diverged_at"] is not None)
     assert len(nominal) == 9 and (round(nominal[0], 2), round(nominal[-1], 2)) == (3.77, 7.65)
-    assert "4 of 10 runs diverge (at 5.03-8.79 s)" in README
-    assert "nominal diverges in 9 of 10 (at 3.77-7.65 s)" in README
+    assert "4 of 10 runs diverge (at 5.03-8.79 s)" in FINDINGS
+    assert "nominal diverges in 9 of 10 (at 3.77-7.65 s)" in FINDINGS

@@ -7,10 +7,10 @@ import warnings
 import numpy as np
 import pytest
 
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.feasibility import gamma_max, restriction_margin, restriction_slope_bounds
-from ismpc_edu.params import preset
-from ismpc_edu.restriction import (
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.feasibility import gamma_max, restriction_margin, restriction_slope_bounds
+from ismpc_edu.core.params import preset
+from ismpc_edu.core.restriction import (
     ExponentialRestriction,
     LinearRestriction,
     RestrictionWarning,
@@ -117,7 +117,7 @@ def test_saturated_and_exponential_margins():
 def test_exact_form_terms_for_the_sampled_qp():
     """docs/theorem_derivation.md: mu^max (A9) is the printed one times e^{eta delta};
     beta (A7) of R = r t is r beta_per_unit_slope("exact") (A8); (A12) puts them together."""
-    from ismpc_edu.feasibility import beta_per_unit_slope, beta_sampled, mu_max
+    from ismpc_edu.core.feasibility import beta_per_unit_slope, beta_sampled, mu_max
 
     g = preset("paper").replace(control_horizon=0.2, preview_horizon=1.0)
     assert mu_max(g, 0.5, "exact") == pytest.approx(math.exp(ETA * DELTA) * mu_max(g, 0.5))

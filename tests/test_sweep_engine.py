@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from distributed import Client, LocalCluster
 
-from ismpc_edu.simulate import run_scenario
+from ismpc_edu.sim.simulate import run_scenario
 from ismpc_edu.sweep import SweepSpec, map_table, plot_map, read_table, run_sweep
 
 #: columns that legitimately differ between two executions of the same run
@@ -116,7 +116,7 @@ def test_map_table_aggregates_over_seeds_and_plots(tmp_path):
 
 
 def test_progress_widget_follows_the_sweep(tmp_path):
-    from ismpc_edu.widgets.sweep_progress import SweepProgress
+    from ismpc_edu.sweep.progress import SweepProgress
 
     out = tmp_path / "maps.parquet"
     spec = tiny_spec(axes={"delta_max": [0.02], "seed": [0]})  # 2 LIP ok, 2 DART errors

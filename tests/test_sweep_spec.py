@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from ismpc_edu.cli import main
-from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.cli.main import main
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.sweep import SweepSpec
 
 ISSUE_TOML = """

@@ -14,11 +14,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.disturbances import ADVERSARIES, make_adversary
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.feasibility import beta_per_unit_slope, gamma_max, mu_max, restriction_slope_bounds
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.theorem import (
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.feasibility import (
+    beta_per_unit_slope,
+    gamma_max,
+    mu_max,
+    restriction_slope_bounds,
+)
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.studies.adversarial_study import (
     MARGIN_TOL,
     QUICK_CELLS,
     CellSpec,
@@ -31,6 +35,7 @@ from ismpc_edu.theorem import (
     theorem_cell,
     theorem_gait,
 )
+from ismpc_edu.studies.adversaries import ADVERSARIES, make_adversary
 
 DURATION = 4.0  # s per run in CI: two and a half steps after the adversary starts
 
@@ -179,7 +184,7 @@ def test_adversarial_run_needs_the_mpc_resolved_every_delta():
 def test_cli_theorem_quick(capsys, tmp_path):
     import json
 
-    from ismpc_edu.cli import main
+    from ismpc_edu.cli.main import main
 
     out = tmp_path / "grid.json"
     assert main(["theorem", "--quick", "--duration", "2.5", "--lookahead", "1", "--json",
@@ -198,8 +203,8 @@ def test_cli_theorem_quick(capsys, tmp_path):
 def test_sampled_beta_is_tight_for_an_exponential_restriction():
     """(A7) for a non-linear R: the saturation level of R = R_sat (1 - e^{-t/0.1}) that
     makes beta = gamma^max + mu^max^exact holds against the adversary, 1e-6 less does not."""
-    from ismpc_edu.feasibility import restriction_margin
-    from ismpc_edu.restriction import ExponentialRestriction
+    from ismpc_edu.core.feasibility import restriction_margin
+    from ismpc_edu.core.restriction import ExponentialRestriction
 
     g = theorem_gait(0.4, 1.0, 0.05)
     plan = FootstepPlan.generate(g)

@@ -1,19 +1,15 @@
-"""The adversaries of ismpc_edu.disturbances stay inside the class (11)-(12)."""
+"""The adversaries of ismpc_edu.core.disturbances stay inside the class (11)-(12)."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.disturbances import (
-    FootstepBangBang,
-    GreedyAdversary,
-    check_membership,
-    make_adversary,
-)
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.theorem import run_adversary, theorem_gait
+from ismpc_edu.core.disturbances import check_membership
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.studies.adversarial_study import run_adversary, theorem_gait
+from ismpc_edu.studies.adversaries import FootstepBangBang, GreedyAdversary, make_adversary
 
 GAIT = theorem_gait(0.2, 2.0, 0.05)
 PLAN = FootstepPlan.generate(GAIT)

@@ -1,8 +1,8 @@
 """Exercise 5.2: the checker accepts a real bisection and names the usual mistakes."""
 
-from ismpc_edu.exercises import check_r_min_by_bisection
-from ismpc_edu.exercises.theorem_exercise import CASE, solution_r_min_by_bisection
-from ismpc_edu.feasibility import restriction_slope_bounds
+from ismpc_edu.core.feasibility import restriction_slope_bounds
+from ismpc_edu.course.exercises import check_r_min_by_bisection
+from ismpc_edu.course.exercises.theorem_exercise import CASE, solution_r_min_by_bisection
 
 
 def _bounds(g, dm, p):

@@ -14,8 +14,8 @@ import pytest
 
 matplotlib.use("Agg")
 
-from ismpc_edu.feasibility import restriction_slope_bounds  # noqa: E402
-from ismpc_edu.params import preset  # noqa: E402
+from ismpc_edu.core.feasibility import restriction_slope_bounds  # noqa: E402
+from ismpc_edu.core.params import preset  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -185,7 +185,7 @@ def test_every_slider_move_recomputes_and_is_timed(restriction):
 
 
 def test_bench_widget_update():
-    from ismpc_edu.widgets_bench import bench_widget_update
+    from ismpc_edu.bench.widgets import bench_widget_update
 
     out = bench_widget_update(n=4, duration=3.0)
     for key in ("median_ms", "compute_ms", "draw_ms", "blit_ms", "png_ms", "frame_ms",
@@ -380,8 +380,8 @@ def test_infeasible_ticks_stay_off_the_legend_of_panel_c(restriction):
 
 
 def test_comparison_figure_styles_and_band_follow_the_dashboard():
-    from ismpc_edu.simulate import run_scenario
-    from ismpc_edu.viz.plots import plot_comparison
+    from ismpc_edu.sim.plots import plot_comparison
+    from ismpc_edu.sim.simulate import run_scenario
 
     nominal = run_scenario("push", "nominal", duration=6.0)
     robust = run_scenario("push", "robust", duration=6.0)

@@ -25,10 +25,14 @@ module                    what
 
 from __future__ import annotations
 
-from ismpc_edu.dart.model import NAO_URDF, StandingPosture, load_nao, set_standing_posture
-from ismpc_edu.dart.plan import Footstep, WalkPlan
-from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT, DartWalker, lip_com_reference
-from ismpc_edu.dart.world import PhysicsOptions, RampTerrain, make_world
+from ismpc_edu.core.exceptions import require_installed
+
+require_installed(("dartpy",), "dart", "the DART full-body simulation (ismpc_edu.dart)")
+
+from ismpc_edu.dart.model import NAO_URDF, StandingPosture, load_nao, set_standing_posture  # noqa: E402 (after the extra's check)
+from ismpc_edu.dart.plan import Footstep, WalkPlan  # noqa: E402 (after the extra's check)
+from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT, DartWalker, lip_com_reference  # noqa: E402 (after the extra's check)
+from ismpc_edu.dart.world import PhysicsOptions, RampTerrain, make_world  # noqa: E402 (after the extra's check)
 
 __all__ = [
     "NAO_URDF",

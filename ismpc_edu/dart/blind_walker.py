@@ -46,13 +46,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.dart.frame import SupportFrame, sole_pitch
 from ismpc_edu.dart.geometry import Pose, exp_rot
 from ismpc_edu.dart.kinematic import FootTarget, WholeBodyTarget
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.swing import SwingTrajectory
 from ismpc_edu.dart.walker import DartWalker, WalkerTick
-from ismpc_edu.exceptions import ParameterError
 
 __all__ = ["SupportFrame", "BlindOptions", "BlindWalker", "sole_pitch"]
 

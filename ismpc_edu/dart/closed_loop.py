@@ -19,18 +19,18 @@ API (stable)
   plan, scenario_options, label)``: the arguments of
   :func:`~ismpc_edu.dart.simulate_dart.run_dart_scenario`;
   :meth:`DartClosedLoop.from_parts` builds one from a gait, a
-  :class:`~ismpc_edu.scenarios.Scenario` and an :class:`~ismpc_edu.ismpc.ISMPC` (what
+  :class:`~ismpc_edu.sim.scenarios.Scenario` and an :class:`~ismpc_edu.core.ismpc.ISMPC` (what
   :func:`~ismpc_edu.dart.simulate_dart.simulate_dart` does).
 * :meth:`DartClosedLoop.step` runs one control tick and returns a :class:`DartTick`
   (what the robot's sensors gave, the state IS-MPC was fed, ``w``/``w_hat``/``w_m``, the
   forces applied, the controller output).  After the end (``done``) it raises
-  :class:`~ismpc_edu.exceptions.ParameterError`.
+  :class:`~ismpc_edu.core.exceptions.ParameterError`.
 * :meth:`DartClosedLoop.apply_push` adds a push (N, world frame) from now for
   ``duration_s`` seconds at ``point`` (:data:`PUSH_POINTS`): the force is what DART
   applies; the controller is never told.
 * :attr:`DartClosedLoop.done`: the duration is over, or the robot fell (with
   ``stop_on_fall``).
-* :meth:`DartClosedLoop.result` -> :class:`~ismpc_edu.result.SimulationResult` of the ticks
+* :meth:`DartClosedLoop.result` -> :class:`~ismpc_edu.sim.result.SimulationResult` of the ticks
   run so far (callable at any time).
 * Read-only for views: ``loop.walker`` (``loop.walker.skel`` is the DART skeleton),
   ``loop.gait``, ``loop.plan``, ``loop.terrain``, ``loop.t``, ``loop.k``, ``loop.n_ticks``.
@@ -49,19 +49,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.ismpc import ISMPC, StepOutput
+from ismpc_edu.core.observer import StateObserver, StateObserverParams
+from ismpc_edu.core.params import GaitParams, RobustParams
 from ismpc_edu.dart.blind_walker import BlindWalker
 from ismpc_edu.dart.centroidal import MomentumSensor, lip_residual
 from ismpc_edu.dart.infeasibility import diagnose
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
+from ismpc_edu.dart.options import DartOptions, check_dart_gait
+from ismpc_edu.dart.scene import terrain_from_disturbance, walk_plan_from_footsteps
 from ismpc_edu.dart.sensing import NoisySensors, SensorNoise
 from ismpc_edu.dart.walker import PUSH_POINTS, DartWalker
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.footsteps import FootstepPlan
-from ismpc_edu.ismpc import ISMPC, StepOutput
-from ismpc_edu.observer import StateObserver, StateObserverParams
-from ismpc_edu.params import GaitParams, RobustParams
-from ismpc_edu.result import SERIES, SimulationResult, fill_derived_series, record_tick
-from ismpc_edu.scenarios import (
+from ismpc_edu.sim.result import SERIES, SimulationResult, fill_derived_series, record_tick
+from ismpc_edu.sim.scenarios import (
     CONTROLLERS,
     DART_DEFAULTS,
     Scenario,
@@ -144,8 +146,7 @@ class DartClosedLoop:
                  duration: float = 10.0, seed: int = 0, solver: str = "daqp",
                  options=None, plan: FootstepPlan | None = None,
                  scenario_options: ScenarioOptions | None = None, label: str = "") -> None:
-        from ismpc_edu.dart.simulate_dart import check_dart_gait
-        from ismpc_edu.params import preset
+        from ismpc_edu.core.params import preset
 
         if controller not in CONTROLLERS:
             raise ParameterError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
@@ -170,8 +171,8 @@ class DartClosedLoop:
     def from_parts(cls, gait: GaitParams, scenario: Scenario, controller: ISMPC,
                    duration: float, options=None, observer: StateObserver | None = None,
                    label: str = "") -> DartClosedLoop:
-        """A loop from a gait, a built :class:`~ismpc_edu.scenarios.Scenario` and a built
-        :class:`~ismpc_edu.ismpc.ISMPC` (and optionally the observer)."""
+        """A loop from a gait, a built :class:`~ismpc_edu.sim.scenarios.Scenario` and a built
+        :class:`~ismpc_edu.core.ismpc.ISMPC` (and optionally the observer)."""
         self = cls.__new__(cls)
         self._setup(gait, scenario, controller, duration, options, observer,
                     label or ("robust" if controller.is_robust else "nominal"))
@@ -181,12 +182,6 @@ class DartClosedLoop:
     def _setup(self, gait: GaitParams, scenario: Scenario, controller: ISMPC,
                duration: float, options, observer: StateObserver | None,
                label: str, seed: int = 0) -> None:
-        from ismpc_edu.dart.simulate_dart import (
-            DartOptions,
-            terrain_from_disturbance,
-            walk_plan_from_footsteps,
-        )
-
         if not (duration > 0.0 and np.isfinite(duration)):
             raise ParameterError(f"duration must be a positive number of seconds, "
                                  f"got {duration!r}")
@@ -444,7 +439,7 @@ class DartClosedLoop:
 
     # ------------------------------------------------------------------ result
     def result(self) -> SimulationResult:
-        """The :class:`~ismpc_edu.result.SimulationResult` of the ticks run so far."""
+        """The :class:`~ismpc_edu.sim.result.SimulationResult` of the ticks run so far."""
         last = self.k
         sl = slice(0, last)
         rec = {k: v[sl].copy() for k, v in self._rec.items()}

@@ -13,11 +13,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ParameterError, check_range
-from ..params import GaitParams, RobustParams
-from ..result import SimulationResult
-from ..scenarios import SCENARIOS
-from .simulate_dart import DartOptions, run_dart_scenario
+from ismpc_edu.core.exceptions import ParameterError, check_range
+from ismpc_edu.core.params import GaitParams, RobustParams
+from ismpc_edu.dart.options import DartOptions
+from ismpc_edu.dart.simulate_dart import run_dart_scenario
+from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.sim.scenarios import SCENARIOS
 
 #: columns of :meth:`ComparedRuns.table`, with their headings (units in brackets)
 TABLE_COLUMNS = {
@@ -62,7 +63,7 @@ class ComparisonTable(Sequence[dict]):
     __repr__ = __str__
 
     def _repr_html_(self) -> str:
-        from ..experiments import rows_html
+        from ismpc_edu.sim.tables import rows_html
 
         return rows_html([{TABLE_COLUMNS[k]: r.get(k) for k in TABLE_COLUMNS}
                           for r in self.rows])

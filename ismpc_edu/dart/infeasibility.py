@@ -1,7 +1,7 @@
 """Why a QP of the DART closed loop was infeasible: the margin of x_u, term by term.
 
 At tick ``k`` the QP is feasible iff ``x_u^k`` lies in the robust region (21) (exact
-form, :func:`~ismpc_edu.feasibility.feasibility_region`). Write the **margin** on the upper
+form, :func:`~ismpc_edu.core.feasibility.feasibility_region`). Write the **margin** on the upper
 side ``m^U_k = x_u^M - x_u^k`` and on the lower side ``m^L_k = x_u^k - x_u^m``; the QP is
 infeasible on a side where the margin is negative, by ``-m`` (the *deficit*, m).
 
@@ -56,8 +56,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ismpc_edu.feasibility import feasibility_region
-from ismpc_edu.qp import HorizonBuilder
+from ismpc_edu.core.feasibility import feasibility_region
+from ismpc_edu.core.qp import HorizonBuilder
 
 __all__ = ["TERMS", "CAUSES", "InfeasibilityCause", "InfeasibilityReport", "diagnose",
            "margins", "seen_disturbance"]
@@ -206,7 +206,7 @@ def _stage_margins(result, builder: HorizonBuilder, k: int, wm: np.ndarray) -> n
 def diagnose(result, controller) -> InfeasibilityReport:
     """The :class:`InfeasibilityReport` of a DART run (``result`` of
     :class:`~ismpc_edu.dart.closed_loop.DartClosedLoop`, ``controller`` its
-    :class:`~ismpc_edu.ismpc.ISMPC`)."""
+    :class:`~ismpc_edu.core.ismpc.ISMPC`)."""
     builder = controller.builder
     ex = result.extra
     origin = ex.get("frame_origin")

@@ -46,10 +46,10 @@ from dataclasses import dataclass, field
 import dartpy as dart
 import numpy as np
 
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.dart.geometry import rotation_error
 from ismpc_edu.dart.model import leg_dof_indices
 from ismpc_edu.dart.nao_description import LEG_JOINTS
-from ismpc_edu.exceptions import ParameterError
 
 __all__ = ["KinematicGains", "FootTarget", "WholeBodyTarget", "KinematicController",
            "KinematicOutput"]

@@ -15,8 +15,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.dart.geometry import Pose, rpy_matrix
-from ismpc_edu.exceptions import ParameterError
 
 __all__ = ["Footstep", "WalkPlan", "PhaseInfo"]
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ismpc_edu.exceptions import check_range
+from ismpc_edu.core.exceptions import check_range
 
 __all__ = ["SensorNoise", "NoisySensors"]
 

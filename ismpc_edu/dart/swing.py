@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ismpc_edu.core.exceptions import ParameterError, check_range
 from ismpc_edu.dart.geometry import Pose, exp_rot, log_rot
-from ismpc_edu.exceptions import ParameterError, check_range
 
 __all__ = ["SwingSample", "SwingTrajectory"]
 

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.dart.frame import SupportFrame
 from ismpc_edu.dart.geometry import rpy_matrix
 from ismpc_edu.dart.kinematic import (
@@ -43,7 +44,6 @@ from ismpc_edu.dart.nao_description import HIP_OFFSET_Z
 from ismpc_edu.dart.plan import Footstep, WalkPlan
 from ismpc_edu.dart.swing import SwingTrajectory
 from ismpc_edu.dart.world import PhysicsOptions, RampTerrain, make_world
-from ismpc_edu.exceptions import ParameterError
 
 __all__ = ["DEFAULT_WALKING_HEIGHT", "PUSH_POINTS", "WalkerTick", "DartWalker",
            "lip_com_reference"]

@@ -2,7 +2,7 @@
 
 Time step and collision detector
 --------------------------------
-Chosen from :func:`ismpc_edu.dart.bench.benchmark_physics` (``python -m ismpc_edu.dart.bench``):
+Chosen from :func:`ismpc_edu.bench.dart.benchmark_physics` (``python -m ismpc_edu.bench.dart``):
 the NAO walks the 6-step demo under the 100 Hz kinematic controller for each option, and
 the wall-clock rate and the contact quality (CoM error, measured-vs-LIP ZMP in double and
 single support) are measured.  Figures on this project's 2-core machine are in
@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import dartpy as dart
 import numpy as np
 
-from ismpc_edu.exceptions import ParameterError, check_range
+from ismpc_edu.core.exceptions import ParameterError, check_range
 
 __all__ = [
     "PhysicsOptions",

@@ -29,6 +29,11 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from ismpc_edu.core.exceptions import require_installed
+
+require_installed(("pandas", "pyarrow", "dask", "distributed"), "sweep",
+                  "sweeps (ismpc_edu.sweep)")
+
 #: public name -> submodule (imported on first use: ``import ismpc_edu.sweep`` stays cheap,
 #: pandas and dask.distributed load when a sweep is run or a table read)
 _EXPORTS = {"SweepSpec": "spec", "RunConfig": "spec", "run_sweep": "engine",

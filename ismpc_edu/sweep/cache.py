@@ -15,9 +15,9 @@ from typing import Any
 
 import pandas as pd
 
-from .engine import run_sweep
-from .spec import SweepSpec
-from .store import ResultStore
+from ismpc_edu.sweep.engine import run_sweep
+from ismpc_edu.sweep.spec import SweepSpec
+from ismpc_edu.sweep.store import ResultStore
 
 
 def test_mode() -> bool:

@@ -21,7 +21,7 @@ functions are module functions, pickled by reference). A run that raises is a ro
 finish (:class:`~ismpc_edu.sweep.store.ResultStore`).
 
 Progress: Dask's text progress bar in a terminal (tqdm on the serial path), a
-:class:`~ismpc_edu.widgets.sweep_progress.SweepProgress` widget in a notebook, or any
+:class:`~ismpc_edu.sweep.progress.SweepProgress` widget in a notebook, or any
 object with ``start(total, skipped)``, ``update(done, failed)`` and ``close()``.
 """
 
@@ -41,10 +41,10 @@ from typing import Any
 
 import pandas as pd
 
-from ..exceptions import ParameterError
-from .run import crashed_row, run_batch, run_one
-from .spec import RunConfig, SweepSpec
-from .store import ResultStore
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.sweep.run import crashed_row, run_batch, run_one
+from ismpc_edu.sweep.spec import RunConfig, SweepSpec
+from ismpc_edu.sweep.store import ResultStore
 
 #: Non-empty once this process has run a warm-up run (lazy imports paid).
 _WARM: list[bool] = []
@@ -154,7 +154,7 @@ def _make_progress(progress: Any, serial: bool) -> tuple[Any, bool]:
         return _NullProgress(), False
     if progress is True:
         if _in_notebook():
-            from ..widgets.sweep_progress import SweepProgress
+            from ismpc_edu.sweep.progress import SweepProgress
 
             bar = SweepProgress()
             bar.display()
@@ -257,7 +257,7 @@ def _run_dask(client: Any, todo: list[RunConfig], spec: SweepSpec, store: Result
         tally.count(rows)
         bar.update(tally.done, tally.failed)
 
-    from .workers import ImportPackage
+    from ismpc_edu.sweep.workers import ImportPackage
 
     client.register_plugin(ImportPackage(dart=any(r.plant == "dart" for r in todo)),
                            name=ImportPackage.name)

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from ..exceptions import ParameterError
+from ismpc_edu.core.exceptions import ParameterError
 
 AGGREGATES = ("mean", "max", "min", "median", "sum")
 #: Metrics where a high value is good (drawn green); the others are drawn red when high.
@@ -81,7 +81,7 @@ def plot_map(table: pd.DataFrame, x: str, y: str, metric: str,
     """
     import matplotlib.pyplot as plt
 
-    from ..viz.plots import PROJECTOR_STYLE, hide_figure_header
+    from ismpc_edu.sim.plots import PROJECTOR_STYLE, hide_figure_header
 
     grids = map_table(table, x, y, metric, facet, agg)
     boolean = metric in table.columns and is_boolean(table[metric])

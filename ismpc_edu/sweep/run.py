@@ -1,7 +1,7 @@
 """One run of a sweep, as a row of the results table (what a Dask task executes).
 
 :func:`run_one` builds the closed loop of a :class:`~ismpc_edu.sweep.spec.RunConfig`
-(:func:`~ismpc_edu.simulate.run_scenario` on the LIP,
+(:func:`~ismpc_edu.sim.simulate.run_scenario` on the LIP,
 :func:`~ismpc_edu.dart.simulate_dart.run_dart_scenario` on DART), and returns one flat
 row: the run's hash and status, every parameter, every key of
 ``SimulationResult.summary()`` (the keys of ``simulate --json``), the package version and
@@ -26,7 +26,7 @@ DART metrics
     ``infeasible_causes`` (the ``infeasibility`` digest, :func:`infeasibility_columns`);
     ``seen_band_max``, ``w_band_max`` when the spec's metrics name them
     (:func:`seen_band_columns`). The ``certified`` preset runs with its own loop options
-    (:func:`~ismpc_edu.certification.certified_dart_options`).
+    (:func:`~ismpc_edu.dart.certification.certified_dart_options`).
 ``version``, ``worker``, ``elapsed_s``
     ``ismpc_edu`` version; who ran it; wall time of the whole run (build + loop + summary).
 """
@@ -40,7 +40,7 @@ import traceback
 from collections.abc import Sequence
 from typing import Any
 
-from .spec import RunConfig
+from ismpc_edu.sweep.spec import RunConfig
 
 #: Metadata columns, first in the table.
 META = ("params_hash", "status", "error")
@@ -70,16 +70,16 @@ def worker_name() -> str:
 
 def _simulate(cfg: RunConfig, want_band: bool = False):
     if cfg.plant == "lip":
-        from ..simulate import run_scenario
+        from ismpc_edu.sim.simulate import run_scenario
 
         return run_scenario(cfg.scenario, cfg.controller, gait=cfg.gait, robust=cfg.robust,
                             duration=cfg.duration, seed=cfg.seed,
                             scenario_options=cfg.options)
-    from ..dart.closed_loop import DartClosedLoop
+    from ismpc_edu.dart.closed_loop import DartClosedLoop
 
     options = None
     if cfg.preset == "certified":  # its loop options belong to the certificate
-        from ..certification import certified_dart_options
+        from ismpc_edu.dart.certification import certified_dart_options
 
         options = certified_dart_options()
     loop = DartClosedLoop(cfg.scenario, cfg.controller, gait=cfg.gait, robust=cfg.robust,
@@ -100,7 +100,7 @@ def seen_band_columns(res, controller) -> dict[str, float]:
     certified loop rate-limits it to ``MIDRANGE_RATE * control_dt``)."""
     import numpy as np
 
-    from ..dart.infeasibility import seen_disturbance
+    from ismpc_edu.dart.infeasibility import seen_disturbance
 
     seen = seen_disturbance(res, controller)
     band = seen["band"][np.isfinite(seen["band"])]

@@ -5,9 +5,9 @@ A spec holds a base (plant, scenario, controller, preset, seed, duration) and ax
 axis is any of
 
 * the base fields themselves (``controller = ["nominal", "robust"]``, ``seed = [0, 1]``);
-* any :class:`~ismpc_edu.params.GaitParams` / :class:`~ismpc_edu.params.RobustParams`
-  field, or any name :func:`~ismpc_edu.params.apply_overrides` accepts (as ``--set``);
-* any :class:`~ismpc_edu.scenarios.ScenarioOptions` field (found with
+* any :class:`~ismpc_edu.core.params.GaitParams` / :class:`~ismpc_edu.core.params.RobustParams`
+  field, or any name :func:`~ismpc_edu.sim.overrides.apply_overrides` accepts (as ``--set``);
+* any :class:`~ismpc_edu.sim.scenarios.ScenarioOptions` field (found with
   :func:`dataclasses.fields`, so new scenario knobs are sweepable as soon as they exist).
 
 A list is an axis, a scalar a fixed value; ``{start, stop, num}`` is ``numpy.linspace``
@@ -15,7 +15,7 @@ and ``{start, stop, step}`` an inclusive ``arange``. The runs are the product of
 the base fields first (plant, scenario, controller, preset, seed, duration), then the
 other axes in the order they are written; the last one varies fastest. Every value is checked
 up front with the parameter's own validation, so a bad spec fails before any run with a
-:class:`~ismpc_edu.exceptions.ParameterError` naming the field and its range.
+:class:`~ismpc_edu.core.exceptions.ParameterError` naming the field and its range.
 
 The TOML form (the top level may also hold axes; ``[axes]`` is the usual place)::
 
@@ -49,9 +49,10 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import ParameterError, check_range
-from ..params import PRESETS, GaitParams, RobustParams, apply_overrides, preset
-from ..scenarios import CONTROLLERS, SCENARIOS, ScenarioOptions, make_scenario
+from ismpc_edu.core.exceptions import ParameterError, check_range
+from ismpc_edu.core.params import PRESETS, GaitParams, RobustParams, preset
+from ismpc_edu.sim.overrides import apply_overrides
+from ismpc_edu.sim.scenarios import CONTROLLERS, SCENARIOS, ScenarioOptions, make_scenario
 
 PLANTS = ("lip", "dart")
 #: Fields of the spec that are not parameters of the gait, robust controller or scenario.
@@ -63,7 +64,7 @@ DEFAULT_PRESET = {"lip": "paper", "dart": "nao_dart"}
 
 
 def scenario_option_names() -> tuple[str, ...]:
-    """Fields of :class:`~ismpc_edu.scenarios.ScenarioOptions` (each one is sweepable)."""
+    """Fields of :class:`~ismpc_edu.sim.scenarios.ScenarioOptions` (each one is sweepable)."""
     return tuple(f.name for f in dataclasses.fields(ScenarioOptions))
 
 
@@ -133,7 +134,7 @@ def _scenario_robust(scenario: str) -> RobustParams:
 
 def _robust_overridden(over: Mapping[str, Any]) -> bool:
     """Whether any override names a RobustParams field (or its alias)."""
-    from ..params import canonical_name
+    from ismpc_edu.sim.overrides import canonical_name
 
     fields = {f.name for f in dataclasses.fields(RobustParams)}
     return any(canonical_name(k) in fields for k in over)
@@ -143,7 +144,7 @@ def _robust_overridden(over: Mapping[str, Any]) -> bool:
 def _certified_robust(scenario: str, gait: GaitParams) -> RobustParams:
     """The ``certified`` preset's robust parameters (its r and Delta, exact bounds), as
     ``simulate --preset certified`` takes them when no robust parameter is set."""
-    from ..certification import certified_robust
+    from ismpc_edu.dart.certification import certified_robust
 
     return certified_robust(scenario, gait)
 
@@ -193,7 +194,7 @@ class SweepSpec:
     axes : dict
         Name -> list of values (an axis), range table or scalar (a fixed value). Names:
         the base fields above, any ``--set`` name (GaitParams / RobustParams fields) or any
-        :class:`~ismpc_edu.scenarios.ScenarioOptions` field.
+        :class:`~ismpc_edu.sim.scenarios.ScenarioOptions` field.
     metrics : list of str or None
         Keys of ``simulate --json`` (``SimulationResult.summary()``) to keep; None keeps
         all of them.

@@ -23,7 +23,7 @@ from typing import Any
 
 import pandas as pd
 
-from ..exceptions import ParameterError
+from ismpc_edu.core.exceptions import ParameterError
 
 #: Statuses that resume keeps (``crashed`` runs are retried).
 FINAL_STATUSES = ("ok", "error")

@@ -21,7 +21,7 @@ class ImportPackage(WorkerPlugin):
         self.dart = dart
 
     def setup(self, worker: Any) -> None:
-        import ismpc_edu.simulate  # noqa: F401
+        import ismpc_edu.sim.simulate  # noqa: F401
         import ismpc_edu.sweep.run  # noqa: F401
 
         if self.dart:

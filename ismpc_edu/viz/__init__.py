@@ -10,6 +10,10 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from ismpc_edu.core.exceptions import require_installed
+
+require_installed(("anywidget", "umsgpack", "meshcat"), "lab", "the views (ismpc_edu.viz)")
+
 _LAZY = {
     "MeshcatScene": "meshcat_scene",
     "SceneState": "meshcat_scene",

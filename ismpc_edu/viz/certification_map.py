@@ -2,7 +2,7 @@
 
 For each ``delta`` (the controller re-solved every delta) the largest band of disturbance
 ``Delta`` for which one ``r <= d / (2 T_c)`` satisfies (A12), against ``T_c``
-(:func:`ismpc_edu.certification.satisfiability_map`, ``band_tolerable``: w_m constant,
+(:func:`ismpc_edu.dart.certification.satisfiability_map`, ``band_tolerable``: w_m constant,
 Prop. 2; dashed: w_m rate-limited). Horizontal lines: the band the DART loop was
 measured to inject, times the margin, for the certified loop and (if given) another.
 """
@@ -12,8 +12,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ismpc_edu.certification import MARGIN, certified_gait, satisfiability_map
-from ismpc_edu.params import preset
+from ismpc_edu.core.params import preset
+from ismpc_edu.dart.certification import MARGIN, certified_gait, satisfiability_map
 
 __all__ = ["plot_certification_map"]
 

@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from .meshcat_overlays import Rect, TerrainBox
-from .recording import RecordedRun, RunRecorder
+from ismpc_edu.viz.meshcat_overlays import Rect, TerrainBox
+from ismpc_edu.viz.recording import RecordedRun, RunRecorder
 
 __all__ = ["DartRecorder", "record_dart_scenario", "compare_dart_page", "bench_recorded_page"]
 
@@ -85,7 +85,7 @@ def record_dart_scenario(scenario: str = "push", controller: str = "robust",
                          **kwargs: Any):
     """:func:`~ismpc_edu.dart.simulate_dart.run_dart_scenario` with a :class:`DartRecorder`;
     the :class:`RecordedRun` is in ``result.extra["recording"]``."""
-    from ..dart.simulate_dart import run_dart_scenario
+    from ismpc_edu.dart.simulate_dart import run_dart_scenario
 
     rec = DartRecorder(every=every, rgba=rgba)
     user_cb = kwargs.pop("callback", None)
@@ -104,9 +104,9 @@ def compare_dart_page(scenario: str = "push", duration: float = 10.0, record_eve
                       separation: float = 0.35, **kwargs: Any):
     """:func:`ismpc_edu.dart.compare.compare_dart` with MeshCat recorders and the
     side-by-side page (nominal on the left, +y; robust on the right, -y)."""
-    from ..dart.compare import compare_dart
-    from ..exceptions import ParameterError, check_range
-    from .recording import animation_html
+    from ismpc_edu.core.exceptions import ParameterError, check_range
+    from ismpc_edu.dart.compare import compare_dart
+    from ismpc_edu.viz.recording import animation_html
 
     check_range("separation", separation, 0.0, 10.0, unit="m")
     if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
@@ -135,7 +135,7 @@ def bench_recorded_page(duration: float = 10.0, repeats: int = 3) -> dict[str, A
     import statistics
     import time
 
-    from .recording import animation_html
+    from ismpc_edu.viz.recording import animation_html
 
     res = record_dart_scenario("push", "robust", every=3, duration=duration)
     rec = res.extra["recording"]

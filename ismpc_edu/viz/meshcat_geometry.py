@@ -25,15 +25,29 @@ the viewer below the node transform, so a node's ``set_transform`` can always be
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import uuid
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import umsgpack
 
 Json = dict[str, Any]
+
+#: MeshCat's built viewer bundle, shipped inside meshcat-python (found without importing
+#: meshcat, whose package import pulls in zmq, tornado and IPython).
+VIEWER_JS = (
+    Path(importlib.util.find_spec("meshcat").origin).parent / "viewer" / "dist" / "main.min.js"
+)
+
+
+def pack(cmd: Json) -> bytes:
+    """Pack one command exactly as meshcat-python does (msgpack, floats as float64)."""
+    return umsgpack.packb(cmd)
+
 
 #: Rotation by +90 deg about x: maps three.js' cylinder axis (y) onto DART's (z).
 Y_TO_Z = np.array(

@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..exceptions import ParameterError
-from .meshcat_geometry import (
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.viz.meshcat_geometry import (
     Y_TO_Z,
     Json,
     box_geometry,

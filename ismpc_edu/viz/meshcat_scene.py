@@ -24,7 +24,6 @@ from __future__ import annotations
 import base64
 import contextlib
 import html
-import importlib.util
 import weakref
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -33,26 +32,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import umsgpack
 
-from ..exceptions import ParameterError
-from . import meshcat_overlays as ov
-from .meshcat_geometry import Json, column_major, shape_node_object
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.viz import meshcat_overlays as ov
+from ismpc_edu.viz.meshcat_geometry import VIEWER_JS, Json, column_major, pack, shape_node_object
 
 ROOT = "/meshcat"
 CAMERA_PATH = "/Cameras/default/rotated/<object>"
-#: MeshCat's built viewer bundle, shipped inside meshcat-python (found without importing
-#: meshcat, whose package import pulls in zmq, tornado and IPython).
-VIEWER_JS = (
-    Path(importlib.util.find_spec("meshcat").origin).parent / "viewer" / "dist" / "main.min.js"
-)
-
-
-def pack(cmd: Json) -> bytes:
-    """Pack one command exactly as meshcat-python does (msgpack, floats as float64)."""
-    return umsgpack.packb(cmd)
-
-
 def matrix_from_command(cmd: Json) -> np.ndarray:
     """The 4x4 matrix of a ``set_transform`` command (stored column-major)."""
     return np.asarray(cmd["matrix"], dtype=float).reshape(4, 4).T
@@ -192,7 +178,7 @@ def camera_eye(distance: float, azimuth_deg: float, elevation_deg: float) -> np.
 
 
 #: the live (widget) scenes of this kernel: the static course site records each as a
-#: stand-alone page (ismpc_edu.course_site)
+#: stand-alone page (ismpc_edu.course.site)
 LIVE_SCENES: weakref.WeakSet = weakref.WeakSet()
 
 
@@ -237,12 +223,12 @@ class MeshcatScene:
         self._trails: dict[str, deque] = {}
         self._live: Any = None
         if backend == "widget":
-            from .meshcat_widget import MeshcatWidget
+            from ismpc_edu.viz.meshcat_widget import MeshcatWidget
 
             self._live = MeshcatWidget(self.state.commands, max_rate=max_rate, height=height)
             LIVE_SCENES.add(self)
         elif backend == "server":
-            from .meshcat_widget import ServerSink
+            from ismpc_edu.viz.meshcat_widget import ServerSink
 
             self._live = ServerSink(max_rate=max_rate)
         elif backend != "memory":
@@ -615,7 +601,7 @@ INPUT_HOLD_MS = 500
 #: (``window.parent !== window``), ``share`` is :data:`EMBEDDED_RENDER_SHARE` and nothing is
 #: rendered for :data:`INPUT_HOLD_MS` after the student's input on that page (key, pointer
 #: press or drag); a page of its own renders every frame it is given (``share`` 1).
-#: Measured (``python -m ismpc_edu.browser_bench --dashboards dart_push --modes canvas``,
+#: Measured (``python -m ismpc_edu.bench.browser --dashboards dart_push --modes canvas``,
 #: 4 rounds alternated with the page before this loop, load 1.2-5.4): the page's frame
 #: interval while notebook 07's replay plays, p50 100-217 ms before, 17 ms with the budget.
 #: ``window.meshcatBudget`` holds the figures (``renders``; ``times``: the renders' starts;

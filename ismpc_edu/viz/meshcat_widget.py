@@ -35,8 +35,7 @@ from typing import Any
 import anywidget
 import traitlets
 
-from .meshcat_geometry import Json
-from .meshcat_scene import VIEWER_JS, pack
+from ismpc_edu.viz.meshcat_geometry import VIEWER_JS, Json, pack
 
 _HERE = Path(__file__).parent
 

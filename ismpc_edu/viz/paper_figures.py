@@ -9,7 +9,7 @@
   against time with the unrestricted bounds (bottom).
 
 A fall ends a run: it is marked with a black dotted line.  Both functions take the two
-:class:`~ismpc_edu.result.SimulationResult` of the DART runs and return the figure;
+:class:`~ismpc_edu.sim.result.SimulationResult` of the DART runs and return the figure;
 :func:`save_paper_figure` writes one for ``ismpc-edu simulate ... --figure FILE.png``.
 """
 
@@ -20,10 +20,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .plots import COLOURS, PROJECTOR_STYLE, draw_footsteps, hide_figure_header
+from ismpc_edu.sim.plots import COLOURS, PROJECTOR_STYLE, draw_footsteps, hide_figure_header
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..result import SimulationResult
+    from ismpc_edu.sim.result import SimulationResult
 
 __all__ = ["figure3", "figure4", "save_paper_figure"]
 

@@ -40,10 +40,10 @@ from typing import Any
 import numpy as np
 import umsgpack
 
-from ..exceptions import ParameterError
-from . import meshcat_overlays as ov
-from .meshcat_geometry import Json, shape_node_object
-from .meshcat_scene import (
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.viz import meshcat_overlays as ov
+from ismpc_edu.viz.meshcat_geometry import Json, shape_node_object
+from ismpc_edu.viz.meshcat_scene import (
     MeshcatScene,
     clean_name,
     iframe_srcdoc,

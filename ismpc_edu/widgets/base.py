@@ -41,7 +41,7 @@ import ipywidgets as widgets
 import matplotlib
 import numpy as np
 
-from ..viz.plots import PROJECTOR_STYLE
+from ismpc_edu.sim.plots import PROJECTOR_STYLE
 
 #: Figure resolution: ipympl multiplies it by the screen's pixel ratio; 80 keeps an
 #: update cheap while the projector style keeps text large.
@@ -64,7 +64,7 @@ def figure_mode() -> str:
     """The mode new figures use: :data:`FIGURE_MODE`; ``"ipympl"`` needs the ipympl
     backend (``%matplotlib widget``) and becomes ``"image"`` without it."""
     if FIGURE_MODE not in FIGURE_MODES:
-        from ..exceptions import ParameterError
+        from ismpc_edu.core.exceptions import ParameterError
 
         raise ParameterError(f"FIGURE_MODE (ISMPC_EDU_FIGURES) must be one of "
                              f"{FIGURE_MODES}, got {FIGURE_MODE!r}")
@@ -145,7 +145,7 @@ class FigurePane:
         self.static_image: widgets.Image | None = None
         animated = list(animated or [])
         if self.mode == "canvas":
-            from ..viz.live_figure import LiveFigure
+            from ismpc_edu.viz.live_figure import LiveFigure
 
             # what the browser cannot draw from data stays in the background
             self._in_background = [a for a in animated if not isinstance(a, Line2D)]
@@ -241,7 +241,7 @@ class FigurePane:
 
     def _render_live(self) -> None:
         """Canvas mode: the background PNG when it changed, then the lines as data."""
-        from ..viz.live_figure import line_frame
+        from ismpc_edu.viz.live_figure import line_frame
 
         live, fig = self.live, self.fig
         assert live is not None

@@ -35,12 +35,19 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
-from ..exceptions import ParameterError
-from ..feasibility import restriction_margin, restriction_slope_bounds
-from ..params import RESTRICTION_KINDS, GaitParams, RobustParams, preset
-from ..result import SimulationResult
-from ..viz.plots import COLOURS
-from .base import Dashboard, FigurePane, html_status, new_figure, set_limits, slider
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.feasibility import restriction_margin, restriction_slope_bounds
+from ismpc_edu.core.params import RESTRICTION_KINDS, GaitParams, RobustParams, preset
+from ismpc_edu.sim.plots import COLOURS
+from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.widgets.base import (
+    Dashboard,
+    FigurePane,
+    html_status,
+    new_figure,
+    set_limits,
+    slider,
+)
 
 #: Colours of the two robots in the side-by-side view (nominal greyish red, robust blue).
 ROBOT_RGBA = {"nominal": (0.80, 0.45, 0.40, 1.0), "robust": (0.35, 0.55, 0.85, 1.0)}
@@ -55,7 +62,7 @@ class DartSnapshot:
     results : dict
         ``{"nominal": SimulationResult, "robust": SimulationResult}``.
     summaries : dict
-        Their :meth:`~ismpc_edu.result.SimulationResult.summary` plus ``fell`` and
+        Their :meth:`~ismpc_edu.sim.result.SimulationResult.summary` plus ``fell`` and
         ``fall_time``.
     page_bytes : int
         Size of the recorded MeshCat page.
@@ -140,8 +147,8 @@ class DartComparison(Dashboard):
                  gait: GaitParams | None = None, seed: int = 0, show_3d: bool = True,
                  fps: float = 25.0, rerun_on_change: bool = True) -> None:
         super().__init__()
-        from ..footsteps import FootstepPlan
-        from ..scenarios import make_scenario
+        from ismpc_edu.core.footsteps import FootstepPlan
+        from ismpc_edu.sim.scenarios import make_scenario
 
         if scenario not in ("push", "ramps"):
             raise ParameterError(f"scenario must be 'push' or 'ramps', got {scenario!r}")
@@ -260,7 +267,7 @@ class DartComparison(Dashboard):
 
     def bound_items(self) -> list[tuple[str, str, bool | None]]:
         """Props. 1-2 for the slider values: ``(label, value, ok)`` lines."""
-        from ..restriction import make_restriction
+        from ismpc_edu.core.restriction import make_restriction
 
         g, p = self.gait, self.params()
         dm, r, kind = p["delta_max"], p["r"], p["kind"]
@@ -378,9 +385,9 @@ class DartComparison(Dashboard):
 
     def _simulate(self, kind: str, p: dict[str, Any], base: int) -> Iterator[None]:
         """One DART run as a generator (yields every 25 ticks); stores it in the cache."""
-        from ..dart.closed_loop import DartClosedLoop
-        from ..scenarios import ScenarioOptions
-        from ..viz.dart_recording import DartRecorder
+        from ismpc_edu.dart.closed_loop import DartClosedLoop
+        from ismpc_edu.sim.scenarios import ScenarioOptions
+        from ismpc_edu.viz.dart_recording import DartRecorder
 
         every = max(int(round(1.0 / (self.fps * self.gait.control_dt))), 1)
         opts = ScenarioOptions(push_acceleration=p["w_m"]) if "w_m" in p else None
@@ -433,7 +440,7 @@ class DartComparison(Dashboard):
             summaries[kind] = sm
         page = 0
         if self.show_3d:
-            from ..viz.recording import recorded_scene
+            from ismpc_edu.viz.recording import recorded_scene
 
             runs = [self._cache[self._key(k, p)][1] for k in ("nominal", "robust")]
             # played once (not looped): the page goes idle when the replay ends and
@@ -502,7 +509,7 @@ def dart_available() -> tuple[bool, str]:
     try:
         import dartpy  # noqa: F401
 
-        from ..dart import simulate_dart  # noqa: F401
+        from ismpc_edu.dart import simulate_dart  # noqa: F401
     except Exception as exc:  # noqa: BLE001 - any import failure means "not here"
         return False, f"{type(exc).__name__}: {exc}"
     return True, "ok"

@@ -37,11 +37,11 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
-from ..exceptions import ParameterError
-from ..params import GaitParams, RobustParams, preset
-from ..viz.plots import COLOURS
-from .base import FigurePane, html_status, new_figure, set_limits, slider
-from .dart_dashboard import ROBOT_RGBA, running_loop
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.params import GaitParams, RobustParams, preset
+from ismpc_edu.sim.plots import COLOURS
+from ismpc_edu.widgets.base import FigurePane, html_status, new_figure, set_limits, slider
+from ismpc_edu.widgets.dart_dashboard import ROBOT_RGBA, running_loop
 
 #: Seconds of history shown by the scrolling plots.
 WINDOW_S = 5.0
@@ -130,7 +130,7 @@ class DartLive:
                  robust: RobustParams | None = None, duration: float = 12.0,
                  speed: float = 1.0, scene_every: int = 5, plot_every: int = 15,
                  height: int = 380) -> None:
-        from ..viz.meshcat_scene import MeshcatScene
+        from ismpc_edu.viz.meshcat_scene import MeshcatScene
 
         if mode not in MODES:
             raise ParameterError(f"mode must be one of {MODES}, got {mode!r}")
@@ -225,9 +225,9 @@ class DartLive:
 
     def reset(self) -> None:
         """New robots at the start of the plan (the scene and plots are cleared)."""
-        from ..dart.closed_loop import DartClosedLoop
-        from ..dart.simulate_dart import DartOptions
-        from ..viz.dart_recording import footstep_rects
+        from ismpc_edu.dart.closed_loop import DartClosedLoop
+        from ismpc_edu.dart.options import DartOptions
+        from ismpc_edu.viz.dart_recording import footstep_rects
 
         opts = DartOptions(midrange_source="observer", record_joints=False)
         for name in list(self.scene.robots):

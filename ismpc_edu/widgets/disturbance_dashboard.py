@@ -15,15 +15,20 @@ from dataclasses import dataclass
 import ipywidgets as widgets
 import numpy as np
 
-from ..disturbances import ConstantPush, MembershipReport, RandomClassDisturbance, check_membership
-from ..footsteps import FootstepPlan
-from ..ismpc import ISMPC
-from ..params import GaitParams, RobustParams, preset
-from ..qp import HorizonBuilder
-from ..result import SimulationResult
-from ..simulate import LoopOptions, LoopPrefix, loop_prefix, simulate_lip
-from ..viz.plots import COLOURS
-from .base import (
+from ismpc_edu.core.disturbances import (
+    ConstantPush,
+    MembershipReport,
+    RandomClassDisturbance,
+    check_membership,
+)
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.ismpc import ISMPC
+from ismpc_edu.core.params import GaitParams, RobustParams, preset
+from ismpc_edu.core.qp import HorizonBuilder
+from ismpc_edu.sim.plots import COLOURS
+from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.sim.simulate import LoopOptions, LoopPrefix, loop_prefix, simulate_lip
+from ismpc_edu.widgets.base import (
     CONTROLS_WIDTH,
     Dashboard,
     FigurePane,

@@ -24,10 +24,10 @@ from typing import Any
 
 import numpy as np
 
-from ..result import SimulationResult
-from ..viz import meshcat_overlays as ov
-from ..viz.meshcat_geometry import buffer_geometry, material, scene_object
-from ..viz.meshcat_scene import MeshcatScene
+from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.viz import meshcat_overlays as ov
+from ismpc_edu.viz.meshcat_geometry import buffer_geometry, material, scene_object
+from ismpc_edu.viz.meshcat_scene import MeshcatScene
 
 #: Mass used to draw the disturbance w as a force arrow (the paper's 3.2 N / 0.71 m/s^2).
 ARROW_MASS = 4.5

@@ -15,9 +15,14 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
-from ..lip import DiscreteLIP, convergent_component, divergent_component, natural_frequency
-from ..viz.plots import COLOURS
-from .base import (
+from ismpc_edu.core.lip import (
+    DiscreteLIP,
+    convergent_component,
+    divergent_component,
+    natural_frequency,
+)
+from ismpc_edu.sim.plots import COLOURS
+from ismpc_edu.widgets.base import (
     Dashboard,
     FigurePane,
     dashboard_layout,

@@ -12,16 +12,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..disturbances import Disturbance
-from ..exceptions import ParameterError
-from ..footsteps import FootstepPlan
-from ..ismpc import ISMPC
-from ..params import GaitParams, preset
-from ..qp import stability_rhs
-from ..result import SimulationResult
-from ..simulate import LoopOptions, simulate_lip
-from ..viz.plots import COLOURS, draw_footsteps
-from .base import (
+from ismpc_edu.core.disturbances import Disturbance
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.ismpc import ISMPC
+from ismpc_edu.core.params import GaitParams, preset
+from ismpc_edu.core.qp import stability_rhs
+from ismpc_edu.sim.plots import COLOURS, draw_footsteps
+from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.sim.simulate import LoopOptions, simulate_lip
+from ismpc_edu.widgets.base import (
     Dashboard,
     FigurePane,
     dashboard_layout,

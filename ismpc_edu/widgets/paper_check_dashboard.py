@@ -1,6 +1,6 @@
 """Notebook 06 dashboard: the paper check, recomputed for other d, T_c and delta.
 
-The table of :func:`ismpc_edu.paper_check.section_iv_checks` is recomputed for the gait
+The table of :func:`ismpc_edu.studies.paper_check.section_iv_checks` is recomputed for the gait
 parameters the sliders set, so a student can see what it would take for the paper's
 slopes (r = 0.071 and 0.035) to respect Eq. (20), and how the bounds (22)-(23) move.
 """
@@ -11,10 +11,10 @@ from dataclasses import dataclass
 
 import ipywidgets as widgets
 
-from ..experiments import checks_html
-from ..feasibility import restriction_slope_bounds
-from ..params import GaitParams, preset
-from .base import CONTROLS_WIDTH, dashboard_layout, html_status, slider
+from ismpc_edu.core.feasibility import restriction_slope_bounds
+from ismpc_edu.core.params import GaitParams, preset
+from ismpc_edu.sim.tables import checks_html
+from ismpc_edu.widgets.base import CONTROLS_WIDTH, dashboard_layout, html_status, slider
 
 
 @dataclass
@@ -69,7 +69,7 @@ class PaperCheckExplorer:
                             preview_horizon=max(2.0, tc))
 
     def update(self) -> None:
-        from ..paper_check import section_iv_checks
+        from ismpc_edu.studies.paper_check import section_iv_checks
 
         try:
             g = self.gait()

@@ -23,22 +23,22 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
-from ..exceptions import ParameterError
-from ..experiments import MidrangeDisturbance
-from ..feasibility import (
+from ismpc_edu.core.disturbances import MidrangeDisturbance
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.feasibility import (
     RestrictionBounds,
     RestrictionMargin,
     feasibility_region,
     restriction_margin,
     restriction_slope_bounds,
 )
-from ..footsteps import FootstepPlan
-from ..ismpc import ISMPC
-from ..params import GaitParams, RobustParams, preset
-from ..result import SimulationResult
-from ..simulate import LoopOptions, simulate_lip
-from ..viz.plots import COLOURS
-from .base import (
+from ismpc_edu.core.footsteps import FootstepPlan
+from ismpc_edu.core.ismpc import ISMPC
+from ismpc_edu.core.params import GaitParams, RobustParams, preset
+from ismpc_edu.sim.plots import COLOURS
+from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.sim.simulate import LoopOptions, simulate_lip
+from ismpc_edu.widgets.base import (
     CONTROLS_WIDTH,
     Dashboard,
     FigurePane,
@@ -75,7 +75,7 @@ class RestrictionSnapshot:
         (``w_m_at_tk``): how the mid-range moves the region (m).
     region_at_tk_without_wm : (2,) ndarray
         The same region for the same state with ``w_m = 0`` (library
-        :func:`~ismpc_edu.feasibility.feasibility_region`): the difference is the shift.
+        :func:`~ismpc_edu.core.feasibility.feasibility_region`): the difference is the shift.
     restricted_tk, restricted_tk1 : (C, 2) ndarrays
         Restricted bounds (lower, upper columns) on y at the samples of the QPs at t_k
         and t_{k+1}.
@@ -162,7 +162,7 @@ class RestrictionDashboard(Dashboard):
         self._build_figure()
         self.scene3d = None
         if show_3d:
-            from .lip3d import LipScene
+            from ismpc_edu.widgets.lip3d import LipScene
 
             self.scene3d = LipScene(backend=meshcat_backend, height=320)
             self.scene3d.set_plan(self.plan, g)
@@ -314,7 +314,7 @@ class RestrictionDashboard(Dashboard):
         if form == "exact":
             # only the samples after t_{k+1} can absorb the disturbance once x_z^{k+1} is
             # fixed by the model: the share (1 - e^{-eta delta}) / (eta delta) of beta
-            # (see ismpc_edu.feasibility.beta_per_unit_slope)
+            # (see ismpc_edu.core.feasibility.beta_per_unit_slope)
             ed = g.eta * g.delta
             beta *= (1.0 - np.exp(-ed)) / ed
         self._beta = beta

@@ -1,6 +1,6 @@
 """Notebook 05 dashboard: Props. 1-2 put to the test over many LIP runs.
 
-A button runs :func:`ismpc_edu.experiments.infeasibility_sweep` over a grid of
+A button runs :func:`ismpc_edu.studies.experiments.infeasibility_sweep` over a grid of
 (Delta^max, r) for random and worst-case members of the class (11)-(12), with a progress
 bar; the figure (fraction of runs with an infeasible QP, one panel per kind, with r_min
 of (22)/(23) and r_max of (20) on top) and the table (below / at / above r_min) are
@@ -15,10 +15,11 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
-from ..experiments import SweepResult, infeasibility_sweep, rows_html
-from ..feasibility import restriction_slope_bounds
-from ..params import GaitParams, preset
-from .base import (
+from ismpc_edu.core.feasibility import restriction_slope_bounds
+from ismpc_edu.core.params import GaitParams, preset
+from ismpc_edu.sim.tables import rows_html
+from ismpc_edu.studies.experiments import SweepResult, infeasibility_sweep
+from ismpc_edu.widgets.base import (
     CONTROLS_WIDTH,
     Dashboard,
     FigurePane,
@@ -30,7 +31,7 @@ from .base import (
 )
 
 #: The settings a teacher can pick: the paper's, and the one where (22)-(23) can be met
-#: and the MPC is re-solved every delta as in the proof (see ismpc_edu.paper_check).
+#: and the MPC is re-solved every delta as in the proof (see ismpc_edu.studies.paper_check).
 SETTINGS: dict[str, dict[str, float]] = {
     "paper: T_c = 1 s, MPC at 100 Hz": {},
     "short: T_c = 0.2 s, MPC every δ": {"control_horizon": 0.2, "control_dt": 0.05,

@@ -1,0 +1,112 @@
+"""Errors raised by :mod:`ismpc_edu` (one place, as in qpsolvers)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import types
+
+
+class ParameterError(ValueError):
+    """A parameter is outside its allowed range.
+
+    The message always names the parameter, the allowed range and the value given.
+    """
+
+
+class OptionError(ParameterError, argparse.ArgumentTypeError):
+    """A command-line option's value is invalid (raised by the argparse types of
+    :mod:`ismpc_edu.cli.args`): argparse reports its message after the option's name and
+    exits with code 2."""
+
+
+def check_range(
+    name: str,
+    value: float,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+) -> float:
+    """Return ``value`` if it lies in the interval, else raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    name : str
+        Name of the parameter, as the user spells it (e.g. ``"delta_max"``).
+    value : float
+        Value to check.
+    low, high : float or None
+        Interval ends; ``None`` means unbounded on that side.
+    low_open, high_open : bool
+        Whether the corresponding end is excluded.
+    unit : str
+        Unit appended to the message.
+    """
+    if isinstance(value, bool):
+        raise ParameterError(f"{name} must be a number, got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{name} must be a number, got {value!r}") from exc
+    bad = v != v  # NaN
+    if low is not None:
+        bad |= v <= low if low_open else v < low
+    if high is not None:
+        bad |= v >= high if high_open else v > high
+    if bad:
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        lb = "(" if (low_open or low is None) else "["
+        rb = ")" if (high_open or high is None) else "]"
+        u = f" {unit}" if unit else ""
+        raise ParameterError(f"{name} must be in {lb}{lo}, {hi}{rb}{u}, got {value!r}")
+    return v
+
+
+class MissingExtraError(ImportError):
+    """A part of the package needs an optional dependency group ("extra") that is not
+    installed. The message names the extra and the pip command that installs it."""
+
+    def __init__(self, module: str, extra: str, what: str) -> None:
+        self.module, self.extra, self.what = module, extra, what
+        super().__init__(
+            f"{what} needs the '{extra}' extra ({module} is not installed): "
+            f"pip install \"ismpc_edu[{extra}]\" (or \"ismpc_edu[all]\")")
+
+
+def require_installed(modules: tuple[str, ...], extra: str, what: str) -> None:
+    """Raise :class:`MissingExtraError` unless every module in ``modules`` is installed.
+
+    Looks the modules up without importing them, so that a package's ``__init__`` can
+    check its extra and stay cheap to import."""
+    for module in modules:
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError):  # hidden (None in sys.modules) or broken
+            found = False
+        if not found:
+            raise MissingExtraError(module, extra, what)
+
+
+def require(module: str, extra: str, what: str) -> types.ModuleType:
+    """Import ``module`` or raise :class:`MissingExtraError` naming ``extra``.
+
+    Parameters
+    ----------
+    module : str
+        Module to import (e.g. ``"dartpy"``).
+    extra : str
+        The package extra that installs it (e.g. ``"dart"``).
+    what : str
+        The part of ``ismpc_edu`` that needs it, for the message.
+    """
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        if exc.name is not None and exc.name.split(".")[0] != module.split(".")[0]:
+            raise  # the module is there but one of its own dependencies is missing
+        raise MissingExtraError(module, extra, what) from exc

@@ -1,0 +1,287 @@
+"""Disturbance observer: estimates w of Eq. (9) from the CoM and the measured ZMP.
+
+Model per axis (a Kalman filter on the LIP with the disturbance as a random walk)::
+
+    state  s = (x_c, xdot_c, w),      input x_z (measured ZMP, held over a tick)
+    s_dot  = [[0, 1, 0], [eta^2, 0, 1], [0, 0, 0]] s + [0, -eta^2, 0] x_z + noise
+    y      = (x_c, xdot_c) + noise     (measured CoM position and velocity)
+
+It is discretised exactly (``scipy.linalg.expm``) and uses the steady-state Kalman
+gain (``scipy.linalg.solve_discrete_are``). This plays the role of the ZMP-based
+observer of [34] used in Sect. IV: the push is never read by the controller, only its
+estimate ``w_hat``, which sets ``w_m^k = w_hat(t_k)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import scipy.linalg as sla
+
+from ismpc_edu.core.exceptions import check_range
+
+
+@dataclass(frozen=True)
+class ObserverParams:
+    """Noise intensities that set the observer's bandwidth.
+
+    Attributes
+    ----------
+    disturbance_rate : float
+        Std of the disturbance random walk per sqrt(s) (m/s^2/sqrt(s)); larger is faster.
+    position_noise, velocity_noise : float
+        Measurement noise std of CoM position (m) and velocity (m/s).
+    """
+
+    disturbance_rate: float = 5.0
+    position_noise: float = 1e-3
+    velocity_noise: float = 1e-2
+
+    def __post_init__(self) -> None:
+        check_range("disturbance_rate", self.disturbance_rate, 0.0, 1e4, low_open=True)
+        check_range("position_noise", self.position_noise, 0.0, 1.0, low_open=True, unit="m")
+        check_range("velocity_noise", self.velocity_noise, 0.0, 10.0, low_open=True,
+                    unit="m/s")
+
+
+class DisturbanceObserver:
+    """Steady-state Kalman observer of (x_c, xdot_c, w) on both axes.
+
+    Parameters
+    ----------
+    eta : float
+        LIP natural frequency.
+    dt : float
+        Update period (s), the control period.
+    params : ObserverParams
+        Noise intensities.
+    """
+
+    def __init__(self, eta: float, dt: float, params: ObserverParams | None = None) -> None:
+        self.params = params or ObserverParams()
+        self.eta, self.dt = eta, dt
+        self.F, self.G, self.H, self.K = _observer_matrices(eta, dt, self.params)
+        correct = np.eye(3) - self.K @ self.H
+        self._update_matrix = np.hstack([correct @ self.F, (correct @ self.G)[:, None],
+                                         self.K])
+        # [s; zbar; y]: the estimate s lives in the first three rows (updated in place)
+        self._stacked = np.zeros((6, 2))
+        self._next = np.zeros((3, 2))
+        self._initialised = False
+
+    @property
+    def state(self) -> np.ndarray:
+        """Current estimate ``(x_c, xdot_c, w)`` (rows) on (x, y) (columns)."""
+        return self._stacked[:3]
+
+    def reset(self, com=None, com_velocity=None, zmp=None) -> None:
+        """Set the estimate to a measured state with zero disturbance."""
+        z = self._stacked
+        z[:] = 0.0
+        if com is not None:
+            z[0] = com
+        if com_velocity is not None:
+            z[1] = com_velocity
+        if zmp is not None:
+            z[3] = zmp  # the last measured ZMP until the next update
+        self._initialised = True
+
+    def update(self, com, com_velocity, zmp) -> np.ndarray:
+        """Predict over the last period with the mean measured ZMP, correct with the CoM.
+
+        Returns the disturbance estimate ``w_hat`` on (x, y).
+        """
+        if not self._initialised:
+            self.reset(com, com_velocity, zmp)
+            return self._stacked[2].copy()
+        # predict s- = F s + G zbar, where the ZMP moved (about linearly) from the last to
+        # the new measurement (zbar: their mean), then correct s = s- + K (y - H s-).
+        # Both in one product: s = [(I - KH) F | (I - KH) G | K] [s; zbar; y]
+        z = self._stacked
+        z[3] += zmp  # row 3 holds the last measured ZMP
+        z[3] *= 0.5
+        z[4] = com
+        z[5] = com_velocity
+        np.matmul(self._update_matrix, z, out=self._next)
+        z[:3] = self._next
+        z[3] = zmp
+        return self._next[2].copy()
+
+    @property
+    def estimate(self) -> np.ndarray:
+        """Current w_hat (2,)."""
+        return self.state[2].copy()
+
+
+@lru_cache(maxsize=32)
+def _observer_matrices(eta: float, dt: float, params: ObserverParams):
+    """Exact discretisation and steady-state Kalman gain (cached: widgets rebuild often)."""
+    A = np.array([[0.0, 1.0, 0.0], [eta**2, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    B = np.array([[0.0], [-(eta**2)], [0.0]])
+    M = np.zeros((4, 4))
+    M[:3, :3] = A
+    M[:3, 3:] = B
+    E = sla.expm(M * dt)
+    F = E[:3, :3]
+    G = E[:3, 3]
+    H = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    Q = np.diag([1e-10, 1e-8, params.disturbance_rate**2 * dt])
+    Rm = np.diag([params.position_noise**2, params.velocity_noise**2])
+    P = sla.solve_discrete_are(F.T, H.T, Q, Rm)
+    S = H @ P @ H.T + Rm
+    K = P @ H.T @ np.linalg.inv(S)  # (3, 2) gain of the a-priori form
+    return F, G, H, K
+
+
+@dataclass(frozen=True)
+class StateObserverParams:
+    """Noise intensities of :class:`StateObserver` (they set its gains).
+
+    Attributes
+    ----------
+    com_noise, velocity_noise, zmp_noise : float
+        Measurement noise std of the CoM position (m), CoM velocity (m/s) and ZMP (m): the
+        sensor noise plus what the LIP does not model (swing-leg dynamics move the
+        measured ZMP by about 1 cm in single support on the DART NAO).
+    zmp_process : float
+        Std of the ZMP's deviation from the commanded ZMP velocity, per sqrt(s) (m/sqrt(s)).
+    disturbance_rate : float
+        Std of the disturbance random walk per sqrt(s) (m/s^2/sqrt(s)); larger is faster.
+        The default 0.5 is a slow disturbance model: to a step of ``w`` the estimate
+        rises to 63 % in 0.09 s and to 90 % in 0.17 s at 100 Hz on the ``nao_dart``
+        gait (3.0, the earlier default: 0.03 s and 0.05 s).  With the whole-body input
+        of the DART loop it is what made ``w_hat`` follow the ramps' slope best
+        (robots/README.md, "Observer options on the ramps").
+    """
+
+    com_noise: float = 1e-3
+    velocity_noise: float = 1e-2
+    zmp_noise: float = 8e-3
+    zmp_process: float = 0.05
+    disturbance_rate: float = 0.5
+
+    def __post_init__(self) -> None:
+        check_range("com_noise", self.com_noise, 0.0, 1.0, low_open=True, unit="m")
+        check_range("velocity_noise", self.velocity_noise, 0.0, 10.0, low_open=True,
+                    unit="m/s")
+        check_range("zmp_noise", self.zmp_noise, 0.0, 1.0, low_open=True, unit="m")
+        check_range("zmp_process", self.zmp_process, 0.0, 10.0, low_open=True,
+                    unit="m/sqrt(s)")
+        check_range("disturbance_rate", self.disturbance_rate, 0.0, 1e4, low_open=True)
+
+
+class StateObserver:
+    """Steady-state Kalman observer of ``(x_c, xdot_c, x_z, w)`` per axis, from the
+    measured CoM position and velocity and the measured ZMP.
+
+    The model is the extended LIP (4) with the disturbance of Eq. (9) as a random walk,
+    the ZMP velocity commanded by IS-MPC as its known input::
+
+        s = (x_c, xdot_c, x_z, w),   s_dot = [[0, 1, 0, 0], [eta^2, 0, -eta^2, 1],
+                                              [0, 0, 0, 0], [0, 0, 0, 0]] s
+                                             + (0, 0, 1, 0) xdot_z + (0, 1, 0, 0) a
+                                             + noise
+        y = (x_c, xdot_c, x_z) + noise
+
+    ``a`` is an optional *known* CoM acceleration: what the robot's own measurements say
+    the LIP leaves out (on the DART NAO the swing leg's angular-momentum rate and the
+    vertical CoM acceleration, :mod:`ismpc_edu.dart.centroidal`), so that ``w`` is left
+    with the external part only (the push, or the slope's ``-g sin(theta)``).  Without it
+    (``a = 0``) ``w`` is everything the LIP does not explain.
+
+    It is the observer of [28] (state and disturbance from CoM and ZMP measurements;
+    [34] is its ZMP-based force-observer relative), discretised exactly
+    (``scipy.linalg.expm``, zero-order hold on ``xdot_z``) with the steady-state gain of
+    ``scipy.linalg.solve_discrete_are``.
+
+    Parameters
+    ----------
+    eta : float
+        LIP natural frequency.
+    dt : float
+        Update period (s), the control period.
+    params : StateObserverParams
+        Noise intensities.
+    """
+
+    def __init__(self, eta: float, dt: float, params: StateObserverParams | None = None
+                 ) -> None:
+        self.params = params or StateObserverParams()
+        self.eta, self.dt = eta, dt
+        self.F, self.G, self.H, self.K = _state_observer_matrices(eta, dt, self.params)
+        self.G_a = _acceleration_input(eta, dt)
+        self._s = np.zeros((4, 2))
+        self._initialised = False
+
+    @property
+    def state(self) -> np.ndarray:
+        """Current estimate ``(x_c, xdot_c, x_z, w)`` (rows) on (x, y) (columns)."""
+        return self._s
+
+    def reset(self, com, com_velocity, zmp) -> None:
+        """Set the estimate to a measured state with zero disturbance."""
+        self._s[:] = 0.0
+        self._s[0], self._s[1], self._s[2] = com, com_velocity, zmp
+        self._initialised = True
+
+    def update(self, com, com_velocity, zmp, zmp_velocity=(0.0, 0.0),
+               zmp_is_mean: bool = True, acceleration=None) -> np.ndarray:
+        """Predict over the last period with the ZMP velocity that was commanded over it
+        (and the known CoM acceleration ``acceleration`` (2,) over it, if given), correct
+        with the new measurements; returns the estimate (4, 2).
+
+        With ``zmp_is_mean`` the measured ZMP is the mean over the last period (a force
+        sensor filtered at the control rate): it is compared with the model's mean ZMP
+        over the period, ``x_z(t_k) - xdot_z dt / 2``.  (Compared with ``x_z(t_k)``
+        instead, the estimate lags by half of each tick's ZMP motion, and IS-MPC, which
+        restarts from it, realises only about half of the ZMP velocity it commands.)
+        """
+        y = np.array([com, com_velocity, zmp], dtype=float)
+        if zmp_is_mean:
+            y[2] += 0.5 * self.dt * np.asarray(zmp_velocity, dtype=float)
+        if not self._initialised:
+            self.reset(y[0], y[1], y[2])
+            return self._s.copy()
+        pred = self.F @ self._s + np.outer(self.G, np.asarray(zmp_velocity, dtype=float))
+        if acceleration is not None:
+            pred += np.outer(self.G_a, np.asarray(acceleration, dtype=float))
+        self._s = pred + self.K @ (y - pred[:3])
+        return self._s.copy()
+
+    def shift(self, offset) -> None:
+        """Translate the position estimates (x_c and x_z) by ``offset`` (2,), e.g. when the
+        frame the measurements are expressed in changes."""
+        self._s[0] += offset
+        self._s[2] += offset
+
+
+@lru_cache(maxsize=32)
+def _state_observer_matrices(eta: float, dt: float, params: StateObserverParams):
+    """Exact discretisation and steady-state Kalman gain of :class:`StateObserver`."""
+    A = np.array([[0.0, 1.0, 0.0, 0.0], [eta**2, 0.0, -(eta**2), 1.0],
+                  [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    M = np.zeros((5, 5))
+    M[:4, :4] = A
+    M[2, 4] = 1.0
+    E = sla.expm(M * dt)
+    F, G = E[:4, :4], E[:4, 4]
+    H = np.eye(3, 4)
+    Q = np.diag([1e-10, 1e-8, params.zmp_process**2 * dt, params.disturbance_rate**2 * dt])
+    Rm = np.diag([params.com_noise**2, params.velocity_noise**2, params.zmp_noise**2])
+    P = sla.solve_discrete_are(F.T, H.T, Q, Rm)
+    K = P @ H.T @ np.linalg.inv(H @ P @ H.T + Rm)
+    return F, G, H, K
+
+
+@lru_cache(maxsize=32)
+def _acceleration_input(eta: float, dt: float) -> np.ndarray:
+    """Exact zero-order-hold input column of a known CoM acceleration in the model of
+    :class:`StateObserver` (it enters like ``w``, Eq. (9))."""
+    A = np.array([[0.0, 1.0, 0.0, 0.0], [eta**2, 0.0, -(eta**2), 1.0],
+                  [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    M = np.zeros((5, 5))
+    M[:4, :4] = A
+    M[1, 4] = 1.0
+    return sla.expm(M * dt)[:4, 4]
