@@ -8,15 +8,15 @@ import math
 import numpy as np
 import pytest
 
-from ismpc_edu.cli import _dart_scenario_options, main
+from ismpc_edu.cli.main import _dart_scenario_options, main
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.lip import DiscreteLIP
+from ismpc_edu.core.params import preset
 from ismpc_edu.dart.closed_loop import DartClosedLoop
 from ismpc_edu.dart.loop_sets import apply_loop_sets, split_loop_sets
 from ismpc_edu.dart.simulate_dart import DartOptions, run_dart_scenario
 from ismpc_edu.dart.stabilizer import Stabilizer, StabilizerGains, polygon_distance
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.lip import DiscreteLIP
-from ismpc_edu.params import preset
-from ismpc_edu.scenarios import DART_DEFAULTS, ScenarioOptions
+from ismpc_edu.sim.scenarios import DART_DEFAULTS, ScenarioOptions
 
 pytestmark = pytest.mark.dart
 

@@ -8,7 +8,7 @@ gains (:data:`~ismpc_edu.dart.stabilizer.STABILIZER_GAIN_HELP`).
 * :func:`split_loop_sets` takes them out of the ``--set`` items (the rest goes to
   :func:`~ismpc_edu.cli_args.resolve_sets`);
 * :func:`apply_loop_sets` returns the options with them, raising
-  :class:`~ismpc_edu.exceptions.ParameterError` that names the parameter, its range and
+  :class:`~ismpc_edu.core.exceptions.ParameterError` that names the parameter, its range and
   the value given;
 * :func:`loop_sets_epilog` is their table for ``--help``.
 """
@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import dataclasses
 
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.dart.stabilizer import STABILIZER_GAIN_HELP, StabilizerGains
-from ismpc_edu.exceptions import ParameterError
 
 __all__ = ["LOOP_SETS", "split_loop_sets", "apply_loop_sets", "loop_sets_epilog"]
 
@@ -63,7 +63,7 @@ def _number(name: str, text: str, lo: float, hi: float, unit: str) -> float:
 
 def apply_loop_sets(options, values: dict[str, str]):
     """``options`` (a ``DartOptions``) with the loop gains ``values`` (name -> text)."""
-    from ismpc_edu.observer import StateObserverParams
+    from ismpc_edu.core.observer import StateObserverParams
 
     changes: dict = {}
     gains: dict[str, float] = {}
@@ -91,8 +91,8 @@ def apply_loop_sets(options, values: dict[str, str]):
 
 def loop_sets_epilog() -> str:
     """The loop-gain ``--set`` names for ``--help``: name = default, range, unit, meaning."""
-    from ismpc_edu.dart.simulate_dart import DartOptions
-    from ismpc_edu.observer import StateObserverParams
+    from ismpc_edu.core.observer import StateObserverParams
+    from ismpc_edu.dart.options import DartOptions
 
     opt = DartOptions()
     defaults = {"feedback": opt.feedback, "blend_gain": opt.blend_gains[0],

@@ -46,8 +46,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.params import GaitParams, RobustParams, preset
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.params import GaitParams, RobustParams, preset
 
 __all__ = ["Config", "CONFIGS", "Outcome", "one_gait", "run_outcome", "outcome_table",
            "summarise", "main"]
@@ -72,19 +72,19 @@ class Config:
 
 
 def _scenario_robust(scenario: str, gait: GaitParams) -> RobustParams:
-    from ismpc_edu.scenarios import make_scenario
+    from ismpc_edu.sim.scenarios import make_scenario
 
     return make_scenario("push" if scenario == "none" else scenario, gait).robust
 
 
 def _certified_robust(scenario: str, gait: GaitParams) -> RobustParams:
-    from ismpc_edu.certification import certified_robust
+    from ismpc_edu.dart.certification import certified_robust
 
     return certified_robust("push" if scenario == "none" else scenario, gait)
 
 
 def _one_gait_robust(scenario: str, gait: GaitParams) -> RobustParams:
-    from ismpc_edu.certification import PAPER_DISTURBANCES, R_FRACTION
+    from ismpc_edu.dart.certification import PAPER_DISTURBANCES, R_FRACTION
 
     rp = _scenario_robust(scenario, gait)
     dm = dict((n, d) for n, d, _ in PAPER_DISTURBANCES)
@@ -94,13 +94,13 @@ def _one_gait_robust(scenario: str, gait: GaitParams) -> RobustParams:
 
 
 def _paper_options():
-    from ismpc_edu.dart.simulate_dart import DartOptions
+    from ismpc_edu.dart.options import DartOptions
 
     return DartOptions()
 
 
 def _certified_options():
-    from ismpc_edu.certification import certified_dart_options
+    from ismpc_edu.dart.certification import certified_dart_options
 
     return certified_dart_options()
 

@@ -94,8 +94,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ismpc_edu.core.exceptions import check_range
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X, SOLE_SIZE
-from ismpc_edu.exceptions import check_range
 
 __all__ = ["StabilizerGains", "Stabilizer", "FootWrench", "foot_wrenches",
            "sole_corners", "polygon_distance", "STABILIZER_GAIN_HELP"]
