@@ -376,7 +376,8 @@ class DartClosedLoop:
             self._zmp_desired[k] = self.stabilizer.zmp_desired
         tick = self.walker.tick(nxt[0], nxt[1], pushes=pushes)
         self._zmp_margin[k] = self._polygon_margin(tick)
-        if self.stabilizer is not None:
+        g = self.options.stabilizer
+        if self.stabilizer is not None and (g.cop_admittance > 0.0 or g.force_admittance > 0.0):
             self._damp_feet(tick)
         moved = getattr(self.walker, "frame_moved", None)
         if moved is not None:  # the frame moved (BlindOptions.carry_reference): the
