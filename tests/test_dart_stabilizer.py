@@ -2,6 +2,7 @@
 estimated robot, the loop gains as --set names, and the undisturbed walks (contact ZMP
 inside the support polygon at every tick)."""
 
+import dataclasses
 import json
 import math
 
@@ -165,3 +166,33 @@ def test_both_controllers_walk_flat_ground_with_the_zmp_in_the_polygon(flat_walk
         # the fed ZMP state is IS-MPC's own: it equals the model successor of the last tick
         st = e["mpc_state"]
         np.testing.assert_allclose(st[1:, 2], e["next_state"][:-1, 2], atol=1e-12)
+
+
+def test_outcome_rows_and_their_summary():
+    """python -m ismpc_edu.dart.outcomes: a row is what the run gave; the summary counts
+    the rows (here two 1 s runs, one pushed hard enough to fall)."""
+    from ismpc_edu.dart.outcomes import Outcome, run_outcome, summarise
+
+    o = run_outcome("paper", "none", "nominal", noise_seed=1, duration=1.0)
+    assert isinstance(o, Outcome) and not o.fell and o.noise_seed == 1
+    assert o.outside_ticks == 0 and o.band_max is None
+    fell = dataclasses.replace(o, fell=True, fall_time=0.7, infeasible=3, noise_seed=2)
+    s = summarise([o, fell])[0]
+    assert (s["walked"], s["runs"], s["fall_times"], s["infeasible_total"],
+            s["runs_with_infeasible"]) == (1, 2, [0.7], o.infeasible + 3,
+                                           1 + (o.infeasible > 0))
+    with pytest.raises(ParameterError, match="config must be one of"):
+        run_outcome("nope", "none", "nominal")
+
+
+def test_sensitivity_settings_move_each_gain_or_turn_a_part_on():
+    from ismpc_edu.dart.sensitivity import ON_VALUES, settings
+
+    got = dict.fromkeys(["observer_rate", "blend_gain", "dcm_gain"])
+    pairs = settings("paper")
+    assert ("observer_rate", 0.25) in pairs and ("observer_rate", 0.75) in pairs
+    assert not any(g == "blend_gain" for g, _ in pairs)  # paper feeds the estimate
+    assert ("dcm_gain", ON_VALUES["dcm_gain"]) in pairs
+    blend = dict(settings("certified"))
+    assert "blend_gain" in blend and set(got) <= set(blend)
+    assert [v for g, v in settings("certified") if g == "blend_gain"] == [0.01, 0.03]
