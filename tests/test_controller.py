@@ -209,25 +209,65 @@ def test_closed_loop_rejects_a_non_finite_midrange_naming_it():
                      LoopOptions(duration=1.0, midrange_source="oracle"))
 
 
-def test_step_floats_is_step_without_the_conversion():
-    """Along a pushed robust run (feasible and fallback ticks), step_floats on the same
-    state as Python floats returns exactly what step returns."""
+def _loop_both_ways(gait, plan, robust, disturbance, duration, midrange="oracle"):
+    """The same LIP closed loop driven once by the readable ``ISMPC.step`` and once by
+    ``FastStep``, each with its own controller: the solutions, flags and events."""
+    from ismpc_edu.sim.fast_step import FastStep
+
+    runs = []
+    for fast in (False, True):
+        ctrl = ISMPC(gait, plan, robust)
+        stepper = FastStep(ctrl)
+        state = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+        state[[0, 2]] = plan.zmp_centre(0.0)
+        sols, flags = [], []
+        for k in range(int(round(duration / gait.control_dt))):
+            t = k * gait.control_dt
+            w = np.asarray(disturbance.value(t, state[0]), dtype=float)
+            w_m = np.asarray(disturbance.midrange(t, state[0]), dtype=float)
+            if midrange == "zero":
+                w_m = np.zeros(2)
+            if fast:
+                out = stepper.step_lists(t, *state.tolist(), w_m.tolist())
+                sol, feas, tick = out.solution, out.feasible, out.tick_bound
+                lo, hi, rel = out.x_u_lower, out.x_u_upper, out.relaxation
+            else:
+                o = ctrl.step(t, state, w_m)
+                sol, feas, tick = o.solution.T, o.feasible.tolist(), o.tick_bound.tolist()
+                lo, hi, rel = o.x_u_lower.tolist(), o.x_u_upper.tolist(), o.relaxation.tolist()
+            sols.append(np.array(sol, copy=True))
+            flags.append((list(feas), list(tick), list(lo), list(hi), list(rel)))
+            state = ctrl.model.step(state, np.asarray(sol)[:, 0], w)
+        runs.append((np.array(sols), flags, [(e.t, e.axis, e.reason, e.relaxation)
+                                              for e in ctrl.events]))
+    return runs
+
+
+@pytest.mark.parametrize("case", ["walk", "push_fallback", "push_feasible", "ramps"])
+def test_readable_step_and_fast_step_are_equal_to_the_last_bit(case):
+    """``ISMPC.step`` (the QP of Eqs. (15), (18) written as the paper states it) and the
+    latency-tuned ``FastStep`` give the same numbers: max abs difference 0.0, the same
+    feasibility, tick bounds and events, on feasible, fallback and soft-constraint ticks."""
+    from ismpc_edu.core.disturbances import RampTerrain
+
     g = preset("paper")
     plan = FootstepPlan.generate(g)
-    rp = RobustParams(delta_max=0.08)
-    res = simulate_lip(g, ISMPC(g, plan, rp), ConstantPush(acceleration=1.2, start=1.0,
-                                                           axis=1),
-                       LoopOptions(duration=3.0, midrange_source="oracle"))
-    a, b = ISMPC(g, plan, rp), ISMPC(g, plan, rp)
-    for k in range(0, res.t.size, 7):
-        state = np.array([res.com[k], res.com_velocity[k], res.zmp[k]])
-        w = res.w_m[k]
-        oa = a.step(res.t[k], state, w)
-        ob = b.step_floats(float(res.t[k]), *state.tolist(), w.tolist())
-        for name in ("zmp_velocity", "feasible", "relaxation", "x_u_lower", "x_u_upper",
-                     "solution"):
-            np.testing.assert_array_equal(getattr(oa, name), getattr(ob, name), name)
-    assert len(a.events) == len(b.events) > 0
+    cases = {
+        "walk": (None, ConstantPush(acceleration=0.0, start=0.0, axis=1)),
+        "push_fallback": (RobustParams(delta_max=0.08),
+                          ConstantPush(acceleration=1.2, start=1.0, axis=1)),
+        "push_feasible": (RobustParams(delta_max=0.08, r=0.02),
+                          ConstantPush(acceleration=0.3, start=1.0, axis=1)),
+        "ramps": (RobustParams(delta_max=0.28, r=0.035), RampTerrain.random(seed=0)),
+    }
+    robust, dist = cases[case]
+    (sa, fa, ea), (sb, fb, eb) = _loop_both_ways(g, plan, robust, dist, 4.0)
+    assert float(np.max(np.abs(sa - sb))) == 0.0
+    assert fa == fb and ea == eb
+    if case == "push_fallback":
+        assert len(ea) > 100  # the fallback path was exercised
+    if case == "walk":
+        assert not ea and any(any(f[1]) for f in fa)  # feasible, tick bounds imposed
 
 
 def test_a_shared_horizon_store_must_match_the_restriction():

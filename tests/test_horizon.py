@@ -47,10 +47,16 @@ def test_every_attribute_matches_the_plan(restriction, t):
     hz = HorizonBuilder(g, plan, restriction).at(t)
     want = expected(g, plan, restriction, t)
     for name, value in want.items():
-        got = getattr(hz, name)
+        got = hz.scalar(name) if name in HORIZON_SCALARS else getattr(hz, name)
         assert got.shape == np.shape(value), name
         np.testing.assert_allclose(got, value, atol=1e-12, err_msg=name)
-    # the packed row the controller unpacks by position, in the documented order
+    # the named per-axis view the readable controller reads
+    for j in (0, 1):
+        axis = hz.axis(j)
+        for name in HORIZON_SCALARS:
+            assert getattr(axis, name) == pytest.approx(float(np.asarray(want[name])[j]),
+                                                        abs=1e-12), name
+    # the packed row the fast controller unpacks by position, in the documented order
     rows = hz.axis_scalars()
     for i, name in enumerate(HORIZON_SCALARS):
         np.testing.assert_allclose([rows[0][i], rows[1][i]], np.asarray(want[name], float),
@@ -84,5 +90,6 @@ def test_lazily_computed_blocks_match_the_plan_at_their_edges():
         hz = builder.at(t)
         want = expected(g, plan, restriction, t)
         for name in ("lower", "upper", "tail", "tick_lower", "midpoint_weighted_upper"):
-            np.testing.assert_allclose(getattr(hz, name), want[name], atol=1e-12,
+            got = hz.scalar(name) if name in HORIZON_SCALARS else getattr(hz, name)
+            np.testing.assert_allclose(got, want[name], atol=1e-12,
                                        err_msg=f"{name} at tick {k}")

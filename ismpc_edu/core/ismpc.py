@@ -2,6 +2,9 @@
 
 One object, one method: :meth:`ISMPC.step` takes the state ``(x_c, xdot_c, x_z)`` of
 both axes and the mid-range disturbance ``w_m`` and returns the ZMP velocity to apply.
+Per axis it builds the QP of Eqs. (15) and (18) in one function, :meth:`ISMPC.axis_qp`,
+solves it and reports. :mod:`ismpc_edu.sim.fast_step` is the same computation tuned for
+latency (a test keeps the two equal to the last bit).
 
 Infeasibility
 -------------
@@ -41,7 +44,7 @@ from ismpc_edu.core.feasibility import linear_restriction_from_proposition
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.core.lip import DiscreteLIP
 from ismpc_edu.core.params import GaitParams, RobustParams
-from ismpc_edu.core.qp import HorizonBuilder, HorizonData
+from ismpc_edu.core.qp import AxisHorizon, HorizonBuilder, HorizonData
 from ismpc_edu.core.restriction import NoRestriction, Restriction, make_restriction
 from ismpc_edu.core.solvers import QPProblem, make_backend
 
@@ -106,6 +109,12 @@ class StepOutput:
         The QP data used (restricted bounds, tail).
     solution : (C, 2) ndarray
         The full optimal ZMP-velocity sequence per axis.
+    events : list of InfeasibilityEvent
+        The events of this step (also appended to :attr:`ISMPC.events`).
+    tick_bound : (2,) bool ndarray
+        Whether the ZMP was also bounded at the next control tick (see
+        :meth:`ISMPC.axis_qp`); False where that bound would have made the QP infeasible,
+        or the QP was infeasible anyway.
     """
 
     zmp_velocity: np.ndarray
@@ -117,6 +126,47 @@ class StepOutput:
     horizon: HorizonData
     solution: np.ndarray
     events: list[InfeasibilityEvent] = field(default_factory=list)
+    tick_bound: np.ndarray = field(default_factory=lambda: np.zeros(2, dtype=bool))
+
+
+@dataclass
+class AxisQP:
+    """The QP of one axis at t_k, Eqs. (15) and (18), as :meth:`ISMPC.axis_qp` poses it:
+    ``min ||u||^2`` s.t. ``a u = b`` and ``lower <= G u <= upper``, with ``u`` the ZMP
+    velocities over the control horizon, ``a_i = e^{-i eta delta}`` and
+    ``G = delta tril(ones)`` (the ZMP displacements from ``x_z^k`` at the samples).
+
+    Attributes
+    ----------
+    b : float
+        Right-hand side of (15); within the tolerance of the region, moved onto the range
+        ``[b_min, b_max]`` that ``a u`` can reach.
+    lower, upper : (C,) ndarray
+        Bounds on the ZMP displacements at ``t_k + i delta``, Eq. (18) minus ``x_z^k``
+        (the first one at the next control tick when :attr:`tick_bound`).
+    x_u, x_u_lower, x_u_upper : float
+        The divergent component (2) and the feasibility region (21).
+    b_min, b_max : float
+        The range of ``a u`` over the box.
+    box_ok : bool
+        The restricted box is non-empty at every sample (Eq. 17).
+    feasible : bool
+        The QP is feasible as posed.
+    tick_bound : bool
+        The first bound is the next control tick's.
+    """
+
+    b: float
+    lower: np.ndarray
+    upper: np.ndarray
+    x_u: float
+    x_u_lower: float
+    x_u_upper: float
+    b_min: float
+    b_max: float
+    box_ok: bool
+    feasible: bool
+    tick_bound: bool
 
 
 class ISMPC:
@@ -191,19 +241,12 @@ class ISMPC:
         self.solver_log: list[tuple[int, np.ndarray, np.ndarray]] | None = None
         #: calls of the persistent solvers so far (0: they are as built)
         self.solver_calls = 0
+        # the next tick's ZMP bound, written on the first sample: scaled by delta / dt
         self._tick_ratio = self.mats.delta / gait.control_dt
         self._w1 = float(self.mats.zmp_weights[0])
         # [a; G] transposed: r = x @ rows_t gives (a^T x, G x) for one or both axes
         self._constraint_rows_t = np.ascontiguousarray(
             np.vstack([mats.weights[None, :], mats.integrator]).T)
-        # per-axis solver bounds [b, lower_1..C] / [b, upper_1..C], reused every step
-        self._bounds_lower = np.zeros((2, mats.C + 1))
-        self._bounds_upper = np.zeros((2, mats.C + 1))
-        self._bounds_lower_zmp = self._bounds_lower[:, 1:]  # views of the ZMP rows
-        self._bounds_upper_zmp = self._bounds_upper[:, 1:]
-        self._z0_column = np.zeros((2, 1))
-        # r = [a; G] x and the two violations of _check, reused every step
-        self._check_buffers = tuple(np.empty((2, mats.C + 1)) for _ in range(3))
         self._fast = hasattr(self.backends[0], "solve_rows")
         if fallback_margin is None:
             fallback_margin = ((gait.sole_length - gait.zmp_box) / 2,
@@ -269,8 +312,15 @@ class ISMPC:
         """Forget recorded events."""
         self.events = []
 
+    # ------------------------------------------------------------------ the step
     def step(self, t: float, state: np.ndarray, w_m=(0.0, 0.0)) -> StepOutput:
-        """One IS-MPC iteration at t_k = t.
+        """One IS-MPC iteration at t_k = t, as the paper states it.
+
+        For each axis: build the QP of Eqs. (15) and (18) (:meth:`axis_qp`), solve it when
+        it is feasible as posed, else apply the declared fallback (module docstring) and
+        record an :class:`InfeasibilityEvent`. The closed loop of
+        :func:`~ismpc_edu.sim.simulate.simulate_lip` runs the same computation through
+        :mod:`ismpc_edu.sim.fast_step` (a test keeps the two exactly equal).
 
         Parameters
         ----------
@@ -285,224 +335,151 @@ class ISMPC:
         -------
         StepOutput
         """
-        state = np.asarray(state, dtype=float)
-        if state.shape != (3, 2):
-            raise ParameterError(f"state must have shape (3, 2) ((x_c, xdot_c, x_z) x "
-                                 f"(x, y)), got {state.shape}")
-        # Scalar work per axis runs on Python floats and the vector work on both axes at
-        # once: on 2 x 20 numbers numpy's per-call overhead, not arithmetic, is the cost.
-        xc, vc, zz = state.tolist()
-        if not math.isfinite(sum(xc) + sum(vc) + sum(zz)):
-            raise ParameterError(f"state must be finite (any real numbers), got {state.tolist()}")
-        w = (0.0, 0.0)
-        if self.use_midrange:
-            w_arr = np.asarray(w_m, dtype=float)
-            if w_arr.shape != (2,) or not math.isfinite(float(w_arr[0] + w_arr[1])):
-                raise ParameterError(f"w_m must be two finite numbers (m/s^2, on x and y), "
-                                     f"got {w_arr.tolist()}")
-            w = w_arr.tolist()
-        return self.step_floats(t, xc, vc, zz, w)
-
-    def step_floats(self, t: float, xc: list[float], vc: list[float], zz: list[float],
-                    w_m: list[float]) -> StepOutput:
-        """:meth:`step` on state and mid-range already given as Python floats (per axis
-        ``[x, y]``) and already checked finite: what a closed loop that has just checked
-        its state calls (no conversion, no validation). ``w_m`` is used only if the
-        controller uses the mid-range (robust stability constraint (15))."""
-        sol, solved, x_u, xu_lo, xu_hi, relax, hz, new_events = self.step_lists(
-            t, xc, vc, zz, w_m)
-        per_axis = np.array((x_u, xu_lo, xu_hi, relax))  # one conversion, row views
-        return StepOutput(zmp_velocity=sol[:, 0].copy(), feasible=np.array(solved),
-                          relaxation=per_axis[3], x_u=per_axis[0], x_u_lower=per_axis[1],
-                          x_u_upper=per_axis[2], horizon=hz, solution=sol.T,
-                          events=new_events)
-
-    def step_lists(self, t: float, xc: list[float], vc: list[float], zz: list[float],
-                   w_m: list[float]) -> tuple:
-        """:meth:`step_floats` without packing a :class:`StepOutput`: returns
-        ``(solution, feasible, x_u, x_u_lower, x_u_upper, relaxation, horizon, events)``
-        with the solution (2, C), one row per axis, and the per-axis values as lists of
-        two (what the closed loop records, row by row, with no array built per tick)."""
-        mats = self.mats
-        eta, gain, inv_delta = mats.eta, mats.gain, 1.0 / mats.delta
-        if self.use_midrange:
-            w0, w1 = w_m
-            shifts = (w0 / eta**2, w1 / eta**2)
-        else:
-            shifts = (0.0, 0.0)
+        state, w = self._checked(state, w_m)
         hz = self.builder.at(t)
-        scalars = hz.axis_scalars()  # per axis, in the order of qp.HORIZON_SCALARS
+        solution = np.zeros((2, self.mats.C))
+        feasible, relaxation, tick_bound = [False, False], [0.0, 0.0], [False, False]
+        x_u, x_u_lower, x_u_upper = [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
+        events: list[InfeasibilityEvent] = []
+        for j in (0, 1):
+            x_c, xdot_c, x_z = state[:, j].tolist()
+            qp = self.axis_qp(hz, j, x_c, xdot_c, x_z, w[j])
+            x_u[j], x_u_lower[j], x_u_upper[j] = qp.x_u, qp.x_u_lower, qp.x_u_upper
+            tick_bound[j] = qp.tick_bound
+            if qp.feasible:
+                x = self._solve_rows(j, qp.b, qp.lower, qp.upper)
+                if x is not None and self._satisfies(x, qp.b, qp.b, qp.lower, qp.upper):
+                    solution[j], feasible[j] = x, True
+                    continue
+            event = self._fallback(t, j, hz, qp, x_z, solution)
+            x_u_lower[j], x_u_upper[j] = event.x_u_lower, event.x_u_upper
+            relaxation[j] = event.relaxation
+            events.append(event)
+        self.events.extend(events)
+        return StepOutput(zmp_velocity=solution[:, 0].copy(), feasible=np.array(feasible),
+                          relaxation=np.array(relaxation), x_u=np.array(x_u),
+                          x_u_lower=np.array(x_u_lower), x_u_upper=np.array(x_u_upper),
+                          horizon=hz, solution=solution.T, events=events,
+                          tick_bound=np.array(tick_bound))
+
+    def axis_qp(self, hz: HorizonData, j: int, x_c: float, xdot_c: float, x_z: float,
+                w_m: float) -> AxisQP:
+        """The QP of axis ``j`` at t_k: ``min ||u||^2`` over the ZMP velocities ``u`` with
+
+        * the (robust) stability constraint, Eq. (15) (Eq. (7) for nominal IS-MPC)::
+
+              a u = b,   a_i = e^{-i eta delta},
+              b = eta / (1 - e^{-eta delta}) (x_u^k - x_z^k + w_m^k / eta^2) - tail
+
+        * the (restricted) ZMP constraint, Eq. (18) (Eq. (5) when R = 0), sampled at
+          ``t_k + i delta``: ``lower_i <= delta sum_{l<i} u_l <= upper_i``, the bounds
+          taken relative to the current ZMP ``x_z^k``;
+
+        and its feasibility decided exactly: the region (21) (Eq. (8) when R = 0 and
+        w_m = 0) is the range of x_u for which ``b`` lies in the range of ``a u`` over the
+        box. When the QP is feasible and ``tick_constraint`` is on, the ZMP is also bounded
+        at the next control tick if that keeps the QP feasible (:attr:`AxisQP.tick_bound`).
+        """
+        m = self.mats
+        eta, gain, inv_delta = m.eta, m.gain, 1.0 / m.delta
+        h = hz.axis(j)
+        x_u = x_c + xdot_c / eta  # Eq. (2)
+        shift = w_m / eta**2 if self.use_midrange else 0.0
+        b = gain * (x_u - x_z + shift) - h.tail  # Eq. (15)
+        # the range of a u over the sampled (restricted) box, and the region (21)
+        b_min = h.weighted_lower - x_z * inv_delta
+        b_max = h.weighted_upper - x_z * inv_delta
+        x_u_lower = x_u + (b_min - b) / gain
+        x_u_upper = x_u + (b_max - b) / gain
         tol = FEAS_TOL_XU * gain
-        x_u = [0.0, 0.0]
-        xu_lo = [0.0, 0.0]
-        xu_hi = [0.0, 0.0]
-        rhs = [0.0, 0.0]
-        b_ranges = [(0.0, 0.0), (0.0, 0.0)]
-        posed = [False, False]
-        for j in (0, 1):
-            tail, wlo, whi = scalars[j][:3]
-            zj = zz[j]
-            xu = xc[j] + vc[j] / eta  # Eq. (2)
-            x_u[j] = xu
-            # Eq. (15) (Eq. (7) when w_m = 0): right-hand side
-            bj = gain * (xu - zj + shifts[j]) - tail
-            # range of its left side over the sampled (restricted) box, then Eq. (21)
-            # (Eq. (8) when R = 0 and w_m = 0), exact for the sampled QP
-            b_min = wlo - zj * inv_delta
-            b_max = whi - zj * inv_delta
-            xu_lo[j] = xu + (b_min - bj) / gain
-            xu_hi[j] = xu + (b_max - bj) / gain
-            b_ranges[j] = (b_min, b_max)
-            if scalars[j][5] and b_min - tol <= bj <= b_max + tol:  # box_ok, in region
-                posed[j] = True
-                bj = min(max(bj, b_min), b_max)
-            rhs[j] = bj
-        sol = np.zeros((2, mats.C))  # per axis (rows), as the solver buffers
-        solved = [False, False]
-        if posed[0] or posed[1]:
-            solved = self._solve_posed_axes(hz, zz, scalars, rhs, b_ranges, posed, sol)
-        relax = [0.0, 0.0]
-        new_events: list[InfeasibilityEvent] = []
-        if not (solved[0] and solved[1]):
-            for j, reason in self._solve_fallback_axes(hz, zz, scalars, rhs, x_u, posed,
-                                                       solved, sol, relax, xu_lo, xu_hi):
-                new_events.append(InfeasibilityEvent(
-                    t=float(t), axis=AXES[j], reason=reason, x_u=x_u[j],
-                    x_u_lower=xu_lo[j], x_u_upper=xu_hi[j], relaxation=relax[j]))
-            self.events.extend(new_events)
-        return sol, solved, x_u, xu_lo, xu_hi, relax, hz, new_events
+        feasible = bool(h.box_ok) and b_min - tol <= b <= b_max + tol
+        if feasible:
+            b = min(max(b, b_min), b_max)  # within the tolerance: onto the attainable range
+        lower = hz.lower_by_axis[j] - x_z  # Eq. (18), ZMP displacements from x_z^k
+        upper = hz.upper_by_axis[j] - x_z
+        tick_bound = False
+        if feasible and self.tick_constraint:
+            # z_1 = x_z^k + delta u_0 moves for one control period only: its bound at the
+            # next tick, scaled by delta / control_dt, unless that empties the region
+            lo0, hi0 = h.first_lower - x_z, h.first_upper - x_z
+            new_lo = max(lo0, (h.tick_lower - x_z) * self._tick_ratio)
+            new_hi = min(hi0, (h.tick_upper - x_z) * self._tick_ratio)
+            w1st = self._w1
+            if (new_lo <= new_hi and b_min + w1st * (new_lo - lo0) <= b
+                    <= b_max + w1st * (new_hi - hi0)):
+                lower[0], upper[0] = new_lo, new_hi
+                tick_bound = True
+        return AxisQP(b=b, lower=lower, upper=upper, x_u=x_u, x_u_lower=x_u_lower,
+                      x_u_upper=x_u_upper, b_min=b_min, b_max=b_max, box_ok=bool(h.box_ok),
+                      feasible=feasible, tick_bound=tick_bound)
 
-    def _solve_posed_axes(self, hz: HorizonData, zz: list[float], scalars: list,
-                          rhs: list[float], b_ranges: list[tuple[float, float]],
-                          posed: list[bool], sol: np.ndarray) -> list[bool]:
-        """Solve the QPs as posed (Eqs. (15) and (18)) on the axes where they are
-        feasible, into ``sol``; returns which axes were solved and passed :meth:`_check`.
-
-        Besides the paper's samples every delta, the ZMP is also bounded at the next
-        control tick: the applied ZMP moves for one control period, and the bound on
-        ``z_1 = x_z^k + delta xdot_z^k`` is scaled by ``delta / control_dt``. It is used
-        only when the QP stays feasible with it, so it never makes a feasible QP
-        infeasible.
-        """
-        # solver bounds, rows (axis) of [b, z_1 - x_z^k .. z_C - x_z^k]: the ZMP
-        # displacements from x_z^k allowed at samples 1..C, Eq. (18)
-        bl, bu = self._bounds_lower, self._bounds_upper
-        z0 = self._z0_column  # x_z^k as a (2, 1) column: no array built per step
-        z0[0, 0], z0[1, 0] = zz
-        np.subtract(hz.lower_by_axis, z0, out=self._bounds_lower_zmp)
-        np.subtract(hz.upper_by_axis, z0, out=self._bounds_upper_zmp)
-        solved = [False, False]
-        tick_ratio, w1st = self._tick_ratio, self._w1
-        for j in (0, 1):
-            if not posed[j]:
-                continue
-            bj = rhs[j]
-            if self.tick_constraint:
-                (_, _, _, tick_lo, tick_hi, _, _, _, _, _, _, first_lo,
-                 first_hi) = scalars[j]  # qp.HORIZON_SCALARS
-                zj = zz[j]
-                b_min, b_max = b_ranges[j]
-                lo0, hi0 = first_lo - zj, first_hi - zj  # first sample, as written above
-                new_lo = max(lo0, (tick_lo - zj) * tick_ratio)
-                new_hi = min(hi0, (tick_hi - zj) * tick_ratio)
-                if (new_lo <= new_hi and b_min + w1st * (new_lo - lo0) <= bj
-                        <= b_max + w1st * (new_hi - hi0)):
-                    bl[j, 1], bu[j, 1] = new_lo, new_hi
-            x = self._solve_posed(j, bj)
-            if x is not None:
-                sol[j] = x
-                solved[j] = True
-        ok = self._check(sol)
-        return [solved[0] and ok[0], solved[1] and ok[1]]
-
-    def _solve_fallback_axes(self, hz: HorizonData, zz: list[float], scalars: list,
-                             rhs: list[float], x_u: list[float], posed: list[bool],
-                             solved: list[bool], sol: np.ndarray, relax: list[float],
-                             xu_lo: list[float], xu_hi: list[float]
-                             ) -> list[tuple[int, str]]:
-        """Apply the declared fallback on every axis not in ``solved`` (module docstring).
-
-        Writes the solutions into ``sol`` (zero where even the fallback solver failed:
-        nothing a failed solver returned is applied), the margins into ``relax`` and the
-        regions of the midpoint-shrunk box into ``xu_lo``/``xu_hi``. Returns
-        ``(axis, reason)`` per axis handled.
-        """
-        fallback = [j for j in (0, 1) if not solved[j]]
-        notes = []
-        for j in fallback:
-            reason = "solver failed on a feasible QP" if posed[j] else ""
-            relax[j], soft, reason, region = self._relax(j, rhs[j], scalars[j], zz[j],
-                                                         x_u[j], reason)
-            xu_lo[j], xu_hi[j] = region
-            notes.append((j, soft, reason))
-        # the relaxed, midpoint-shrunk bounds in the solver buffers (both axes in one op)
-        bl, bu = self._bounds_lower, self._bounds_upper
-        if len(fallback) == 2:
-            (s0, s1), (z0, z1) = relax, zz
-            np.subtract(hz.midpoint_lower_by_axis, ((z0 + s0,), (z1 + s1,)), out=bl[:, 1:])
-            np.subtract(hz.midpoint_upper_by_axis, ((z0 - s0,), (z1 - s1,)), out=bu[:, 1:])
-        else:
-            (j,) = fallback
-            np.subtract(hz.midpoint_lower_by_axis[j], zz[j] + relax[j], out=bl[j, 1:])
-            np.subtract(hz.midpoint_upper_by_axis[j], zz[j] - relax[j], out=bu[j, 1:])
-        failures = {}
-        for j, soft, _ in notes:
-            x, failures[j] = self._solve_relaxed(j, rhs[j], soft)
-            if x is not None:
-                sol[j] = x
-        ok = self._check(sol)
-        out = []
-        for j, _, reason in notes:
-            failure = failures[j]
-            if failure is None and not ok[j]:
+    def _fallback(self, t: float, j: int, hz: HorizonData, qp: AxisQP, x_z: float,
+                  solution: np.ndarray) -> InfeasibilityEvent:
+        """The declared fallback on axis ``j`` (module docstring): midpoint-shrunk box,
+        smallest uniform relaxation ``s`` (capped at the real sole), soft stability
+        constraint beyond the cap. Writes the applied solution (zero if even that failed)."""
+        reason = "solver failed on a feasible QP" if qp.feasible else ""
+        s, soft, reason, (lo_xu, hi_xu) = self._relax(j, qp.b, hz.axis(j), x_z, qp.x_u,
+                                                      reason)
+        lower = hz.midpoint_lower_by_axis[j] - (x_z + s)
+        upper = hz.midpoint_upper_by_axis[j] - (x_z - s)
+        x, failure = self._solve_relaxed(j, qp.b, lower, upper, soft)
+        if x is not None:
+            b_lo, b_hi = (-np.inf, np.inf) if soft else (qp.b, qp.b)
+            if self._satisfies(x, b_lo, b_hi, lower, upper):
+                solution[j] = x
+            else:
                 failure = "returned a solution that violates the relaxed bounds"
-            if failure is not None:
-                sol[j] = 0.0
-                reason = _join(reason, f"fallback solver: {failure}; zero ZMP velocity "
-                                       "applied")
-            out.append((j, reason))
-        return out
+        if failure is not None:
+            solution[j] = 0.0
+            reason = _join(reason, f"fallback solver: {failure}; zero ZMP velocity applied")
+        return InfeasibilityEvent(t=float(t), axis=AXES[j], reason=reason, x_u=qp.x_u,
+                                  x_u_lower=lo_xu, x_u_upper=hi_xu, relaxation=s)
 
-    def _check(self, sol: np.ndarray) -> list[bool]:
-        """Independent check of what the solver returned (never apply garbage): the
-        equality (15) and the sampled bounds (18) in the solver buffers, both axes at once
-        (``r = [a; G] x``), within 1e-6. ``sol`` is (2, C), one row per axis."""
-        r, below, above = self._check_buffers
-        np.matmul(sol, self._constraint_rows_t, out=r)
-        np.subtract(self._bounds_lower, r, out=below)
-        np.subtract(r, self._bounds_upper, out=above)
-        np.maximum(below, above, out=below)
-        viol = np.maximum.reduce(below, axis=1)
-        return (viol <= 1e-6).tolist()
+    def _satisfies(self, x: np.ndarray, b_lo: float, b_hi: float, lower: np.ndarray,
+                   upper: np.ndarray) -> bool:
+        """Independent check of a solver's answer (never apply garbage): ``a x`` in
+        ``[b_lo, b_hi]`` and the sampled bounds, within 1e-6."""
+        r = x @ self._constraint_rows_t  # (a x, G x)
+        lo = np.concatenate(((b_lo,), lower))
+        hi = np.concatenate(((b_hi,), upper))
+        return float(np.max(np.maximum(lo - r, r - hi))) <= 1e-6
 
-    def _solve_posed(self, j: int, b: float) -> np.ndarray | None:
-        """Solve the QP of axis j posed in the solver buffers with right-hand side ``b``;
+    def _solve_rows(self, j: int, b: float, lower: np.ndarray,
+                    upper: np.ndarray) -> np.ndarray | None:
+        """Solve ``a u = b``, ``lower <= G u <= upper`` on axis ``j``'s persistent solver;
         None unless the solver reports success."""
-        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
-        bl[0] = bu[0] = b
         if self.qp_log is not None:
             self.qp_log.append(QPProblem(a=self.mats.weights, b=b, G=self.mats.integrator,
-                                         lower=bl[1:].copy(), upper=bu[1:].copy()))
-        x, ok = self._call_solver(j, bl, bu)
+                                         lower=lower.copy(), upper=upper.copy()))
+        x, ok = self._call_solver(j, np.concatenate(((b,), lower)),
+                                  np.concatenate(((b,), upper)))
         return x if ok else None
 
-    def _relax(self, j: int, b: float, scalars: list[float], z0: float, x_u: float,
-               reason: str) -> tuple[float, bool, str, tuple[float, float]]:
-        """The declared fallback of axis j (see the module docstring): the smallest
-        uniform margin ``s`` that makes the QP on the midpoint-shrunk box feasible,
-        capped at ``fallback_margin``; beyond the cap the stability constraint is to be
-        softened.
-
-        Returns ``(s, soft, reason, (x_u^m, x_u^M))``; the region is that of the
-        midpoint-shrunk box. Scalars only: the caller writes the relaxed bounds.
-        """
+    def _solve_relaxed(self, j: int, b: float, lower: np.ndarray, upper: np.ndarray,
+                       soft: bool) -> tuple[np.ndarray | None, str | None]:
+        """Solve the fallback QP on the relaxed bounds: ``(x, None)`` or ``(None, why)``.
+        If ``soft``, ``||u||^2 + 1e6 (a u - b)^2`` is minimised under the bounds only."""
+        if not soft:
+            x = self._solve_rows(j, b, lower, upper)
+            return (x, None) if x is not None else (None, "failed")
         mats = self.mats
-        crossed, mid_wlo, mid_whi = scalars[6:9]  # see qp.HORIZON_SCALARS
-        if crossed:
+        problem = QPProblem(a=mats.weights, b=b, G=mats.integrator, lower=lower.copy(),
+                            upper=upper.copy())
+        res = self.backends[j].solve_soft(problem, 1e6)
+        return (res.x, None) if res.ok else (None, res.status)
+
+    def _relax(self, j: int, b: float, h: AxisHorizon, z0: float, x_u: float,
+               reason: str) -> tuple[float, bool, str, tuple[float, float]]:
+        """The smallest uniform margin ``s`` that makes the QP on the midpoint-shrunk box
+        feasible, capped at ``fallback_margin``; beyond the cap the stability constraint
+        is to be softened. Returns ``(s, soft, reason, (x_u^m, x_u^M))``, the region of
+        the midpoint-shrunk box."""
+        mats = self.mats
+        if h.crossed:
             reason = _join(reason, "restricted box empty (Eq. 17 violated)")
-        # range of the left side of (15) over the midpoint-shrunk box (stability_lhs_range)
-        bmin = mid_wlo - z0 / mats.delta
-        bmax = mid_whi - z0 / mats.delta
+        bmin = h.midpoint_weighted_lower - z0 / mats.delta
+        bmax = h.midpoint_weighted_upper - z0 / mats.delta
         region = (x_u + (bmin - b) / mats.gain, x_u + (bmax - b) / mats.gain)
         need = max(mats.delta * (bmin - b), mats.delta * (b - bmax), 0.0)
         if need > 0:
@@ -516,22 +493,22 @@ class ISMPC:
                                    "stability constraint softened")
         return s, soft, reason, region
 
-    def _solve_relaxed(self, j: int, b: float, soft: bool
-                       ) -> tuple[np.ndarray | None, str | None]:
-        """Solve the fallback QP on the relaxed bounds in the solver buffers; ``(x, None)``
-        or ``(None, why)``. If ``soft``, ``||u||^2 + 1e6 (a^T u - b)^2`` is minimised
-        under the bounds only, and the stability row of the buffers is set to +-inf so
-        that :meth:`_check` does not impose it."""
-        if not soft:
-            x = self._solve_posed(j, b)
-            return (x, None) if x is not None else (None, "failed")
-        bl, bu = self._bounds_lower[j], self._bounds_upper[j]
-        bl[0], bu[0] = -np.inf, np.inf
-        mats = self.mats
-        problem = QPProblem(a=mats.weights, b=b, G=mats.integrator,
-                            lower=bl[1:].copy(), upper=bu[1:].copy())
-        res = self.backends[j].solve_soft(problem, 1e6)
-        return (res.x, None) if res.ok else (None, res.status)
+    def _checked(self, state: np.ndarray, w_m) -> tuple[np.ndarray, list[float]]:
+        """The state as a (3, 2) float array and w_m as two floats ((0, 0) when the
+        controller does not use the mid-range), or a ParameterError naming the bad one."""
+        state = np.asarray(state, dtype=float)
+        if state.shape != (3, 2):
+            raise ParameterError(f"state must have shape (3, 2) ((x_c, xdot_c, x_z) x "
+                                 f"(x, y)), got {state.shape}")
+        if not np.isfinite(state).all():
+            raise ParameterError(f"state must be finite (any real numbers), got {state.tolist()}")
+        if not self.use_midrange:
+            return state, [0.0, 0.0]
+        w_arr = np.asarray(w_m, dtype=float)
+        if w_arr.shape != (2,) or not math.isfinite(float(w_arr[0] + w_arr[1])):
+            raise ParameterError(f"w_m must be two finite numbers (m/s^2, on x and y), "
+                                 f"got {w_arr.tolist()}")
+        return state, w_arr.tolist()
 
     def integrate_model(self, state: np.ndarray, zmp_velocity, w_m=(0.0, 0.0)) -> np.ndarray:
         """Propagate the prediction model (16) over one control period with the first

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -84,10 +85,31 @@ class HorizonMatrices:
         )
 
 
-#: Per-axis scalars of a horizon, packed in this order (see :class:`HorizonData`).
-HORIZON_SCALARS = ("tail", "weighted_lower", "weighted_upper", "tick_lower", "tick_upper",
-                   "box_ok", "crossed", "midpoint_weighted_lower", "midpoint_weighted_upper",
-                   "nominal_lower", "nominal_upper", "first_lower", "first_upper")
+class AxisHorizon(NamedTuple):
+    """The scalars of one axis's horizon at t_k (see :class:`HorizonData` for each).
+
+    ``weighted_lower - x_z^k / delta`` and ``weighted_upper - x_z^k / delta`` are the range
+    of the left side of (7)/(15) over the sampled (restricted) box, which decides the
+    feasibility region (21).
+    """
+
+    tail: float
+    weighted_lower: float
+    weighted_upper: float
+    tick_lower: float
+    tick_upper: float
+    box_ok: float
+    crossed: float
+    midpoint_weighted_lower: float
+    midpoint_weighted_upper: float
+    nominal_lower: float
+    nominal_upper: float
+    first_lower: float
+    first_upper: float
+
+
+#: Per-axis scalars of a horizon, packed in this order (:class:`AxisHorizon`).
+HORIZON_SCALARS = AxisHorizon._fields
 _BOOL_SCALARS = ("box_ok", "crossed")
 #: Ticks per block of horizons that :class:`HorizonBuilder` computes at once (a 5 s
 #: closed loop at 100 Hz needs 4 of the 12 blocks of the default 11.8 s plan).
@@ -134,9 +156,10 @@ class HorizonData:
 
     Notes
     -----
-    The controller reads :meth:`axis_scalars` (all scalars of both axes as two lists, in
-    the order :data:`HORIZON_SCALARS`) and the (2, C) arrays; the other attributes are
-    read on access. Nothing is copied per tick.
+    The readable controller reads :meth:`axis` (one axis's scalars by name), the
+    latency-tuned one :meth:`axis_scalars` (both axes as two lists, in the order of
+    :class:`AxisHorizon`); every other scalar is :meth:`scalar` by name. Nothing is
+    copied per tick.
     """
 
     __slots__ = ("t", "_store", "_k")
@@ -162,29 +185,51 @@ class HorizonData:
     def __repr__(self) -> str:
         return f"HorizonData(t={self.t!r})"
 
+    def axis(self, j: int) -> AxisHorizon:
+        """The scalars of axis ``j`` (0: x, 1: y), by name."""
+        return AxisHorizon(*self._store["scalars"][self._k][j].tolist())
 
-def _scalar_property(name: str) -> property:
-    i = HORIZON_SCALARS.index(name)
-    is_bool = name in _BOOL_SCALARS
+    def scalar(self, name: str) -> np.ndarray:
+        """(2,) values of the scalar ``name`` (a field of :class:`AxisHorizon`) on both
+        axes; booleans for ``box_ok`` and ``crossed``."""
+        value = self._store["scalars"][self._k][:, HORIZON_SCALARS.index(name)]
+        return value.astype(bool) if name in _BOOL_SCALARS else value.copy()
 
-    def get(self: HorizonData) -> np.ndarray:
-        value = self._store["scalars"][self._k][:, i]
-        return value.astype(bool) if is_bool else value.copy()
+    @property
+    def tail(self) -> np.ndarray:
+        return self.scalar("tail")
 
-    return property(get, doc=f"(2,) ``{name}`` of both axes (see the class docstring).")
+    @property
+    def box_ok(self) -> np.ndarray:
+        return self.scalar("box_ok")
 
+    @property
+    def crossed(self) -> np.ndarray:
+        return self.scalar("crossed")
 
-def _array_property(name: str) -> property:
-    def get(self: HorizonData) -> np.ndarray:
-        return self._store[name][self._k]
+    @property
+    def nominal_lower(self) -> np.ndarray:
+        return self.scalar("nominal_lower")
 
-    return property(get, doc=f"(2, C) ``{name}`` (see the class docstring).")
+    @property
+    def nominal_upper(self) -> np.ndarray:
+        return self.scalar("nominal_upper")
 
+    @property
+    def lower_by_axis(self) -> np.ndarray:
+        return self._store["lower_by_axis"][self._k]
 
-for _name in HORIZON_SCALARS:
-    setattr(HorizonData, _name, _scalar_property(_name))
-for _name in HORIZON_ARRAYS:
-    setattr(HorizonData, _name, _array_property(_name))
+    @property
+    def upper_by_axis(self) -> np.ndarray:
+        return self._store["upper_by_axis"][self._k]
+
+    @property
+    def midpoint_lower_by_axis(self) -> np.ndarray:
+        return self._store["midpoint_lower_by_axis"][self._k]
+
+    @property
+    def midpoint_upper_by_axis(self) -> np.ndarray:
+        return self._store["midpoint_upper_by_axis"][self._k]
 
 
 class HorizonBuilder:

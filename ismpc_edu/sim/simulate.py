@@ -34,6 +34,7 @@ from ismpc_edu.core.ismpc import ISMPC
 from ismpc_edu.core.lip import DiscreteLIP
 from ismpc_edu.core.observer import DisturbanceObserver, ObserverParams
 from ismpc_edu.core.params import GaitParams, RobustParams
+from ismpc_edu.sim.fast_step import FastStep
 from ismpc_edu.sim.result import SERIES, SimulationResult, fill_derived_series, record_tick
 from ismpc_edu.sim.scenarios import CONTROLLERS, MIDRANGE_SOURCES, ScenarioOptions, make_scenario
 
@@ -252,6 +253,7 @@ class _Loop:
         no_estimate = np.zeros(2)
         state = self.state
         tick = _TickRecord()
+        step = FastStep(controller).step_lists  # ISMPC.step, latency-tuned
         wall0 = time.perf_counter()
         last = None
         k = self.k
@@ -283,8 +285,10 @@ class _Loop:
                 if controller.use_midrange:
                     controller.step(t, meas, w_m)  # raises the ParameterError naming w_m
                 wl = [0.0, 0.0]  # ignored by a controller without the mid-range
-            sol, solved, _, tick.x_u_lower, tick.x_u_upper, tick.relaxation, _, _ = (
-                controller.step_lists(t, lists[0], lists[1], lists[2], wl))
+            out = step(t, lists[0], lists[1], lists[2], wl)
+            sol, solved = out.solution, out.feasible
+            tick.x_u_lower, tick.x_u_upper, tick.relaxation = (
+                out.x_u_lower, out.x_u_upper, out.relaxation)
             record_tick(rec, k, state[0], state[1], state[2], tick, w_true, w_hat, w_m)
             feas[k] = solved
             if diverged_at is None and div > threshold:
