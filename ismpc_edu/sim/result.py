@@ -11,9 +11,19 @@ Metrics (``SimulationResult.summary()``), with the thresholds they use:
     and no non-finite value: the CoM stayed bounded with respect to the ZMP.
 ``max_zmp_violation``
     Largest distance (m) of the ZMP outside the *unrestricted* ZMP box (5), at the ticks.
-``zmp_left_foot``
+``zmp_outside_box_ticks``
+    Ticks with the ZMP more than :data:`ZMP_TOL` outside the box (5). A run without an
+    infeasible QP can still have some: the QP bounds the ZMP at the prediction samples
+    ``t_k + i delta`` (and at the next tick when that keeps it feasible), not at every tick.
+``zmp_left_foot`` / ``zmp_outside_sole_ticks`` / ``max_zmp_outside_sole``
     The ZMP left the *real* support polygon (sole rectangle(s) of size
-    ``gait.sole_length x gait.sole_width``; convex hull in double support) at a tick.
+    ``gait.sole_length x gait.sole_width``; convex hull in double support) at a tick / at
+    how many ticks / by at most how much (m).
+``tick_bound_missing_ticks``
+    Ticks with a QP feasible as posed on some axis but solved without the next tick's ZMP
+    bound, because that bound would have made it infeasible (:meth:`ISMPC.axis_qp
+    <ismpc_edu.core.ismpc.ISMPC.axis_qp>`); 0 for a controller built without the tick bound
+    is not meaningful (all feasible ticks then count).
 ``steps_completed``
     Single-support phases that ended before the run ended or diverged.
 """
@@ -34,7 +44,11 @@ from ismpc_edu.core.params import GaitParams
 #: Per-tick (n, 2) series that every plant records (see :func:`record_tick` and
 #: :func:`fill_derived_series`).
 SERIES = ("com", "com_velocity", "zmp", "x_u", "zmp_lower", "zmp_upper", "region_lower",
-          "region_upper", "w", "w_hat", "w_m", "relaxation")
+          "region_upper", "w", "w_hat", "w_m", "relaxation", "tick_bound")
+
+#: A ZMP farther than this outside a bound counts as outside (m): far above the float64
+#: rounding of the positions, far below what a sole or a plot can show.
+ZMP_TOL = 1e-6
 
 
 def record_tick(rec: dict[str, np.ndarray], k: int, com, com_velocity, zmp, out, w, w_hat,
@@ -51,6 +65,7 @@ def record_tick(rec: dict[str, np.ndarray], k: int, com, com_velocity, zmp, out,
     rec["w_hat"][k] = w_hat
     rec["w_m"][k] = w_m
     rec["relaxation"][k] = out.relaxation
+    rec["tick_bound"][k] = out.tick_bound
 
 
 def fill_derived_series(rec: dict[str, np.ndarray], eta: float, plan: FootstepPlan,
@@ -89,6 +104,7 @@ class SimulationResult:
     w_m: np.ndarray
     feasible: np.ndarray
     relaxation: np.ndarray
+    tick_bound: np.ndarray | None = None
     events: list[InfeasibilityEvent] = field(default_factory=list)
     other_events: list[dict[str, Any]] = field(default_factory=list)
     wall_s: float = 0.0
@@ -108,7 +124,13 @@ class SimulationResult:
 
     def outside_real_foot(self) -> np.ndarray:
         """Per tick, True where the ZMP is outside the real support polygon."""
-        flags = np.zeros(self.t.size, dtype=bool)
+        return self.outside_real_foot_distance() > 1e-9
+
+    def outside_real_foot_distance(self) -> np.ndarray:
+        """Per tick, how far the ZMP is outside the real support polygon (m; 0 inside):
+        the largest signed distance to the polygon's edge lines, an upper bound within
+        sqrt(2) of the Euclidean distance near a corner."""
+        flags = np.zeros(self.t.size)
         cache: dict[int, np.ndarray] = {}
         from scipy.spatial import ConvexHull
 
@@ -123,7 +145,7 @@ class SimulationResult:
             sel = idx == i
             pts = self.zmp[sel]
             dist = pts @ eq[:, :2].T + eq[:, 2]
-            flags[sel] = np.any(dist > 1e-9, axis=1)
+            flags[sel] = np.maximum(dist.max(axis=1), 0.0)
         return flags
 
     def divergence(self) -> np.ndarray:
@@ -143,6 +165,10 @@ class SimulationResult:
         finite = bool(np.all(np.isfinite(self.com)) and np.all(np.isfinite(self.zmp)))
         stable = finite and float(np.nanmax(div)) <= self.gait.divergence_threshold
         viol = self.zmp_box_violation()
+        sole = self.outside_real_foot_distance()
+        tick = self.tick_bound
+        missing = (0 if tick is None or tick.shape != self.feasible.shape else
+                   int((self.feasible.astype(bool) & (np.nan_to_num(tick) == 0)).any(axis=1).sum()))
         return {
             "label": self.label,
             "plant": self.plant,
@@ -152,7 +178,11 @@ class SimulationResult:
             "internally_stable": stable,
             "max_divergence": float(np.nanmax(div)),
             "max_zmp_violation": float(np.nanmax(viol)),
-            "zmp_left_foot": bool(self.outside_real_foot().any()) if finite else True,
+            "zmp_outside_box_ticks": int(np.sum(viol > ZMP_TOL)),
+            "zmp_left_foot": bool((sole > 1e-9).any()) if finite else True,
+            "zmp_outside_sole_ticks": int(np.sum(sole > 1e-9)),
+            "max_zmp_outside_sole": float(np.nanmax(sole)) if sole.size else 0.0,
+            "tick_bound_missing_ticks": missing,
             "steps_completed": self.steps_completed(),
             "diverged_at": self.diverged_at,
             "max_relaxation": float(np.nanmax(self.relaxation)) if self.relaxation.size else 0.0,

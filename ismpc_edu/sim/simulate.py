@@ -287,8 +287,8 @@ class _Loop:
                 wl = [0.0, 0.0]  # ignored by a controller without the mid-range
             out = step(t, lists[0], lists[1], lists[2], wl)
             sol, solved = out.solution, out.feasible
-            tick.x_u_lower, tick.x_u_upper, tick.relaxation = (
-                out.x_u_lower, out.x_u_upper, out.relaxation)
+            tick.x_u_lower, tick.x_u_upper, tick.relaxation, tick.tick_bound = (
+                out.x_u_lower, out.x_u_upper, out.relaxation, out.tick_bound)
             record_tick(rec, k, state[0], state[1], state[2], tick, w_true, w_hat, w_m)
             feas[k] = solved
             if diverged_at is None and div > threshold:
@@ -324,7 +324,7 @@ class _TickRecord:
     """The controller's per-tick values that :func:`~ismpc_edu.sim.result.record_tick` reads
     (as in a StepOutput), as lists of two; one object reused over the loop."""
 
-    __slots__ = ("x_u_lower", "x_u_upper", "relaxation")
+    __slots__ = ("x_u_lower", "x_u_upper", "relaxation", "tick_bound")
 
 
 def _two_finite(w) -> list[float] | None:
