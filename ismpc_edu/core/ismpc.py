@@ -51,12 +51,10 @@ from ismpc_edu.core.solvers import QPProblem, make_backend
 AXES = ("x", "y")
 
 #: Tolerance on x_u when deciding feasibility (m): 1 micrometre; within it the right-hand
-#: side of (15) is clipped to the attainable range. It is far looser than what it guards:
-#: on the theorem grid (``ismpc_edu.studies.adversarial_study``, docs/theorem_derivation.md,
-#: Eq. (A14)) the
-#: measured numerical noise on x_u's margin stayed below 3.4e-15 m, and the adversaries'
-#: real violations of the printed bound were 8.8e-5 m or more. The theorem checks use
-#: their own tolerance (1e-9 m plus the measured allowance), not this one.
+#: side of (15) is clipped to the attainable range. It is far above the numerical noise on
+#: x_u's margin and far below the adversaries' real violations of the printed bound
+#: (both measured in docs/theorem_derivation.md, Eq. (A14)); the theorem checks use their
+#: own tolerance, not this one.
 FEAS_TOL_XU = 1e-6
 
 
@@ -64,8 +62,8 @@ FEAS_TOL_XU = 1e-6
 class InfeasibilityEvent:
     """An infeasible (or unsolved) QP at time ``t`` on ``axis``.
 
-    A plain record (not frozen: a robust run with the paper's r creates two per tick and
-    a frozen dataclass takes 2.6x as long to build, measured).
+    A plain record (not frozen: a robust run with the paper's r creates two per tick, and
+    a frozen dataclass is slower to build).
 
     Attributes
     ----------
