@@ -1,0 +1,8 @@
+"""Closed loops on the LIP and what they produce.
+
+``simulate`` (:func:`simulate_lip`, :func:`run_scenario`, the loop at 100 Hz), ``fast_step``
+(the latency-tuned :meth:`ISMPC.step <ismpc_edu.core.ismpc.ISMPC.step>` the loop uses),
+``result`` (:class:`SimulationResult`: series, events, metrics, ``.plot()``, export),
+``scenarios`` (push, ramps, random), ``overrides`` (``--set`` names and the paper's
+symbols), ``plots`` (the figures), ``tables`` (plain HTML tables).
+"""
