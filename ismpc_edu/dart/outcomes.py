@@ -25,10 +25,10 @@ Per run the table gives: fell, fall time, infeasible QPs, ticks with the contact
 outside the support polygon and the largest excursion, ticks with it within 1 mm of the
 polygon's edge (the sole rocking about it), and for robust the largest band of the
 disturbance the controller saw (:func:`~ismpc_edu.dart.infeasibility.seen_disturbance`, the
-quantity Eq. (11) bounds by Delta^max).  The polygon is the hull of the soles touching
-the ground, the ZMP that of the exact contact forces (no sensor noise) on the horizontal
-plane: exact on flat ground, an approximation on the ramps (the contacts are not
-coplanar there).
+quantity Eq. (11) bounds by Delta^max; "-" when no QP was feasible).  The polygon is the
+hull of the soles touching the ground, the ZMP that of the exact contact forces (no
+sensor noise) on the horizontal plane: exact on flat ground, an approximation on the
+ramps (the contacts are not coplanar there).
 
 Usage::
 
@@ -166,7 +166,7 @@ def run_outcome(config: str, scenario: str, controller: str, course_seed: int = 
     if controller == "robust":
         b = seen_disturbance(res, loop.controller)["band"]
         b = b[np.isfinite(b)]
-        band = float(b.max()) if b.size else 0.0
+        band = float(b.max()) if b.size else None  # no feasible tick: nothing seen
     return Outcome(config, scenario, controller, int(course_seed), int(noise_seed),
                    bool(e["fell"]), e["fall_time"], int(s["infeasible_steps"]),
                    int(e["zmp_outside_polygon_ticks"]), float(e["zmp_outside_polygon_max_m"]),
