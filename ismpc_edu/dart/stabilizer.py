@@ -224,28 +224,44 @@ def foot_wrenches(sensor, soles: dict, substeps: int, noise_std: float = 0.0,
     return out
 
 
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (counter-clockwise vertices) of a few 2-D points (Andrew's monotone
+    chain)."""
+    pts = sorted(map(tuple, np.asarray(points, dtype=float)))
+    if len(pts) <= 2:
+        return np.array(pts)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0.0:
+            lower.pop()
+        lower.append(p)
+    upper: list = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0.0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
 def polygon_distance(point, polygon: np.ndarray) -> float:
     """Signed distance (m) of ``point`` (2,) to the boundary of the convex hull of
     ``polygon`` (n, 2): positive inside, negative outside."""
-    from scipy.spatial import ConvexHull
-
     p = np.asarray(point, dtype=float)[:2]
-    pts = np.asarray(polygon, dtype=float)
-    hull = ConvexHull(pts)
-    # facet equations n . x + b <= 0 inside, n unit
-    d = -(hull.equations[:, :2] @ p + hull.equations[:, 2])
-    inside = float(np.min(d))
-    if inside >= 0.0:
-        return inside
-    # outside: the distance to the nearest edge segment
-    best = np.inf
-    v = pts[hull.vertices]
-    for i in range(len(v)):
-        a, b = v[i], v[(i + 1) % len(v)]
-        ab = b - a
-        s = np.clip((p - a) @ ab / max(ab @ ab, 1e-18), 0.0, 1.0)
-        best = min(best, float(np.linalg.norm(p - (a + s * ab))))
-    return -best
+    v = _hull(polygon)
+    a, b = v, np.roll(v, -1, axis=0)
+    ab = b - a
+    length = np.hypot(ab[:, 0], ab[:, 1])
+    # signed distance to each edge line (counter-clockwise: inside is on the left)
+    side = (ab[:, 0] * (p[1] - a[:, 1]) - ab[:, 1] * (p[0] - a[:, 0])) / length
+    if np.all(side >= 0.0):
+        return float(side.min())
+    s = np.clip(((p - a) * ab).sum(axis=1) / (length**2), 0.0, 1.0)
+    near = a + s[:, None] * ab
+    return -float(np.min(np.hypot(near[:, 0] - p[0], near[:, 1] - p[1])))
 
 
 def _closest_in_rectangle(point: np.ndarray, corners: np.ndarray) -> np.ndarray:
