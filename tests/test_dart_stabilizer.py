@@ -196,3 +196,27 @@ def test_sensitivity_settings_move_each_gain_or_turn_a_part_on():
     blend = dict(settings("certified"))
     assert "blend_gain" in blend and set(got) <= set(blend)
     assert [v for g, v in settings("certified") if g == "blend_gain"] == [0.01, 0.03]
+
+
+def test_one_gait_is_the_shortest_horizon_nominal_can_walk_and_r_satisfies_20_22_23():
+    """outcomes.one_gait: T_c 0.45 s is the shortest control horizon on the 0.05 s grid
+    with every nominal QP feasible undisturbed on the exact LIP (0.4 s is not), and its r
+    lies within Eq. (20) and above the exact (22)/(23) for the paper's Delta^max."""
+    from ismpc_edu.core.feasibility import restriction_slope_bounds
+    from ismpc_edu.dart.certification import r_min_split
+    from ismpc_edu.dart.outcomes import CONFIGS, one_gait
+    from ismpc_edu.sim.simulate import run_scenario
+
+    g = one_gait()
+    assert (g.control_horizon, g.delta, g.control_dt) == (0.45, 0.01, 0.01)
+    shorter = g.replace(control_horizon=0.4, preview_horizon=1.4)
+    assert run_scenario("none", "nominal", gait=g).summary()["infeasible_steps"] == 0
+    assert run_scenario("none", "nominal", gait=shorter).summary()["infeasible_steps"] > 500
+    for scenario in ("push", "ramps"):
+        rp = CONFIGS["one_gait"].robust(scenario, g)
+        r_max = g.zmp_box / (2 * g.control_horizon)
+        assert rp.r <= r_max
+        if scenario == "ramps":
+            assert restriction_slope_bounds(g, 0.28, 2, form="exact").r_min <= rp.r
+        else:  # the rate-limited w_m: jump 1 m/s^3 x 0.01 s
+            assert r_min_split(g, 0.08, 0.01) <= rp.r
