@@ -135,7 +135,8 @@ def test_foot_damping_moves_the_stance_feet():
         tilts = []
         while not loop.done:
             loop.step()
-            tilts.append(max(abs(loop.walker.foot_offsets[s].tilt).max() for s in "LR"))
+            fo = loop.walker.foot_offsets  # None: the feet are not moved (both gains 0)
+            tilts.append(0.0 if fo is None else max(abs(fo[s].tilt).max() for s in "LR"))
         return loop.result(), max(tilts)
 
     on, tilt_on = run(StabilizerGains(cop_admittance=2.0))

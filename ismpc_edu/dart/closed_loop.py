@@ -235,7 +235,9 @@ class DartClosedLoop:
         if opt.feedback == "estimate":
             self.stabilizer = Stabilizer(opt.stabilizer, controller.model, gait.eta, self.dt)
             self.stabilizer.reset(c0, (0.0, 0.0))
-            self.walker.foot_offsets = self.stabilizer.feet
+            g = opt.stabilizer
+            if g.cop_admittance > 0.0 or g.force_admittance > 0.0:  # the feet are moved
+                self.walker.foot_offsets = self.stabilizer.feet
         self._soles = {"L": self.walker.skel.getBodyNode("l_sole"),
                        "R": self.walker.skel.getBodyNode("r_sole")}
         self._cop_rng = np.random.default_rng(
