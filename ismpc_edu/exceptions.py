@@ -43,8 +43,10 @@ def check_range(
     unit : str
         Unit appended to the message.
     """
-    if isinstance(value, bool):
-        raise ParameterError(f"{name} must be a number, got {value!r}")
+    if isinstance(value, (bool, str, bytes)):
+        # a string is refused even when float() would read it: the caller's type is wrong
+        raise ParameterError(f"{name} must be a number, got {value!r} "
+                             f"({type(value).__name__})")
     try:
         v = float(value)
     except (TypeError, ValueError) as exc:

@@ -278,7 +278,17 @@ class DartClosedLoop:
 
         The controller is not told: only the sensors (and the observer) see the push.
         """
-        f = np.asarray(force_xyz_newton, dtype=float).reshape(-1)
+        if self.done:
+            raise ParameterError(f"apply_push: the loop is done (t = {self.t:g} s, "
+                                 f"{self.n_ticks} ticks run); a push now would never "
+                                 f"act: push before the last tick")
+        try:
+            if isinstance(force_xyz_newton, (str, bytes)):
+                raise TypeError
+            f = np.asarray(force_xyz_newton, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ParameterError(f"force_xyz_newton must be 3 finite numbers within "
+                                 f"[-200, 200] N, got {force_xyz_newton!r}") from None
         if f.shape != (3,) or not np.all(np.isfinite(f)) or np.max(np.abs(f)) > 200.0:
             raise ParameterError(f"force_xyz_newton must be 3 finite numbers within "
                                  f"[-200, 200] N, got {f.tolist()}")

@@ -29,12 +29,10 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import logging
-import os
 import threading
 import time
 import uuid
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -42,9 +40,13 @@ from typing import Any
 import pandas as pd
 
 from ..exceptions import ParameterError
-from .run import crashed_row, run_batch, run_one
+from .budget import cores
+from .cluster import QUIET, connect, local_cluster  # noqa: F401 - the engine's API
+from .lock import TableLock
+from .provenance import TableInfo, check_resume, describe_spec, fingerprint
+from .run import crashed_row, package_version, run_batch, run_one
 from .spec import RunConfig, SweepSpec
-from .store import ResultStore
+from .store import ResultStore, remove_stale_temporaries
 
 #: Non-empty once this process has run a warm-up run (lazy imports paid).
 _WARM: list[bool] = []
@@ -52,10 +54,7 @@ _WARM: list[bool] = []
 
 def default_workers() -> int:
     """Worker processes of the embedded LocalCluster: the cores this process may use."""
-    try:
-        return max(len(os.sched_getaffinity(0)), 1)
-    except AttributeError:  # not Linux
-        return max(os.cpu_count() or 1, 1)
+    return cores()
 
 
 # --------------------------------------------------------------------------- batching
@@ -185,57 +184,6 @@ def _dask_text_bar(futures: list, address: str) -> threading.Thread:
 # --------------------------------------------------------------------------- Dask
 
 
-@contextlib.contextmanager
-def connect(scheduler: Any = None, workers: int | None = None) -> Iterator[Any]:
-    """A :class:`distributed.Client`: to ``scheduler`` (an address or a Client), or to an
-    embedded LocalCluster of ``workers`` processes that is closed afterwards."""
-    from distributed import Client
-
-    if scheduler is not None and not isinstance(scheduler, str):
-        if isinstance(scheduler, Client):
-            yield scheduler
-            return
-        raise ParameterError(f"scheduler must be an address, 'serial' or a Client, "
-                             f"got {scheduler!r}")
-    if isinstance(scheduler, str):
-        if not scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
-            raise ParameterError(
-                f"scheduler must be an address like tcp://host:8786 or 'serial', "
-                f"got {scheduler!r}")
-        with Client(scheduler, set_as_default=False) as client:
-            yield client
-        return
-    n = workers or default_workers()
-    if n < 1 or n > 1024:
-        raise ParameterError(f"workers must be in [1, 1024], got {n!r}")
-    with local_cluster(n) as cluster, Client(cluster, set_as_default=False) as client:
-        yield client
-
-
-#: Dask settings of the embedded cluster: no statistical profiler in the workers (it
-#: samples every 10 ms under the GIL; only a dashboard shows it) and slower bookkeeping
-#: ticks (event-loop check 20 ms -> 200 ms, system monitor 0.5 s -> 2 s, the nanny's
-#: memory check 0.1 s -> 1 s): measured here, an idle 1-worker cluster then burns 0.3 s
-#: of CPU per 10 s instead of 1.0 s, CPU that a loaded machine takes from the runs.
-QUIET = {"distributed.worker.profile.enabled": False,
-         "distributed.admin.tick.interval": "200ms",
-         "distributed.admin.system-monitor.interval": "2s",
-         "distributed.worker.memory.monitor-interval": "1s"}
-
-
-def local_cluster(n_workers: int) -> Any:
-    """The embedded cluster: ``n_workers`` single-threaded worker processes, no dashboard
-    (the scheduler's HTTP server, for health and metrics, on a free port: never 8787),
-    with the :data:`QUIET` settings."""
-    import dask
-    from distributed import LocalCluster
-
-    with dask.config.set(QUIET):
-        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                            dashboard_address=":0", scheduler_kwargs={"dashboard": False},
-                            silence_logs=logging.ERROR)
-
-
 @dataclass
 class _Tally:
     total: int
@@ -296,9 +244,32 @@ def _run_dask(client: Any, todo: list[RunConfig], spec: SweepSpec, store: Result
     return len(batches), pilot
 
 
+def _open_store(spec: SweepSpec, runs: list[RunConfig], out: str | Path | None,
+                flush_every: float, force: bool, new: bool) -> ResultStore:
+    """The store of ``out`` (the caller holds its lock), checked against ``spec``
+    (:func:`~ismpc_edu.sweep.provenance.check_resume`), with this spec in its metadata."""
+    store = ResultStore(out, flush_every=flush_every)
+    hashes = {r.params_hash for r in runs}
+    if new:
+        store.reset()
+    elif store.path is not None:
+        remove_stale_temporaries(store.path)
+        check_resume(str(store.path), store.info, store.hashes(), store.versions(), spec,
+                     hashes, package_version(), force=force)
+    fp = fingerprint(spec)
+    mine = all(h in hashes for h in store.hashes())
+    specs = {} if mine or store.info is None else dict(store.info.specs)
+    if not mine and store.info is None:
+        specs["unrecorded"] = {"name": "rows written without a spec fingerprint"}
+    specs[fp] = describe_spec(spec)
+    store.info = TableInfo(specs=specs)
+    return store
+
+
 def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = None,
               workers: int | None = None, progress: Any = True,
-              flush_every: float = 1.0) -> pd.DataFrame:
+              flush_every: float = 1.0, force: bool = False, new: bool = False,
+              wait: float | None = 0.0) -> pd.DataFrame:
     """Run a sweep (see the module docstring); return its table, one row per run.
 
     Parameters
@@ -307,28 +278,59 @@ def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = N
         What to run.
     out : path or None
         Parquet file of the results: rows already in it are kept and their runs skipped
-        (resume); new rows are written as tasks finish. None: in memory only.
+        (resume); new rows are written as tasks finish. None: in memory only. The file
+        is locked while the sweep runs (:class:`~ismpc_edu.sweep.lock.TableLock`).
     scheduler : None, "serial", address or Client
         Where to run (see the module docstring).
     workers : int or None
-        Worker processes of the embedded LocalCluster (default: one per core).
+        Worker processes of the embedded LocalCluster (default: one per core; at most
+        :data:`~ismpc_edu.sweep.budget.WORKERS_PER_CORE` per core).
     progress : bool or progress object
         See the module docstring.
     flush_every : float
         Least time between two rewrites of ``out`` (s).
+    force : bool
+        Add this spec's runs to ``out`` even if it holds runs of another spec or rows of
+        another package version (:func:`~ismpc_edu.sweep.provenance.check_resume`).
+    new : bool
+        Start ``out`` anew: its rows are dropped (the old file is replaced at the first
+        write).
+    wait : float or None
+        Seconds to wait for another sweep writing ``out`` (0: refuse at once; None: no
+        limit).
 
     Returns
     -------
     pandas.DataFrame
         The rows of this spec's runs, in the spec's order; ``.attrs["sweep"]`` says how
         many runs there were, were skipped, ran, failed, the Dask tasks, the pilot runs
-        (run here to measure a LIP run's cost) and the wall time.
+        (run here to measure a LIP run's cost), the wall time and, if ``out`` could not
+        be written at the end, ``kept`` (the fallback file holding the rows) and
+        ``kept_message``.
+
+    Raises
+    ------
+    ParameterError
+        Before any run: a spec above :data:`~ismpc_edu.sweep.budget.MAX_RUNS` runs, an
+        ``out`` that is no sweep table or holds other runs (see ``force``), another
+        sweep writing ``out``, a scheduler that does not answer.
     """
     if not isinstance(spec, SweepSpec):
         raise ParameterError(f"spec must be a SweepSpec, got {type(spec).__name__}")
     runs = spec.runs()
-    store = ResultStore(out, flush_every=flush_every)
-    finished = store.finished()
+    if out is not None:
+        if Path(out).suffix != ".parquet":
+            raise ParameterError(f"out must end in .parquet, got {str(out)!r}")
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+    lock = TableLock(out, wait=wait) if out is not None else contextlib.nullcontext()
+    with lock:
+        store = _open_store(spec, runs, out, flush_every, force, new)
+        return _run_locked(spec, runs, store, scheduler, workers, progress)
+
+
+def _run_locked(spec: SweepSpec, runs: list[RunConfig], store: ResultStore, scheduler: Any,
+                workers: int | None, progress: Any) -> pd.DataFrame:
+    finished = store.finished(spec.metrics)
     # (a value given twice on an axis gives the same run twice: it runs once)
     todo = list({r.params_hash: r for r in runs if r.params_hash not in finished}.values())
     serial = scheduler == "serial"
@@ -358,4 +360,7 @@ def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = N
                             "ran": len(todo), "failed": failed, "tasks": tasks,
                             "pilot_runs": pilot, "wall_s": time.perf_counter() - t0,
                             "runs_per_task": ((len(todo) - pilot) / tasks) if tasks else None}
+    if store.kept is not None:
+        table.attrs["sweep"].update(kept=str(store.kept.path),
+                                    kept_message=store.kept.message())
     return table

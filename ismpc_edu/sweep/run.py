@@ -27,8 +27,10 @@ DART metrics
     ``seen_band_max``, ``w_band_max`` when the spec's metrics name them
     (:func:`seen_band_columns`). The ``certified`` preset runs with its own loop options
     (:func:`~ismpc_edu.certification.certified_dart_options`).
-``version``, ``worker``, ``elapsed_s``
-    ``ismpc_edu`` version; who ran it; wall time of the whole run (build + loop + summary).
+``metric_set``, ``version``, ``worker``, ``elapsed_s``
+    The metrics the run was asked for (``"*"``: all; else the names joined by commas:
+    resume runs a row again when a spec asks for a metric it lacks); ``ismpc_edu``
+    version; who ran it; wall time of the whole run (build + loop + summary).
 """
 
 from __future__ import annotations
@@ -158,7 +160,8 @@ def run_one(cfg: RunConfig, metrics: Sequence[str] | None = None) -> dict[str, A
         where = f" (at {tb[-1].name}, {os.path.basename(tb[-1].filename)}:{tb[-1].lineno})" \
             if tb else ""
         row.update(status="error", error=f"{type(exc).__name__}: {exc}{where}")
-    row.update(version=_VERSION, worker=worker_name(), elapsed_s=time.perf_counter() - t0)
+    row.update(metric_set="*" if metrics is None else ",".join(sorted(metrics)),
+               version=_VERSION, worker=worker_name(), elapsed_s=time.perf_counter() - t0)
     return row
 
 
@@ -174,5 +177,5 @@ def crashed_row(cfg: RunConfig, error: str) -> dict[str, Any]:
     row: dict[str, Any] = {"params_hash": cfg.params_hash, "status": "crashed",
                            "error": error}
     row.update(cfg.full_parameters())
-    row.update(version=_VERSION, worker=None, elapsed_s=None)
+    row.update(metric_set=None, version=_VERSION, worker=None, elapsed_s=None)
     return row
