@@ -2,8 +2,12 @@
 for plain data).
 
 Every value is checked before any work; a bad one is an error naming the option or the
---set name you gave, with its allowed range (exit code 2). "ismpc-edu SUBCOMMAND --help"
-lists the options with their defaults and units.
+--set name you gave, with its allowed range (exit code 2). Output files (--save, --figure,
+--html, --out) are checked to be writable before the run (exit code 2 naming the path);
+an existing output file is replaced and the command says so ("replaced FILE"); if
+writing fails after the run (a full disk), the result is written to a fallback file
+whose name is printed (exit code 1). "ismpc-edu SUBCOMMAND --help" lists the options with
+their defaults and units.
 """
 
 from __future__ import annotations
@@ -116,26 +120,28 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         else:
             res = run_dart_scenario(args.scenario, args.controller, **kw)
     say = _confirm(args.json)
+    out = _Outputs(say)
     if args.figure:
         from .viz.paper_figures import save_paper_figure
 
         other = "robust" if args.controller == "nominal" else "nominal"
         runs = {args.controller: res, other: run_dart_scenario(args.scenario, other, **kw)}
         loop_terrain = _dart_terrain(args.scenario, gait, args.seed, kw["scenario_options"])
-        save_paper_figure(args.figure, args.scenario, runs["nominal"], runs["robust"],
-                          terrain=loop_terrain)
-        say(f"wrote {args.figure}: Fig. {3 if args.scenario == 'push' else 4} from the DART "
+        path = out.write(args.figure, lambda p: save_paper_figure(
+            p, args.scenario, runs["nominal"], runs["robust"], terrain=loop_terrain))
+        say(f"wrote {path}: Fig. {3 if args.scenario == 'push' else 4} from the DART "
             f"runs, nominal and robust side by side")
     if args.html:
         from .viz.recording import write_html
 
-        write_html([res.extra["recording"]], args.html,
-                   title=f"{args.controller} IS-MPC, {args.scenario} (DART)")
-        say(f"wrote {args.html}: MeshCat page of the run "
-            f"({os.path.getsize(args.html) / 1e6:.1f} MB, open it in a browser)")
+        path = out.write(args.html, lambda p: write_html(
+            [res.extra["recording"]], p,
+            title=f"{args.controller} IS-MPC, {args.scenario} (DART)"))
+        say(f"wrote {path}: MeshCat page of the run "
+            f"({os.path.getsize(path) / 1e6:.1f} MB, open it in a browser)")
     if args.save:
-        _save_result(res, args.save)
-        say(f"wrote {args.save}: {res.t.size} samples (t = {res.t[0]:g} .. {res.t[-1]:g} s)"
+        path = out.write(args.save, lambda p: _save_result(res, str(p)))
+        say(f"wrote {path}: {res.t.size} samples (t = {res.t[0]:g} .. {res.t[-1]:g} s)"
             + (f" and {len(res.events)} infeasibility events" if args.save.endswith(".json")
                else ""))
     data = res.summary()
@@ -149,7 +155,32 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             print(f"  infeasible t={ev.t:.2f} {ev.axis}: {ev.reason}")
     _print(data, args.json, f"{args.controller} IS-MPC, scenario {args.scenario}, "
                             f"plant {args.plant}:")
-    return 0
+    return out.exit_code()
+
+
+class _Outputs:
+    """The output files of a command: each written atomically; an existing one replaced
+    and said so; one that cannot be written after the run kept in a fallback file
+    (:func:`ismpc_edu.sweep.safe_files.write_keeping`), said on stderr, exit code 1."""
+
+    def __init__(self, say) -> None:
+        self.say = say
+        self.failed: list[str] = []
+
+    def write(self, path: str, write) -> str:
+        from .sweep.safe_files import write_keeping
+
+        existed = os.path.exists(path)
+        done = write_keeping(path, write)
+        if done.kept_elsewhere:
+            self.failed.append(done.message())
+            print(f"ismpc-edu: error: {done.message()}", file=sys.stderr)
+        elif existed:
+            self.say(f"replaced {path}")
+        return str(done.path)
+
+    def exit_code(self) -> int:
+        return 1 if self.failed else 0
 
 
 def _dart_terrain(scenario: str, gait, seed: int, options):

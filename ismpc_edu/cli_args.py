@@ -79,10 +79,13 @@ def bounded_int(low: int, high: int) -> Callable[[str], int]:
 
 
 def output_file(*suffixes: str) -> Callable[[str], str]:
-    """An argparse ``type``: a path ending in one of ``suffixes`` whose directory exists
-    (checked before the run, not after it)."""
+    """An argparse ``type``: a path ending in one of ``suffixes`` that can be written: its
+    directory exists and a file can be created in it, and an existing file is writable
+    (checked before the run, not after it: :func:`ismpc_edu.sweep.safe_files.check_writable`)."""
 
     def parse(text: str) -> str:
+        from .sweep.safe_files import check_writable
+
         if not text.endswith(suffixes):
             raise OptionError(f"must end in {' or '.join(suffixes)}, got {text!r}")
         folder = os.path.dirname(os.path.abspath(text))
@@ -90,6 +93,10 @@ def output_file(*suffixes: str) -> Callable[[str], str]:
             raise OptionError(f"directory {folder!r} does not exist (file {text!r})")
         if os.path.isdir(text):
             raise OptionError(f"{text!r} is a directory")
+        try:
+            check_writable(text, "file")
+        except ParameterError as exc:
+            raise OptionError(str(exc)) from None
         return text
 
     parse.__name__ = "file name"

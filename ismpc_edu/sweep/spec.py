@@ -196,7 +196,8 @@ class SweepSpec:
         :class:`~ismpc_edu.scenarios.ScenarioOptions` field.
     metrics : list of str or None
         Keys of ``simulate --json`` (``SimulationResult.summary()``) to keep; None keeps
-        all of them.
+        all of them. An unknown name is refused, with the closest known ones
+        (:mod:`~ismpc_edu.sweep.metric_names`).
     name : str
         A label (shown by the CLI).
     batch_seconds : float
@@ -235,6 +236,9 @@ class SweepSpec:
             setattr(self, k, self.axes.pop(k))
         self._axes = self._collect_axes()
         self._check_each_value()
+        from .metric_names import check_metrics
+
+        check_metrics(self.metrics, self._axes["plant"])
         self._runs: list[RunConfig] | None = None
 
     # ------------------------------------------------------------------ construction
@@ -293,7 +297,7 @@ class SweepSpec:
 
     @property
     def n_runs(self) -> int:
-        return int(np.prod([len(v) for v in self._axes.values()]))
+        return math.prod(len(v) for v in self._axes.values())
 
     def _check_each_value(self) -> None:
         """Every value alone against the base: clear errors before any product."""
@@ -348,9 +352,14 @@ class SweepSpec:
         ------
         ParameterError
             If a combination of axis values is invalid (e.g. a preview horizon shorter
-            than the control horizon); the message names the run's axis values.
+            than the control horizon); the message names the run's axis values. For a
+            spec of more than :data:`~ismpc_edu.sweep.budget.MAX_RUNS` runs, before
+            expanding it.
         """
         if self._runs is None:
+            from .budget import check_size
+
+            check_size(self.n_runs)
             self._runs = list(self._iter_runs())
         return self._runs
 
