@@ -307,6 +307,7 @@ class BrowserBench:
         t_start = time.perf_counter()
         per_mode: dict[str, dict[str, Any]] = {}
         notes: dict[str, str] = {}
+        shots: Path | None = None
         with tempfile.TemporaryDirectory(prefix="ismpc-bench-") as tmp:
             root = Path(tmp) / "nb"
             root.mkdir()
@@ -328,8 +329,9 @@ class BrowserBench:
                             notes.update(self._measure(page, server, name, mode, slider_ms,
                                                        drag_ms))
                         except Exception as exc:  # noqa: BLE001 - reported, others run
-                            shot = (Path(tempfile.gettempdir())
-                                    / f"ismpc-bench-{name}-{mode}-failed.png")
+                            # a private folder (mkdtemp, 0700), kept: the note names it
+                            shots = shots or Path(tempfile.mkdtemp(prefix="ismpc-bench-shots-"))
+                            shot = shots / f"{name}-{mode}-failed.png"
                             with contextlib.suppress(Exception):
                                 page.screenshot(path=str(shot))
                             notes[f"{name} ({mode})"] = (

@@ -51,16 +51,25 @@ class Budget:
     work_s: float
 
     def minutes(self, workers: int) -> float:
-        """Estimated wall time on ``workers`` workers (min)."""
-        return self.work_s / max(min(workers, self.runs), 1) / 60.0
+        """Estimated wall time on ``workers`` local workers (min): no faster than one run
+        per core at a time."""
+        return self.work_s / max(min(workers, self.runs, cores()), 1) / 60.0
 
     def describe(self, workers: int | None) -> str:
         """``"N runs, about T min on W workers"`` (``workers=None``: of one worker's work,
         for a cluster whose size is not known yet)."""
         if workers is None:
-            return f"{self.runs} runs, about {self.minutes(1):.3g} min of one worker's work"
-        return (f"{self.runs} runs, about {self.minutes(workers):.3g} min on {workers} "
+            return f"{self.runs} runs, about {_duration(self.minutes(1))} of one worker's work"
+        return (f"{self.runs} runs, about {_duration(self.minutes(workers))} on {workers} "
                 f"worker{'s' if workers != 1 else ''}")
+
+
+def _duration(minutes: float) -> str:
+    if minutes < 1.0:
+        return f"{max(minutes * 60.0, 1.0):.0f} s"
+    if minutes < 120.0:
+        return f"{minutes:.0f} min"
+    return f"{minutes / 60.0:.1f} h"
 
 
 def estimate(spec: SweepSpec) -> Budget:

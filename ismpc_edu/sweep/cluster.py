@@ -29,7 +29,7 @@ from .budget import bounded_workers
 #: The interface every server of the embedded cluster binds.
 LOOPBACK = "127.0.0.1"
 #: Seconds to wait for a scheduler address to answer.
-CONNECT_TIMEOUT_S = 8.0
+CONNECT_TIMEOUT_S = 5.0
 #: Prefix of the embedded cluster's private folders (then the driver's pid).
 SCRATCH_PREFIX = "ismpc-edu-dask-"
 #: Address schemes a scheduler may be given with.

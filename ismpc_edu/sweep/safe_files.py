@@ -57,10 +57,40 @@ def check_writable(path: str | os.PathLike[str], what: str = "output file") -> P
     return p
 
 
+def _umask() -> int:
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _final_mode(p: Path) -> int:
+    """The mode the written file gets: the replaced file's, else what ``open`` would give
+    a new file (0666 less the umask; ``mkstemp`` itself creates 0600)."""
+    try:
+        st = os.stat(p, follow_symlinks=False)
+        if not os.path.islink(p):
+            return st.st_mode & 0o777
+    except OSError:
+        pass
+    return 0o666 & ~_umask()
+
+
 def _temporary(p: Path) -> tuple[int, Path]:
-    """A new temporary file beside ``p`` (hidden, random name, same suffix)."""
+    """A new temporary file beside ``p`` (hidden, random name, same suffix, the mode of
+    :func:`_final_mode`)."""
     fd, tmp = tempfile.mkstemp(dir=p.parent if str(p.parent) else ".",
                                prefix=f".{p.name}.", suffix=f".tmp{p.suffix}")
+    try:
+        os.fchmod(fd, _final_mode(p))
+    except OSError:
+        pass
     return fd, Path(tmp)
 
 
