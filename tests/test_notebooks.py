@@ -37,6 +37,30 @@ ALL = [f"{n}.ipynb" for n in COURSE] + [f"dashboards/{n}.ipynb" for n in DASHBOA
 TIMEOUT = 300
 
 
+#: ``git status`` of the repository before the first notebook of this session ran
+_STATUS: dict[str, str | None] = {}
+
+
+def _git_status() -> str | None:
+    """``git status --porcelain`` of the repository (None outside a git checkout)."""
+    import subprocess
+
+    try:
+        res = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain",
+                              "--untracked-files=all"], capture_output=True, text=True,
+                             timeout=60)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return res.stdout if res.returncode == 0 else None
+
+
+@pytest.fixture(scope="module")
+def status_before():
+    """The repository's status before the notebooks of this module execute."""
+    _STATUS.setdefault("before", _git_status())
+    return _STATUS["before"]
+
+
 def _read(path: Path):
     import nbformat
 
@@ -92,7 +116,7 @@ def test_course_notebook_has_an_exercise_with_a_check(name):
 
 @pytest.mark.notebooks
 @pytest.mark.parametrize("name", ALL)
-def test_notebook_executes(name, tmp_path):
+def test_notebook_executes(name, tmp_path, status_before):
     import nbformat
     from nbclient import NotebookClient
 
@@ -123,3 +147,11 @@ def test_notebook_executes(name, tmp_path):
     assert shown, f"{name}: no widget was displayed"
     nbformat.validate(nb)
     print(f"{name}: {elapsed:.1f} s")
+
+
+def test_executing_the_notebooks_leaves_git_status_as_it_was():
+    """After the notebooks above executed (in this session), no file of the repository
+    changed and none appeared: caches, figures and tables went elsewhere."""
+    if _STATUS.get("before") is None:
+        pytest.skip("no notebook executed in this session (or no git checkout)")
+    assert _git_status() == _STATUS["before"]
