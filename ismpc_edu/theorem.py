@@ -30,6 +30,7 @@ the margin itself is measured separately (:func:`margin_rounding`).
 from __future__ import annotations
 
 import math
+import os
 import time
 import warnings
 from collections.abc import Sequence
@@ -585,15 +586,24 @@ def cmd_theorem(args) -> int:
                             lookahead=args.lookahead)
     verdict = sweep_verdict(results)
     verdict["wall_s"] = time.perf_counter() - t0
-    if args.save:
-        with open(args.save, "w") as fh:
-            json.dump({"verdict": verdict, "cells": [c.as_row() for c in results]}, fh,
-                      indent=1, default=float)
+    code = 0
+    if args.save:  # atomic; replaced files said; kept in a fallback if the write fails
+        from .sweep.safe_files import write_keeping
+
+        doc = {"verdict": verdict, "cells": [c.as_row() for c in results]}
+        existed = os.path.exists(args.save)
+        done = write_keeping(args.save, lambda p: p.write_text(
+            json.dumps(doc, indent=1, default=float), encoding="utf-8"))
+        if done.kept_elsewhere:
+            print(f"ismpc-edu: error: {done.message()}", file=sys.stderr)
+            code = 1
+        elif existed:
+            print(f"ismpc-edu: replaced {args.save}", file=sys.stderr)
     if args.json:
         print(json.dumps(verdict, default=float))
-        return 0
+        return code
     print(file=sys.stderr)
     print("Props. 1-2 against the adversaries (MPC re-solved every delta):")
     for k, v in verdict.items():
         print(f"  {k}: {v:.3g}" if isinstance(v, float) else f"  {k}: {v}")
-    return 0
+    return code
