@@ -28,9 +28,9 @@ from ismpc_edu.sweep.store import ResultStore, read_info
 
 BIN = Path(sys.executable).parent
 
-SPEC_A = ('scenario = "push"\ncontroller = ["nominal", "robust"]\nduration = 2.0\n'
+SPEC_A = ('scenario = "push"\ncontroller = ["nominal", "robust"]\nduration = 5.0\n'
           'seed = [0, 1, 2, 3, 4]\n[axes]\npush_acceleration = [0.2, 0.4, 0.6, 0.8]\n'
-          'r = [0.01, 0.02]\n')  # 80 runs, a few seconds serially
+          'r = [0.01, 0.02]\n')  # 80 runs, several seconds serially
 SPEC_B = ('scenario = "push"\ncontroller = "robust"\nduration = 1.0\n'
           '[axes]\npush_acceleration = [0.3, 0.5]\n')  # 2 runs
 
@@ -58,7 +58,21 @@ def error_line(err: str) -> str:
 
 
 # --------------------------------------------------------------------------- writers
-def test_a_second_writer_is_refused_then_waits_and_loses_nothing(tmp_path):
+def test_a_second_writer_is_refused_at_once_naming_the_first(tmp_path):
+    (tmp_path / "b.toml").write_text(SPEC_B)
+    out = tmp_path / "shared.parquet"
+    with TableLock(out):  # this process is "the first sweep"
+        refused = subprocess.run(
+            [str(BIN / "ismpc-edu"), "sweep", str(tmp_path / "b.toml"), "--out", str(out),
+             "--scheduler", "serial", "--no-progress"],
+            capture_output=True, text=True, timeout=120)
+    assert refused.returncode == 2, refused
+    line = error_line(refused.stderr)
+    assert f"is being written by pid {os.getpid()}" in line and "--wait" in line
+    assert not out.exists()
+
+
+def test_two_concurrent_writers_lose_nothing(tmp_path):
     (tmp_path / "a.toml").write_text(SPEC_A)
     (tmp_path / "b.toml").write_text(SPEC_B)
     out = tmp_path / "shared.parquet"
@@ -72,14 +86,11 @@ def test_a_second_writer_is_refused_then_waits_and_loses_nothing(tmp_path):
         assert first.poll() is None, first.communicate()
         assert time.monotonic() < deadline
         time.sleep(0.05)
-    refused = subprocess.run(cmd + [str(tmp_path / "b.toml")], capture_output=True,
-                             text=True, timeout=120)
-    assert refused.returncode == 2, refused
-    assert "is being written by pid" in refused.stderr and "--wait" in refused.stderr
-    waited = subprocess.run(cmd + [str(tmp_path / "b.toml"), "--wait", "300", "--force"],
+    second = subprocess.run(cmd + [str(tmp_path / "b.toml"), "--wait", "300", "--force"],
                             capture_output=True, text=True, timeout=400)
     assert first.wait(timeout=300) == 0, first.communicate()
-    assert waited.returncode == 0, waited.stderr
+    assert second.returncode == 0, second.stderr
+    assert "waiting for pid" in second.stderr  # it did run while the first one wrote
     table = read_table(out)
     assert len(table) == 82 and table["params_hash"].is_unique  # both sweeps' rows
     assert (table["status"] == "ok").all()

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import sys
 import threading
 import time
 import uuid
@@ -322,7 +323,9 @@ def run_sweep(spec: SweepSpec, out: str | Path | None = None, scheduler: Any = N
         if Path(out).suffix != ".parquet":
             raise ParameterError(f"out must end in .parquet, got {str(out)!r}")
         Path(out).parent.mkdir(parents=True, exist_ok=True)
-    lock = TableLock(out, wait=wait) if out is not None else contextlib.nullcontext()
+    lock = TableLock(out, wait=wait, notify=lambda text: print(f"ismpc-edu: {text}",
+                                                               file=sys.stderr)) \
+        if out is not None else contextlib.nullcontext()
     with lock:
         store = _open_store(spec, runs, out, flush_every, force, new)
         return _run_locked(spec, runs, store, scheduler, workers, progress)

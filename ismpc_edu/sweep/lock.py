@@ -18,6 +18,7 @@ import contextlib
 import os
 import socket
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 
@@ -51,14 +52,18 @@ class TableLock:
         The Parquet table (need not exist yet; its folder must).
     wait : float or None
         Seconds to wait for another writer to finish (0: refuse at once; None: no limit).
+    notify : callable, optional
+        Called once with a line saying whom it waits for, when it starts waiting.
     """
 
-    def __init__(self, table: str | os.PathLike[str], wait: float | None = 0.0) -> None:
+    def __init__(self, table: str | os.PathLike[str], wait: float | None = 0.0,
+                 notify: Callable[[str], None] | None = None) -> None:
         if wait is not None and (isinstance(wait, bool) or not wait >= 0):
             raise ParameterError(f"wait must be None or a number of seconds >= 0, got {wait!r}")
         self.table = Path(table)
         self.path = lock_path(self.table)
         self.wait = wait
+        self.notify = notify
         self._fd: int | None = None
 
     def _open(self) -> int:
@@ -82,6 +87,7 @@ class TableLock:
         if fcntl is None:  # pragma: no cover
             return self
         deadline = None if self.wait is None else time.monotonic() + self.wait
+        told = False
         while True:
             fd = self._open()
             try:
@@ -94,6 +100,11 @@ class TableLock:
                         f"sweep table {str(self.table)!r} is being written by "
                         f"{self._holder()}{waited}; wait for it to finish (or pass --wait "
                         f"SECONDS), or choose another --out") from None
+                if self.notify is not None and not told:
+                    limit = "" if self.wait is None else f" (at most {self.wait:g} s)"
+                    self.notify(f"waiting for {self._holder()}, which is writing "
+                                f"{str(self.table)!r}{limit}")
+                    told = True
                 time.sleep(POLL_S)
                 continue
             try:
