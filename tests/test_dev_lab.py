@@ -38,6 +38,15 @@ def test_dev_lab_serves_the_notebooks():
         assert proc.poll() is None, proc.stdout.read().decode(errors="replace")[-2000:]
         assert names is not None, "JupyterLab did not answer within 90 s"
         assert "04_zmp_restriction.ipynb" in names and "dashboards" in names
+        import ipaddress
+
+        import psutil
+
+        tree = psutil.Process(proc.pid)
+        pids = {tree.pid} | {p.pid for p in tree.children(recursive=True)}
+        socks = [c.laddr for c in psutil.net_connections(kind="tcp")
+                 if c.status == psutil.CONN_LISTEN and c.pid in pids]
+        assert socks and all(ipaddress.ip_address(a.ip).is_loopback for a in socks), socks
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=30)
