@@ -40,3 +40,4 @@ def test_apply_push_refuses_a_string_force_and_a_finished_loop():
         loop.step()
     with pytest.raises(ParameterError, match="apply_push: the loop is done"):
         loop.apply_push((0.0, 1.0, 0.0), 0.1)
+

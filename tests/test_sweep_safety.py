@@ -143,6 +143,22 @@ def test_a_metric_added_later_is_computed_not_left_empty(tmp_path):
     assert third.attrs["sweep"]["ran"] == 0  # covered now
 
 
+@pytest.mark.dart
+def test_metric_names_are_exactly_the_keys_a_dart_run_reports():
+    """The DART-only list of :mod:`ismpc_edu.sweep.metric_names` against a real run: every
+    key of its row is accepted, and every listed name is in the row (none is stale)."""
+    from ismpc_edu.sweep import SweepSpec
+    from ismpc_edu.sweep.metric_names import DART_ONLY, known_metrics
+    from ismpc_edu.sweep.run import BAND_METRICS, _simulate, infeasibility_columns
+
+    (cfg,) = SweepSpec(plant="dart", scenario="push", duration=0.1).runs()
+    res = _simulate(cfg, want_band=True)
+    keys = set(res.summary()) | set(infeasibility_columns(
+        res.extra.get("infeasibility") or {"by_cause": {}})) | set(BAND_METRICS)
+    assert keys <= set(known_metrics(("dart",))), keys - set(known_metrics(("dart",)))
+    assert set(DART_ONLY) <= keys, set(DART_ONLY) - keys
+
+
 # --------------------------------------------------------------------------- tables
 def test_foreign_and_truncated_tables_are_one_line_errors(capsys, tmp_path):
     foreign = tmp_path / "foreign.parquet"
