@@ -11,6 +11,12 @@ already in the output table (resume), and runs the others:
   :class:`distributed.Client` / the address of a running ``LocalCluster``;
 * ``scheduler="serial"``: in this process, no Dask (the reference path; tiny sweeps).
 
+The embedded cluster listens on 127.0.0.1 only and keeps its scratch folders in a private
+temporary folder (:mod:`~ismpc_edu.sweep.cluster`). The output table is locked while the
+sweep runs (:mod:`~ismpc_edu.sweep.lock`: a second writer is refused, or waits with
+``wait``), and a table holding other specs' runs or rows of another package version is
+refused unless ``force`` (:mod:`~ismpc_edu.sweep.provenance`).
+
 Tasks: LIP runs are batched so that each task lasts about ``spec.batch_seconds`` (>= 0.5
 s by default: Dask's per-task overhead, about a millisecond, stays far below 1 %), from a
 cost per simulated second measured on the first runs; DART runs are one task each.
