@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import pytest
 
-from ismpc_edu.exceptions import ParameterError
-from ismpc_edu.params import GaitParams, RobustParams, preset
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.params import GaitParams, RobustParams, preset
 
 
 @pytest.mark.parametrize("cls, field, value", [
@@ -22,7 +22,7 @@ def test_a_number_given_as_a_string_is_refused_at_construction(cls, field, value
 
 
 def test_set_values_from_the_command_line_are_still_parsed():
-    from ismpc_edu.params import apply_overrides
+    from ismpc_edu.sim.overrides import apply_overrides
 
     gait, _ = apply_overrides(preset("paper"), RobustParams(), {"com_height": "0.3"})
     assert gait.com_height == 0.3

@@ -18,7 +18,7 @@ import urllib.request
 import psutil
 import pytest
 
-from ismpc_edu.browser_session import CHROMIUM
+from ismpc_edu.bench.browser_session import CHROMIUM
 
 
 def _listening() -> list[tuple[int, str, int]]:
@@ -80,7 +80,7 @@ def test_meshcat_server_is_loopback_only():
 
 @pytest.mark.parametrize("app", ["lab", "voila"])
 def test_jupyter_servers_and_kernels_are_loopback_only(app, tmp_path):
-    from ismpc_edu.browser_session import jupyter_server
+    from ismpc_edu.bench.browser_session import jupyter_server
 
     root = tmp_path / "root"
     root.mkdir()
@@ -102,7 +102,7 @@ def test_jupyter_servers_and_kernels_are_loopback_only(app, tmp_path):
 
 @pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"no chromium at {CHROMIUM}")
 def test_benchmark_browser_opens_no_port():
-    from ismpc_edu.browser_session import chromium
+    from ismpc_edu.bench.browser_session import chromium
 
     with chromium() as browser:
         page = browser.new_page()

@@ -33,7 +33,7 @@ def notebook_05_spec() -> SweepSpec:
 
 
 def committed() -> list[tuple[str, object]]:
-    from ismpc_edu.dart import maps
+    from ismpc_edu.sweep import dart_maps as maps
 
     return [
         ("notebooks/sweeps/05_robustness_map.parquet", notebook_05_spec),

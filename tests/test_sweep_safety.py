@@ -17,8 +17,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from ismpc_edu.cli import main
-from ismpc_edu.exceptions import ParameterError
+from ismpc_edu.cli.main import main
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.sweep import SweepSpec, read_table, run_sweep
 from ismpc_edu.sweep import spec as spec_module
 from ismpc_edu.sweep.budget import MAX_RUNS, WORKERS_PER_CORE, bounded_workers, cores

@@ -15,12 +15,17 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
-from ..exceptions import ParameterError
+from ismpc_edu.core.exceptions import ParameterError
 
-if TYPE_CHECKING:
-    from .spec import SweepSpec
+
+class HasAxes(Protocol):
+    """What :func:`estimate` reads of a :class:`~ismpc_edu.sweep.spec.SweepSpec` (the
+    spec module imports this one: no import back)."""
+
+    @property
+    def axis_values(self) -> dict[str, list[Any]]: ...
 
 #: Largest sweep that is expanded at all (an expanded run holds about a kilobyte).
 MAX_RUNS = 1_000_000
@@ -72,7 +77,7 @@ def _duration(minutes: float) -> str:
     return f"{minutes / 60.0:.1f} h"
 
 
-def estimate(spec: SweepSpec) -> Budget:
+def estimate(spec: HasAxes) -> Budget:
     """The spec's size from its axes, without expanding it."""
     values = spec.axis_values
     n = 1

@@ -19,11 +19,11 @@ from typing import Any
 
 import pandas as pd
 
-from .engine import run_sweep
-from .lock import TableLock
-from .provenance import fingerprint
-from .spec import SweepSpec
-from .store import ResultStore
+from ismpc_edu.sweep.engine import run_sweep
+from ismpc_edu.sweep.lock import TableLock
+from ismpc_edu.sweep.provenance import fingerprint
+from ismpc_edu.sweep.spec import SweepSpec
+from ismpc_edu.sweep.store import ResultStore
 
 #: Environment variable naming the folder of the notebooks' completed tables.
 CACHE_ENV = "ISMPC_EDU_CACHE"

@@ -23,8 +23,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ParameterError
-from .budget import bounded_workers
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.sweep.budget import bounded_workers
 
 #: The interface every server of the embedded cluster binds.
 LOOPBACK = "127.0.0.1"

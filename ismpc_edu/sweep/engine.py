@@ -27,7 +27,7 @@ functions are module functions, pickled by reference). A run that raises is a ro
 finish (:class:`~ismpc_edu.sweep.store.ResultStore`).
 
 Progress: Dask's text progress bar in a terminal (tqdm on the serial path), a
-:class:`~ismpc_edu.widgets.sweep_progress.SweepProgress` widget in a notebook, or any
+:class:`~ismpc_edu.sweep.progress.SweepProgress` widget in a notebook, or any
 object with ``start(total, skipped)``, ``update(done, failed)`` and ``close()``.
 """
 
@@ -46,14 +46,14 @@ from typing import Any
 
 import pandas as pd
 
-from ..exceptions import ParameterError
-from .budget import cores
-from .cluster import QUIET, connect, local_cluster  # noqa: F401 - the engine's API
-from .lock import TableLock
-from .provenance import TableInfo, check_resume, describe_spec, fingerprint
-from .run import crashed_row, package_version, run_batch, run_one
-from .spec import RunConfig, SweepSpec
-from .store import ResultStore, remove_stale_temporaries
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.sweep.budget import cores
+from ismpc_edu.sweep.cluster import QUIET, connect, local_cluster  # noqa: F401 - the API
+from ismpc_edu.sweep.lock import TableLock
+from ismpc_edu.sweep.provenance import TableInfo, check_resume, describe_spec, fingerprint
+from ismpc_edu.sweep.run import crashed_row, package_version, run_batch, run_one
+from ismpc_edu.sweep.spec import RunConfig, SweepSpec
+from ismpc_edu.sweep.store import ResultStore, remove_stale_temporaries
 
 #: Non-empty once this process has run a warm-up run (lazy imports paid).
 _WARM: list[bool] = []
@@ -160,7 +160,7 @@ def _make_progress(progress: Any, serial: bool) -> tuple[Any, bool]:
         return _NullProgress(), False
     if progress is True:
         if _in_notebook():
-            from ..widgets.sweep_progress import SweepProgress
+            from ismpc_edu.sweep.progress import SweepProgress
 
             bar = SweepProgress()
             bar.display()
@@ -212,7 +212,7 @@ def _run_dask(client: Any, todo: list[RunConfig], spec: SweepSpec, store: Result
         tally.count(rows)
         bar.update(tally.done, tally.failed)
 
-    from .workers import ImportPackage
+    from ismpc_edu.sweep.workers import ImportPackage
 
     client.register_plugin(ImportPackage(dart=any(r.plant == "dart" for r in todo)),
                            name=ImportPackage.name)

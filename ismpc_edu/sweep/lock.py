@@ -22,7 +22,7 @@ from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 
-from ..exceptions import ParameterError
+from ismpc_edu.core.exceptions import ParameterError
 
 try:
     import fcntl

@@ -1,7 +1,7 @@
 """The names a sweep spec may give in ``metrics``: the keys of ``simulate --json``.
 
 The LIP keys are read from the summary of a very short LIP run (so a key added to
-:meth:`~ismpc_edu.result.SimulationResult.summary` is known at once); the keys only a
+:meth:`~ismpc_edu.sim.result.SimulationResult.summary` is known at once); the keys only a
 DART run has are listed in :data:`DART_ONLY`. :func:`check_metrics` refuses an unknown
 name before any run, with the closest known names ("did you mean").
 """
@@ -12,7 +12,7 @@ import difflib
 from collections.abc import Iterable, Sequence
 from functools import lru_cache
 
-from ..exceptions import ParameterError
+from ismpc_edu.core.exceptions import ParameterError
 
 #: Keys of a DART run's summary beyond the LIP ones (the loop's record, the
 #: infeasibility digest as columns, and the band metrics a spec may ask for).
@@ -26,7 +26,7 @@ DART_ONLY = ("fell", "fall_time", "distance_m", "push_force_n", "push_point",
 @lru_cache(maxsize=1)
 def lip_metrics() -> tuple[str, ...]:
     """Keys of a LIP run's summary (from a 0.05 s run without disturbance)."""
-    from ..simulate import run_scenario
+    from ismpc_edu.sim.simulate import run_scenario
 
     return tuple(run_scenario("none", "robust", duration=0.05).summary())
 

@@ -25,10 +25,10 @@ from collections.abc import Collection, Iterable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from ..exceptions import ParameterError
+from ismpc_edu.core.exceptions import ParameterError
 
 if TYPE_CHECKING:
-    from .spec import SweepSpec
+    from ismpc_edu.sweep.spec import SweepSpec
 
 #: Key of the table's metadata in the Parquet schema.
 KEY = b"ismpc_edu.sweep"

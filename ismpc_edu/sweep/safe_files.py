@@ -2,7 +2,7 @@
 
 * :func:`check_writable` -- before any work: the folder exists and a file can be created
   in it, the path is no folder and, if it exists, may be written; else a
-  :class:`~ismpc_edu.exceptions.ParameterError` naming the path (exit code 2 in the CLI).
+  :class:`~ismpc_edu.core.exceptions.ParameterError` naming the path (exit code 2 in the CLI).
 * :func:`atomic_path` / :func:`atomic_file` -- the file is written to a temporary file
   created with :func:`tempfile.mkstemp` *in the destination folder* (a fresh random name,
   ``O_CREAT | O_EXCL``: a planted file or symlink of that name is never opened), then
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
-from ..exceptions import ParameterError
+from ismpc_edu.core.exceptions import ParameterError
 
 
 def check_writable(path: str | os.PathLike[str], what: str = "output file") -> Path:

@@ -34,9 +34,9 @@ from typing import Any
 
 import pandas as pd
 
-from ..exceptions import ParameterError
-from .provenance import KEY, TableInfo
-from .safe_files import Written, atomic_file, fallback_path
+from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.sweep.provenance import KEY, TableInfo
+from ismpc_edu.sweep.safe_files import Written, atomic_file, fallback_path
 
 #: Statuses that resume keeps (``crashed`` runs are retried).
 FINAL_STATUSES = ("ok", "error")
