@@ -24,6 +24,7 @@ from ismpc_edu.sweep import spec as spec_module
 from ismpc_edu.sweep.budget import MAX_RUNS, WORKERS_PER_CORE, bounded_workers, cores
 from ismpc_edu.sweep.cluster import remove_stale_scratch
 from ismpc_edu.sweep.lock import TableBusy, TableLock
+from ismpc_edu.sweep.run import package_version
 from ismpc_edu.sweep.store import ResultStore, read_info
 
 BIN = Path(sys.executable).parent
@@ -213,6 +214,7 @@ def test_rows_of_another_version_are_refused_unless_force(tmp_path):
     with pytest.raises(ParameterError, match="made by ismpc_edu 0.0.1"):
         run_sweep(small(), out=out, scheduler="serial", progress=False)
     run_sweep(small(), out=out, scheduler="serial", progress=False, force=True)
+    assert read_info(out).package_version == package_version()
 
 
 # --------------------------------------------------------------------------- size

@@ -269,7 +269,7 @@ def _open_store(spec: SweepSpec, runs: list[RunConfig], out: str | Path | None,
     if not mine and store.info is None:
         specs["unrecorded"] = {"name": "rows written without a spec fingerprint"}
     specs[fp] = describe_spec(spec)
-    store.info = TableInfo(specs=specs)
+    store.info = TableInfo(specs=specs, package_version=package_version())
     return store
 
 

@@ -2,9 +2,10 @@
 Parquet file's metadata, and the checks that keep one table from mixing sweeps.
 
 A table's metadata (key :data:`KEY` of the Parquet schema) holds :class:`TableInfo`: the
-format, and per spec fingerprint (:func:`fingerprint`: a hash of every field's values,
-without the name, metrics and batching) the spec's name and values. Every row also has
-the ``version`` column (the package version that ran it).
+format, the package version that last wrote it, and per spec fingerprint
+(:func:`fingerprint`: a hash of every field's values, without the name, metrics and
+batching) the spec's name and values. Every row also has the ``version`` column (the
+package version that ran it).
 
 :func:`check_resume` decides whether a sweep may add its runs to an existing table:
 
@@ -54,11 +55,13 @@ class TableInfo:
     """The metadata of a sweep table."""
 
     specs: dict[str, dict[str, Any]] = field(default_factory=dict)
+    #: the ismpc_edu version that last wrote the table (each row has its own ``version``)
+    package_version: str = ""
     format: int = FORMAT
 
     def to_bytes(self) -> bytes:
-        return json.dumps({"format": self.format, "specs": self.specs},
-                          default=str).encode()
+        return json.dumps({"format": self.format, "package_version": self.package_version,
+                           "specs": self.specs}, default=str).encode()
 
     @classmethod
     def from_bytes(cls, data: bytes | None) -> TableInfo | None:
@@ -66,7 +69,9 @@ class TableInfo:
             return None
         try:
             doc = json.loads(data)
-            return cls(specs=dict(doc.get("specs", {})), format=int(doc.get("format", 0)))
+            return cls(specs=dict(doc.get("specs", {})),
+                       package_version=str(doc.get("package_version", "")),
+                       format=int(doc.get("format", 0)))
         except (ValueError, TypeError, AttributeError):
             return None
 
