@@ -53,10 +53,12 @@ def test_committed_table_holds_every_run_of_its_notebook(path, make_spec):
     spec = make_spec()
     store = ResultStore(ROOT / path)
     wanted = {r.params_hash for r in spec.runs()}
-    missing = wanted - store.finished(spec.metrics)
-    assert not missing, (
-        f"{path} is stale: {len(missing)} of the {len(wanted)} runs its notebook asks for "
-        f"are not in it (the parameters' hashes changed?); regenerate it with "
+    absent = wanted - set(store.hashes())
+    lacking = (wanted - absent) - store.finished(spec.metrics)
+    assert not absent and not lacking, (
+        f"{path} is stale: of the {len(wanted)} runs its notebook asks for, {len(absent)} "
+        f"are not in it (the parameters' hashes changed) and {len(lacking)} lack a metric "
+        f"(a key added to the summary); regenerate it with "
         f"ismpc-edu sweep SPEC.toml --out {path} --new")
 
 

@@ -144,6 +144,22 @@ def test_a_metric_added_later_is_computed_not_left_empty(tmp_path):
     assert third.attrs["sweep"]["ran"] == 0  # covered now
 
 
+def test_rows_older_than_a_summary_key_are_run_again(tmp_path):
+    out = tmp_path / "all.parquet"
+    run_sweep(small(), out=out, scheduler="serial", progress=False)
+    store = ResultStore(out)
+    rows = store.frame()
+    assert rows["metric_set"].str.contains("zmp_outside_box_ticks").all()
+    # rows made before the summary had zmp_outside_box_ticks (the key and its column)
+    rows["metric_set"] = rows["metric_set"].str.replace("zmp_outside_box_ticks,", "")
+    older = ResultStore(tmp_path / "older.parquet")
+    older.add(rows.drop(columns=["zmp_outside_box_ticks"]).to_dict("records"))
+    older.flush()
+    again = run_sweep(small(), out=tmp_path / "older.parquet", scheduler="serial",
+                      progress=False)
+    assert again.attrs["sweep"]["ran"] == 4 and again["zmp_outside_box_ticks"].notna().all()
+
+
 @pytest.mark.dart
 def test_metric_names_are_exactly_the_keys_a_dart_run_reports():
     """The DART-only list of :mod:`ismpc_edu.sweep.metric_names` against a real run: every

@@ -28,9 +28,10 @@ DART metrics
     (:func:`seen_band_columns`). The ``certified`` preset runs with its own loop options
     (:func:`~ismpc_edu.dart.certification.certified_dart_options`).
 ``metric_set``, ``version``, ``worker``, ``elapsed_s``
-    The metrics the run was asked for (``"*"``: all; else the names joined by commas:
-    resume runs a row again when a spec asks for a metric it lacks); ``ismpc_edu``
-    version; who ran it; wall time of the whole run (build + loop + summary).
+    The metrics the row holds (summary keys joined by commas: every key of the summary
+    for a spec without ``metrics``; resume runs a row again when a spec asks for a
+    metric it lacks, or a key was added to the summary since); ``ismpc_edu`` version;
+    who ran it; wall time of the whole run (build + loop + summary).
 """
 
 from __future__ import annotations
@@ -148,6 +149,7 @@ def run_one(cfg: RunConfig, metrics: Sequence[str] | None = None) -> dict[str, A
     params = cfg.full_parameters()
     row: dict[str, Any] = {"params_hash": cfg.params_hash, "status": "ok", "error": None}
     row.update(params)
+    computed: Sequence[str] = metrics or ()
     try:
         want_band = cfg.plant == "dart" and metrics is not None and any(
             m in metrics for m in BAND_METRICS)
@@ -155,13 +157,14 @@ def run_one(cfg: RunConfig, metrics: Sequence[str] | None = None) -> dict[str, A
         summary = res.summary()
         summary.update(infeasibility_columns(res.extra.get("infeasibility")))
         row.update(metric_columns(summary, params, metrics))
+        computed = list(summary) if metrics is None else list(metrics)
     except Exception as exc:  # noqa: BLE001 - recorded in the row, the sweep goes on
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" (at {tb[-1].name}, {os.path.basename(tb[-1].filename)}:{tb[-1].lineno})" \
             if tb else ""
         row.update(status="error", error=f"{type(exc).__name__}: {exc}{where}")
-    row.update(metric_set="*" if metrics is None else ",".join(sorted(metrics)),
-               version=_VERSION, worker=worker_name(), elapsed_s=time.perf_counter() - t0)
+    row.update(metric_set=",".join(sorted(computed)), version=_VERSION,
+               worker=worker_name(), elapsed_s=time.perf_counter() - t0)
     return row
 
 

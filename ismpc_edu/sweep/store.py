@@ -9,11 +9,11 @@ unfinished run (finished rows are in the driver, and on disk at the next flush);
 driver loses at most the last ``flush_every`` seconds.
 
 Resume: :meth:`ResultStore.finished` gives the hashes of runs that need not run again
-(status ``ok`` or ``error``: an error is a property of the run) -- for a spec asking for
-metrics, only the ok rows computed with those metrics (the ``metric_set`` column; a row
-without it has the metrics that are columns of the table): a run whose row lacks a metric
-is run again. Runs recorded as ``crashed`` (their worker died) are run again, and their
-new row replaces the old one.
+(status ``ok`` or ``error``: an error is a property of the run) -- of the ok rows, only
+those holding every metric the spec asks for (all of the summary's keys when it names
+none; the ``metric_set`` column, or for an older row the table's columns): a run whose
+row lacks a metric is run again, never left empty. Runs recorded as ``crashed`` (their
+worker died) are run again, and their new row replaces the old one.
 
 Safety: the temporary file is created by :func:`tempfile.mkstemp` beside the table
 (:mod:`~ismpc_edu.sweep.safe_files`: random name, no symlink followed) and removed if the
@@ -101,16 +101,20 @@ def remove_stale_temporaries(path: str | Path) -> list[Path]:
 
 
 def covers(row: dict[str, Any], metrics: Sequence[str] | None, columns: Iterable[str]) -> bool:
-    """Whether a finished row has every one of ``metrics`` (None: all of them)."""
+    """Whether a finished row has every one of ``metrics`` (None: every key a run's
+    summary has now, :func:`~ismpc_edu.sweep.metric_names.lip_metrics`); an error row
+    always does (the error is the run's outcome)."""
     if row.get("status") == "error":
         return True
+    from ismpc_edu.sweep.metric_names import lip_metrics
+
+    wanted = set(lip_metrics() if metrics is None else metrics)
     have = row.get("metric_set")
-    if isinstance(have, str):
-        return have == "*" or (metrics is not None and set(metrics) <= set(have.split(",")))
-    if metrics is None:  # a row from before metric_set: made with what its table has
-        return True
+    if isinstance(have, str) and have != "*":
+        return wanted <= set(have.split(","))
+    # a row from before the metric set was recorded: what its table has columns for
     cols = set(columns)
-    return all(m in cols or f"applied_{m}" in cols for m in metrics)
+    return all(m in cols or f"applied_{m}" in cols for m in wanted)
 
 
 def _for_parquet(df: pd.DataFrame) -> pd.DataFrame:
