@@ -193,6 +193,9 @@ def test_foreign_and_truncated_tables_are_one_line_errors(capsys, tmp_path):
                            "r", "--metric", "feasible")
         assert code == 2 and words in error_line(err)
     assert foreign.read_bytes() == before
+    code, _, _ = cli(capsys, "sweep", str(spec), "--out", str(truncated), "--scheduler",
+                     "serial", "--new")  # asked for: the broken file is replaced
+    assert code == 0 and len(read_table(truncated)) == 2
 
 
 def test_another_specs_table_is_refused_unless_force_or_new(capsys, tmp_path):

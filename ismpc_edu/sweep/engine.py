@@ -255,9 +255,9 @@ def _open_store(spec: SweepSpec, runs: list[RunConfig], out: str | Path | None,
                 flush_every: float, force: bool, new: bool) -> ResultStore:
     """The store of ``out`` (the caller holds its lock), checked against ``spec``
     (:func:`~ismpc_edu.sweep.provenance.check_resume`), with this spec in its metadata."""
-    store = ResultStore(out, flush_every=flush_every)
+    store = ResultStore(out, flush_every=flush_every, read=not new)
     hashes = {r.params_hash for r in runs}
-    if new:
+    if new:  # the old file (even one that is no sweep table) is replaced at the first write
         store.reset()
     elif store.path is not None:
         remove_stale_temporaries(store.path)

@@ -137,9 +137,13 @@ class ResultStore:
     flush_every : float
         Least time between two rewrites of the file (s), raised to 10x the time the last
         rewrite took; 0 writes at every new row batch, however long it takes.
+    read : bool
+        Read the rows of an existing file (False: start empty; the file is replaced at
+        the first write).
     """
 
-    def __init__(self, path: str | Path | None = None, flush_every: float = 1.0) -> None:
+    def __init__(self, path: str | Path | None = None, flush_every: float = 1.0,
+                 read: bool = True) -> None:
         self.path = Path(path) if path is not None else None
         if self.path is not None and self.path.suffix != ".parquet":
             raise ParameterError(f"out must end in .parquet, got {str(self.path)!r}")
@@ -154,7 +158,7 @@ class ResultStore:
         #: where the rows went when the last write to ``path`` failed (else None)
         self.kept: Written | None = None
         self._warned = False
-        if self.path is not None and self.path.is_file():
+        if read and self.path is not None and self.path.is_file():
             old = read_table(self.path)
             self.info = read_info(self.path)
             self._columns = list(old.columns)
