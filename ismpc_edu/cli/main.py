@@ -16,6 +16,7 @@ import argparse
 import json
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -164,11 +165,12 @@ class _Outputs:
     and said so; one that cannot be written after the run kept in a fallback file
     (:func:`ismpc_edu.sweep.safe_files.write_keeping`), said on stderr, exit code 1."""
 
-    def __init__(self, say) -> None:
+    def __init__(self, say: Callable[[str], None]) -> None:
         self.say = say
         self.failed: list[str] = []
 
-    def write(self, path: str, write) -> str:
+    def write(self, path: str, write: Callable[[Path], None]) -> str:
+        """Write ``path`` with ``write(temporary_path)``; return the path written."""
         from ismpc_edu.sweep.safe_files import write_keeping
 
         existed = os.path.exists(path)
