@@ -36,6 +36,8 @@ def test_apply_push_refuses_a_string_force_and_a_finished_loop():
     with pytest.raises(ParameterError, match=r"force_xyz_newton must be 3 finite numbers.*"
                                              r"got '10'"):
         loop.apply_push("10", 0.1)
+    with pytest.raises(ParameterError, match="force_xyz_newton"):
+        loop.apply_push(("0", "4", "0"), 0.1)
     while not loop.done:
         loop.step()
     with pytest.raises(ParameterError, match="apply_push: the loop is done"):

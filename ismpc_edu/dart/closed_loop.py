@@ -278,7 +278,8 @@ class DartClosedLoop:
                                  f"{self.n_ticks} ticks run); a push now would never "
                                  f"act: push before the last tick")
         try:
-            if isinstance(force_xyz_newton, (str, bytes)):
+            raw = np.asarray(force_xyz_newton, dtype=object).reshape(-1)
+            if any(isinstance(x, (str, bytes)) for x in raw):  # numbers, not their text
                 raise TypeError
             f = np.asarray(force_xyz_newton, dtype=float).reshape(-1)
         except (TypeError, ValueError):
