@@ -85,3 +85,15 @@ def test_load_or_run_never_writes_the_committed_table(tmp_path, monkeypatch):
     again = load_or_run(wider, committed_path, scheduler="serial", progress=False)
     assert again.attrs["sweep"]["source"] == "cache" and len(again) == 2
     assert sorted(p.name for p in committed_path.parent.iterdir()) == ["map.parquet"]
+
+
+def test_an_unwritable_cache_runs_in_memory_with_a_warning(tmp_path, monkeypatch):
+    monkeypatch.delenv("ISMPC_EDU_TEST", raising=False)
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("ISMPC_EDU_CACHE", str(blocker / "cache"))
+    spec = SweepSpec(scenario="push", controller="robust", duration=1.0)
+    with pytest.warns(RuntimeWarning, match="sweep cache cannot be written"):
+        table = load_or_run(spec, tmp_path / "none.parquet", scheduler="serial",
+                            progress=False)
+    assert table.attrs["sweep"]["source"] == "run" and len(table) == 1

@@ -14,14 +14,17 @@ the same cache wait for each other (the table's lock) instead of losing rows.
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.sweep.engine import run_sweep
 from ismpc_edu.sweep.lock import TableLock
 from ismpc_edu.sweep.provenance import fingerprint
+from ismpc_edu.sweep.safe_files import check_writable
 from ismpc_edu.sweep.spec import SweepSpec
 from ismpc_edu.sweep.store import ResultStore
 
@@ -81,7 +84,8 @@ def load_or_run(spec: SweepSpec, cache_path: str | Path, test_spec: SweepSpec | 
     -------
     pandas.DataFrame
         One row per run of the spec used; ``.attrs["sweep"]["source"]`` is ``"cache"``
-        (every run was in the committed file or the user's cache), ``"cache+run"`` or
+        (every run was in the committed file or the user's cache), ``"cache+run"``,
+        ``"run"`` (the cache folder is not writable: run in memory, with a warning) or
         ``"test"``; ``["path"]`` is the file read.
     """
     if test_mode():
@@ -101,6 +105,16 @@ def load_or_run(spec: SweepSpec, cache_path: str | Path, test_spec: SweepSpec | 
                                     "source": "cache",
                                     "path": str(source.path or cache_path)}
             return table
+    try:
+        local.parent.mkdir(parents=True, exist_ok=True)
+        check_writable(local, "sweep cache")
+    except (OSError, ParameterError) as exc:
+        warnings.warn(f"the sweep cache cannot be written ({exc}); the runs are done in "
+                      f"memory and not kept (set {CACHE_ENV} to a writable folder)",
+                      RuntimeWarning, stacklevel=2)
+        table = run_sweep(spec, out=None, **kwargs)
+        table.attrs["sweep"].update(source="run", path=None)
+        return table
     _seed(local, committed, hashes)
     kwargs.setdefault("wait", None)
     table = run_sweep(spec, out=local, force=True, **kwargs)
