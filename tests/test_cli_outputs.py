@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 
 from ismpc_edu.cli.main import main
+from ismpc_edu.sim import safe_files
 from ismpc_edu.sim import simulate as simulate_module
-from ismpc_edu.sweep import safe_files
 
 
 @pytest.fixture

@@ -80,10 +80,10 @@ def bounded_int(low: int, high: int) -> Callable[[str], int]:
 def output_file(*suffixes: str) -> Callable[[str], str]:
     """An argparse ``type``: a path ending in one of ``suffixes`` that can be written: its
     directory exists and a file can be created in it, and an existing file is writable
-    (checked before the run, not after it: :func:`ismpc_edu.sweep.safe_files.check_writable`)."""
+    (checked before the run, not after it: :func:`ismpc_edu.sim.safe_files.check_writable`)."""
 
     def parse(text: str) -> str:
-        from ismpc_edu.sweep.safe_files import check_writable
+        from ismpc_edu.sim.safe_files import check_writable
 
         if not text.endswith(suffixes):
             raise OptionError(f"must end in {' or '.join(suffixes)}, got {text!r}")

@@ -163,7 +163,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 class _Outputs:
     """The output files of a command: each written atomically; an existing one replaced
     and said so; one that cannot be written after the run kept in a fallback file
-    (:func:`ismpc_edu.sweep.safe_files.write_keeping`), said on stderr, exit code 1."""
+    (:func:`ismpc_edu.sim.safe_files.write_keeping`), said on stderr, exit code 1."""
 
     def __init__(self, say: Callable[[str], None]) -> None:
         self.say = say
@@ -171,7 +171,7 @@ class _Outputs:
 
     def write(self, path: str, write: Callable[[Path], None]) -> str:
         """Write ``path`` with ``write(temporary_path)``; return the path written."""
-        from ismpc_edu.sweep.safe_files import write_keeping
+        from ismpc_edu.sim.safe_files import write_keeping
 
         existed = os.path.exists(path)
         done = write_keeping(path, write)

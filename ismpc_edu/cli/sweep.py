@@ -20,9 +20,9 @@ def _say(text: str) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    from ismpc_edu.sim.safe_files import check_writable
     from ismpc_edu.sweep.budget import bounded_workers, check_budget, estimate
     from ismpc_edu.sweep.engine import run_sweep
-    from ismpc_edu.sweep.safe_files import check_writable
     from ismpc_edu.sweep.spec import SweepSpec
 
     spec = SweepSpec.from_toml(args.spec)  # every value and metric name checked
@@ -70,9 +70,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_map(args: argparse.Namespace) -> int:
+    from ismpc_edu.sim.safe_files import write_keeping
     from ismpc_edu.sweep.maps import map_table, plot_map
     from ismpc_edu.sweep.provenance import check_single
-    from ismpc_edu.sweep.safe_files import write_keeping
     from ismpc_edu.sweep.store import read_info, read_table
 
     table = read_table(args.table)

@@ -11,13 +11,13 @@ import time
 from typing import Any
 
 from ismpc_edu.cli.args import bounded_float, bounded_int, output_file
+from ismpc_edu.sim.safe_files import write_keeping
 from ismpc_edu.studies.adversarial_study import (
     QUICK_CELLS,
     grid_cells,
     sweep_verdict,
     theorem_sweep,
 )
-from ismpc_edu.sweep.safe_files import write_keeping
 
 
 def add_parser(sub: Any) -> None:

@@ -4,5 +4,6 @@
 (the latency-tuned :meth:`ISMPC.step <ismpc_edu.core.ismpc.ISMPC.step>` the loop uses),
 ``result`` (:class:`SimulationResult`: series, events, metrics, ``.plot()``, export),
 ``scenarios`` (push, ramps, random), ``overrides`` (``--set`` names and the paper's
-symbols), ``plots`` (the figures), ``tables`` (plain HTML tables).
+symbols), ``plots`` (the figures), ``tables`` (plain HTML tables), ``safe_files`` (output
+files checked before the work, written atomically, kept in a fallback when a write fails).
 """

@@ -8,7 +8,6 @@ module                 concept
 :mod:`.store`          the Parquet table: incremental atomic writes, resume
 :mod:`.provenance`     the specs and version that wrote a table; resume / map checks
 :mod:`.lock`           one writer per table (:class:`TableLock` on ``--out``)
-:mod:`.safe_files`     output files: checked first, written atomically, kept on failure
 :mod:`.metric_names`   the metric names a spec may give (``simulate --json`` keys)
 :mod:`.budget`         a sweep's size before expansion; the workers' bound
 :mod:`.cluster`        the loopback-only LocalCluster, ``connect`` with a timeout

@@ -21,10 +21,10 @@ from typing import Any
 import pandas as pd
 
 from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.sim.safe_files import check_writable
 from ismpc_edu.sweep.engine import run_sweep
 from ismpc_edu.sweep.lock import TableLock
 from ismpc_edu.sweep.provenance import fingerprint
-from ismpc_edu.sweep.safe_files import check_writable
 from ismpc_edu.sweep.spec import SweepSpec
 from ismpc_edu.sweep.store import ResultStore
 

@@ -16,7 +16,7 @@ row lacks a metric is run again, never left empty. Runs recorded as ``crashed`` 
 worker died) are run again, and their new row replaces the old one.
 
 Safety: the temporary file is created by :func:`tempfile.mkstemp` beside the table
-(:mod:`~ismpc_edu.sweep.safe_files`: random name, no symlink followed) and removed if the
+(:mod:`~ismpc_edu.sim.safe_files`: random name, no symlink followed) and removed if the
 write fails. A write that fails during a sweep (a full disk) is said once and retried at
 the next flush, the rows staying in memory; if the last one fails, the rows are written
 to a fallback file (:attr:`ResultStore.kept`). A file that is no Parquet table, or no
@@ -35,8 +35,8 @@ from typing import Any
 import pandas as pd
 
 from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.sim.safe_files import Written, atomic_file, fallback_path
 from ismpc_edu.sweep.provenance import KEY, TableInfo
-from ismpc_edu.sweep.safe_files import Written, atomic_file, fallback_path
 
 #: Statuses that resume keeps (``crashed`` runs are retried).
 FINAL_STATUSES = ("ok", "error")
