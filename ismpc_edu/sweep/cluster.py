@@ -5,7 +5,8 @@
   server all bind ``127.0.0.1``: nothing of the cluster is reachable from the network),
   with its local directory (the workers' scratch folders) in a private temporary folder
   (``mkdtemp``, mode 0700) removed when the cluster closes; folders left by a killed
-  sweep are removed by the next one.
+  sweep are removed by the next one. A cluster meant to be reached from other machines
+  (workers elsewhere, a shared dashboard) is started by hand and given as an address.
 * :func:`connect`: a :class:`distributed.Client` on an embedded cluster, on a given
   address (answering in at most :data:`CONNECT_TIMEOUT_S` seconds, in one line, when
   nobody answers there), or the Client given.
