@@ -67,6 +67,9 @@ def test_zmp_distribution_and_polygon_distance():
     poly = np.vstack([left, right])
     assert polygon_distance((0.05, 0.0), poly) == pytest.approx(0.05)
     assert polygon_distance((0.12, 0.0), poly) == pytest.approx(-0.02)
+    for point in ((0.05, 0.07), (0.2, 0.3), (-0.01, 0.06)):  # one sole, corners in order
+        assert polygon_distance(point, left, hull=False) == pytest.approx(
+            polygon_distance(point, left), abs=1e-15)
 
 
 def test_gains_and_loop_sets_name_parameter_range_and_value():

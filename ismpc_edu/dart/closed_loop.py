@@ -441,7 +441,7 @@ class DartClosedLoop:
                    for s, on in zip(("L", "R"), loaded, strict=True) if on]
         if not corners:
             return np.nan
-        return polygon_distance(tick.zmp[:2], np.vstack(corners))
+        return polygon_distance(tick.zmp[:2], np.vstack(corners), hull=len(corners) > 1)
 
     def _damp_feet(self, tick) -> None:
         """Foot damping and force difference control from each sole's measured wrench."""

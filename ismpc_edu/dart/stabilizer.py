@@ -247,11 +247,12 @@ def _hull(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
-def polygon_distance(point, polygon: np.ndarray) -> float:
+def polygon_distance(point, polygon: np.ndarray, hull: bool = True) -> float:
     """Signed distance (m) of ``point`` (2,) to the boundary of the convex hull of
-    ``polygon`` (n, 2): positive inside, negative outside."""
+    ``polygon`` (n, 2): positive inside, negative outside.  ``hull=False``: ``polygon``
+    is already convex with its vertices counter-clockwise (one sole's corners)."""
     p = np.asarray(point, dtype=float)[:2]
-    v = _hull(polygon)
+    v = _hull(polygon) if hull else np.asarray(polygon, dtype=float)
     a, b = v, np.roll(v, -1, axis=0)
     ab = b - a
     length = np.hypot(ab[:, 0], ab[:, 1])
