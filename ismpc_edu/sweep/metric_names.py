@@ -20,7 +20,9 @@ DART_ONLY = ("fell", "fall_time", "distance_m", "push_force_n", "push_point",
              "total_mass_kg", "walking_height_m", "physics_dt", "collision_detector",
              "midrange_source", "feedback", "wholebody", "seed",
              "infeasible_onsets", "infeasible_outside_band", "infeasible_max_deficit_m",
-             "infeasible_causes", "seen_band_max", "w_band_max", "w_m_jump_max")
+             "infeasible_causes", "seen_band_max", "w_band_max", "w_m_jump_max",
+             "zmp_outside_polygon_ticks", "zmp_outside_polygon_max_m",
+             "zmp_at_polygon_edge_ticks", "zmp_polygon_margin_min_m")
 
 
 @lru_cache(maxsize=1)
