@@ -102,10 +102,27 @@ def test_jupyter_servers_and_kernels_are_loopback_only(app, tmp_path):
 
 @pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"no chromium at {CHROMIUM}")
 def test_benchmark_browser_opens_no_port():
+    """In a thread of its own: the session's browser fixture may already run Playwright's
+    sync API (and its event loop) in the main thread."""
+    import threading
+
     from ismpc_edu.bench.browser_session import chromium
 
-    with chromium() as browser:
-        page = browser.new_page()
-        page.set_content("<p>ok</p>")
-        _assert_loopback_only("chromium (bench --browser)", expect_some=False)
-        page.close()
+    failures: list[BaseException] = []
+
+    def body() -> None:
+        try:
+            with chromium() as browser:
+                page = browser.new_page()
+                page.set_content("<p>ok</p>")
+                _assert_loopback_only("chromium (bench --browser)", expect_some=False)
+                page.close()
+        except BaseException as exc:  # re-raised in the test's thread
+            failures.append(exc)
+
+    worker = threading.Thread(target=body)
+    worker.start()
+    worker.join(timeout=120)
+    assert not worker.is_alive(), "chromium did not close within 120 s"
+    if failures:
+        raise failures[0]
