@@ -260,6 +260,9 @@ class DartClosedLoop:
         self._force = np.zeros((n, 3))
         self._zmp_margin = np.full(n, np.nan)  # contact ZMP to the support polygon's edge
         self._zmp_desired = np.full((n, 2), np.nan)
+        # the QP's restricted ZMP bounds (18) on its last control sample, t_k + C delta
+        self._qp_end_lower = np.full((n, 2), np.nan)
+        self._qp_end_upper = np.full((n, 2), np.nan)
         ndof = self.walker.skel.getNumDofs()
         self._q = np.full((n, ndof), np.nan) if opt.record_joints else None
         self._dq = np.full((n, ndof), np.nan) if opt.record_joints else None
@@ -381,6 +384,8 @@ class DartClosedLoop:
         rec["zmp_ref"][k] = state[2]
         self._com_z[k] = com[2]
         self._feas[k] = out.feasible
+        self._qp_end_lower[k] = out.horizon.lower[-1]
+        self._qp_end_upper[k] = out.horizon.upper[-1]
         self._force[k] = force
         if self._q is not None:
             self._q[k] = self.walker.skel.getPositions()
@@ -577,6 +582,9 @@ class DartClosedLoop:
             **self._polygon_summary(last),
             "zmp_margin": self._zmp_margin[sl].copy(),
             "zmp_desired": self._zmp_desired[sl].copy(),
+            "qp_end_lower": self._qp_end_lower[sl].copy(),
+            "qp_end_upper": self._qp_end_upper[sl].copy(),
+            "qp_end_offset_s": self.gait.C * self.gait.delta,
             **self.extra,
         }
         if self._q is not None:
