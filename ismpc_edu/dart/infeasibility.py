@@ -56,8 +56,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ismpc_edu.core.feasibility import feasibility_region
-from ismpc_edu.core.qp import HorizonBuilder
+from ismpc_edu.core.qp import HorizonBuilder, stability_lhs_range
 
 __all__ = ["TERMS", "CAUSES", "InfeasibilityCause", "InfeasibilityReport", "diagnose",
            "margins", "seen_disturbance"]
@@ -177,14 +176,17 @@ def margins(builder: HorizonBuilder, t: float, states: np.ndarray, w_m: np.ndarr
     """Upper and lower margins (2 sides, 2 axes) of ``states`` (n, 3, 2) with mid-ranges
     ``w_m`` (n, 2) on the exact region (21) of the QP at ``t`` (one horizon for all)."""
     hz = builder.at(t)
-    eta = builder.mats.eta
-    out = np.empty((len(states), 2, 2))
-    for i, (s, w) in enumerate(zip(states, w_m, strict=True)):
-        reg = feasibility_region(builder, hz, s[2], w)
-        xu = s[0] + s[1] / eta
-        out[i, 0] = reg.upper - xu
-        out[i, 1] = xu - reg.lower
-    return out
+    mats = builder.mats
+    states = np.asarray(states, dtype=float)
+    z0 = states[:, 2]  # (n, 2)
+    # feasibility_region for every state at once (the same operations, elementwise)
+    b_min, b_max = stability_lhs_range(mats, z0, hz.lower, hz.upper)
+    shift = np.asarray(w_m, dtype=float) / mats.eta**2
+    tail = hz.tail
+    upper = z0 + (b_max + tail) / mats.gain - shift
+    lower = z0 + (b_min + tail) / mats.gain - shift
+    xu = states[:, 0] + states[:, 1] / mats.eta
+    return np.stack([upper - xu, xu - lower], axis=1)
 
 
 def _midrange(result, controller) -> np.ndarray:
@@ -192,12 +194,16 @@ def _midrange(result, controller) -> np.ndarray:
     return result.w_m if controller.use_midrange else np.zeros_like(result.w_m)
 
 
-def _stage_margins(result, builder: HorizonBuilder, k: int, wm: np.ndarray) -> np.ndarray:
+def _stage_margins(result, builder: HorizonBuilder, k: int, wm: np.ndarray,
+                   prev: np.ndarray | None = None) -> np.ndarray:
     """Margins (5 stages, 2 sides, 2 axes) at tick k: previous fed state (on the region of
-    k-1), model successor, carried state, fed state with w_m^{k-1}, fed state with w_m^k."""
+    k-1), model successor, carried state, fed state with w_m^{k-1}, fed state with w_m^k.
+
+    ``prev``, when given, is the first stage (the last stage of tick k-1)."""
     ex = result.extra
     fed = ex["mpc_state"]
-    prev = margins(builder, float(result.t[k - 1]), fed[k - 1:k], wm[k - 1:k])[0]
+    if prev is None:
+        prev = margins(builder, float(result.t[k - 1]), fed[k - 1:k], wm[k - 1:k])[0]
     st = np.stack([ex["model_next"][k - 1], ex["next_state"][k - 1], fed[k], fed[k]])
     ws = np.stack([wm[k - 1], wm[k - 1], wm[k - 1], wm[k]])
     return np.concatenate([prev[None], margins(builder, float(result.t[k]), st, ws)])
@@ -214,10 +220,16 @@ def diagnose(result, controller) -> InfeasibilityReport:
     wm = _midrange(result, controller)
     dm = float(controller.robust.delta_max) if controller.robust is not None else 0.0
     events = []
+    last_now: dict[int, np.ndarray] = {}  # tick -> margins of its fed state (its last stage)
     for k in np.flatnonzero(~feas.all(axis=1)):
-        now = margins(builder, float(result.t[k]), ex["mpc_state"][k:k + 1],
-                      wm[k:k + 1])[0]
-        stages = _stage_margins(result, builder, k, wm) if k > 0 else None
+        if k > 0:
+            stages = _stage_margins(result, builder, k, wm, last_now.pop(k - 1, None))
+            now = stages[-1]  # the fed state with w_m^k on the region of tick k
+        else:
+            stages = None
+            now = margins(builder, float(result.t[k]), ex["mpc_state"][k:k + 1],
+                          wm[k:k + 1])[0]
+        last_now[k] = now
         moved = bool(k > 0 and origin is not None
                      and np.any(origin[k] != origin[k - 1]))
         for j in np.flatnonzero(~feas[k]):
