@@ -68,7 +68,9 @@ if ok:
 # ## Fig. 3 from these DART runs
 #
 # Per controller: the ground plane (footstep ZMP boxes, ZMP and CoM; the red tick is the
-# push start) and the lateral CoM and ZMP against time with the unrestricted ZMP bounds.
+# push start), the lateral CoM and ZMP against time (the box (5), the QP's restricted
+# bounds at $t + T_c$, IS-MPC's own ZMP and the measured one; infeasible QPs ticked on the
+# time axis), and below them $w$, $\hat w$ and $w_m$.
 # `ismpc-edu simulate --plant dart --scenario push --figure fig3.png` writes the same
 # figure from the command line.
 
@@ -105,6 +107,11 @@ fig_map = plot_map(push_cases(push_table), x="push_force_n", y="case", metric="f
 pass_rates(push_table)
 
 # %% [markdown]
+# *History: the committed push map was made at commit 4957137 (2026-12-15), before issue
+# 18's stabilizer and `feedback="estimate"`; the sweep command above re-makes it.
+# Today's outcomes per seed: `docs/dart_outcomes.md`
+# (`python -m ismpc_edu.dart.outcomes --markdown docs/dart_outcomes.md`).*
+#
 # **What the full body shows** (the committed 162-run table): nominal IS-MPC walked 9 of
 # 81 runs, exactly the 0 N ones: it falls at every force from 1 N, at every onset and
 # point. Robust IS-MPC walked 67 of 81 (53 with the earlier LIP-only observer, see
@@ -145,7 +152,7 @@ fig_cert = plot_certification_map(other_band=("ramps band, blend 0.1", 0.92))
 # %% [markdown]
 # The map: for each $\delta$ the largest band any $r \le d/(2T_c)$ can absorb. The
 # star is the certified preset (its ramps band, measured x 1.2, 0.49 m/s², under the
-# 0.55 the setting tolerates). With the default blend 0.1 the loop injects up to
+# 0.55 the setting tolerates). With the earlier blend 0.1 the loop injects up to
 # 0.92 m/s² on the ramps: above every setting of the map (at most 0.61), so with that
 # loop no setting can be certified. Now the certified run in DART (shortened in CI):
 
@@ -163,6 +170,9 @@ if ok:
           cert_run.extra["infeasibility"])
 
 # %% [markdown]
+# *Measured at commit a1857dc (2026-12-15); today's: the `certified` rows of
+# `docs/dart_outcomes.md`.*
+#
 # Measured (10 s, `ismpc-edu simulate --plant dart --scenario push|ramps --controller
 # robust --preset certified --json`): **0 infeasible QPs** on the push and on the ramps
 # (both walk the 10 s, 18 steps); over seeds 0-2 (push) and the 5 course seeds (ramps)
@@ -215,6 +225,9 @@ print(run_rows(cert_seeds).to_string(index=False))
 outcome_counts(cert_seeds)
 
 # %% [markdown]
+# *History: made at commit 66d8da0 (2026-12-15), before issue 18; today's outcomes per
+# seed: `docs/dart_outcomes.md`.*
+#
 # **What the certified preset shows** (the committed tables, made at the commit in their
 # TOMLs' `[meta]`):
 #

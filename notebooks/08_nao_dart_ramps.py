@@ -62,8 +62,10 @@ if ok:
 # %% [markdown]
 # ## Fig. 4 from these DART runs
 #
-# Per controller: the terrain under the walk (top) and the sagittal CoM and ZMP in the
-# support-sole frame against time (bottom). `ismpc-edu simulate --plant dart --scenario
+# Per controller: the terrain of the whole course, one scale on both axes, with the
+# touch-downs and the CoM path (top); the sagittal CoM and ZMP as in Fig. 3 (middle);
+# $w$, $\hat w$, $w_m$ (bottom). The time plots are in the
+# support-sole frame. `ismpc-edu simulate --plant dart --scenario
 # ramps --figure fig4.png` writes the same figure.
 
 # %%
@@ -100,6 +102,10 @@ print(ramps_table[["controller", "seed", "fell", "fall_time", "steps_completed",
 pass_rates(ramps_table)
 
 # %% [markdown]
+# *History: the committed ramps map was made at commit 4957137 (2026-12-15), before
+# issue 18; this paragraph and the next two are that code's numbers. Today's outcomes
+# per seed: `docs/dart_outcomes.md`.*
+#
 # **What the full body shows** (the committed table): both controllers fall on all 5
 # courses, nominal at 2.9-3.4 s, robust at 3.4-4.5 s, on the first ramps. The paper
 # reports that nominal fails and robust walks; with a walker that does not read the
@@ -158,6 +164,9 @@ print(run_rows(cert_ramps).to_string(index=False))
 outcome_counts(cert_ramps)
 
 # %% [markdown]
+# *History: made at commit 66d8da0 (2026-12-15), before issue 18; today's outcomes per
+# seed: `docs/dart_outcomes.md`.*
+#
 # **What the certified preset shows** (the committed 20-run table, made at the commit in
 # its TOML's `[meta]`): **robust IS-MPC walks all 10 courses** the 10 s (18 steps,
 # 0.70 m) **with 0 infeasible QPs**, the 5 in-sample seeds and the 5 held-out ones alike.
