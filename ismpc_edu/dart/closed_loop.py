@@ -584,7 +584,6 @@ class DartClosedLoop:
             "zmp_desired": self._zmp_desired[sl].copy(),
             "qp_end_lower": self._qp_end_lower[sl].copy(),
             "qp_end_upper": self._qp_end_upper[sl].copy(),
-            "qp_end_offset_s": self.gait.C * self.gait.delta,
             **self.extra,
         }
         if self._q is not None:

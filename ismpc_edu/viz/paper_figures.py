@@ -87,7 +87,7 @@ def restricted_bounds(res: SimulationResult) -> tuple[np.ndarray, np.ndarray, np
     if "qp_end_lower" not in e:
         empty = np.zeros((0, 2))
         return np.zeros(0), empty, empty
-    return res.t + float(e["qp_end_offset_s"]), e["qp_end_lower"], e["qp_end_upper"]
+    return res.t + res.gait.C * res.gait.delta, e["qp_end_lower"], e["qp_end_upper"]
 
 
 def _infeasible_ticks(res: SimulationResult) -> np.ndarray:
