@@ -51,7 +51,8 @@ def test_widened_box_is_named_as_the_mistake():
 
 def test_empty_time_d_over_r_is_named():
     res = ms.check_step("restricted_zmp", "empty_time", lambda r, d: d / r)
-    assert not res.ok and "d / (2 r)" in res.message
+    assert not res.ok and "twice too late" in res.message
+    assert "d / (2 r)" not in res.message  # the diagnosis, not the answer
 
 
 def test_r_interval_with_prop2_gamma_is_named():
@@ -71,8 +72,33 @@ def test_choose_r_printed_bound_loses_feasibility_in_closed_loop():
                         lambda gait, d: restriction_slope_bounds(gait, d, 1).r_min)
     assert not res.ok
     assert res.details["lost_feasibility"] > 0
-    assert res.details["r"] < restriction_slope_bounds(g, dm, 1, form="exact").r_min
-    assert "below the exact bound" in res.message
+    exact = restriction_slope_bounds(g, dm, 1, form="exact").r_min
+    assert res.details["r"] < exact
+    assert "too small for this QP" in res.message
+    # the answer is not given away: neither the exact bound nor its call
+    assert f"{exact:.4f}" not in res.message and f"{exact:.3f}" not in res.message
+    assert "r_min_exact" not in res.details and "form=" not in res.message
+
+
+#: what the solutions' docstrings and the old hints said: the answers themselves
+ANSWER_TEXT = ("d / (2 r)", "d / (2.0 * r)", "e^{eta delta} / eta^2", "a b / (a a)",
+               "exact-form", "form='exact'", 'form="exact"', "0.0904")
+
+
+def test_feedback_never_prints_the_answer():
+    """Every known-mistake diagnosis and every hint leaves the answer to the student."""
+    import ast
+    import inspect
+
+    texts = [h for ex in ms.EXERCISES.values() for st in ex.steps for h in st.hints]
+    tree = ast.parse(inspect.getsource(ms))
+    for node in ast.walk(tree):  # the messages of every mistakes=[(message, f), ...]
+        if isinstance(node, ast.keyword) and node.arg == "mistakes":
+            texts += [ast.literal_eval(t.elts[0]) for t in node.value.elts]
+    assert len(texts) > 25
+    for text in texts:
+        for answer in ANSWER_TEXT:
+            assert answer not in text, f"{answer!r} given away in {text!r}"
 
 
 def test_choose_r_above_r_max_violates_17():
@@ -142,6 +168,13 @@ def test_nbgrader_student_version_and_grading(tmp_path, capsys):
     for exercise, step in STEPS:
         body = _solution_code(exercise, step).splitlines()[-1].strip()
         assert body not in text, f"solution of {step} leaked into the student version"
+    # nor the solutions' docstrings and comments (they state the formulas)
+    release = "".join(p.read_text() for p in student_nb.parent.rglob("*") if p.is_file())
+    for answer in ANSWER_TEXT:
+        assert answer not in release, f"{answer!r} leaked into the student release"
+    # the check: the instructor's source notebook does carry them (the test can fail)
+    source = (tmp_path / "course" / "source").rglob("*.ipynb")
+    assert "raise NotImplementedError()" not in "".join(p.read_text() for p in source)
     total = sum(e.points for e in ms.EXERCISES.values())
 
     correct = _fill(nbformat.read(student_nb, as_version=4),

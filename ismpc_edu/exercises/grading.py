@@ -60,10 +60,50 @@ def _meta(grade_id: str, *, solution: bool = False, grade: bool = False, locked:
 
 
 def solution_source(exercise_key: str, step_key: str) -> str:
-    """The solution function of a step, as written in ``multistep_solutions``."""
+    """The solution function of a step, as written in ``multistep_solutions``, with its
+    docstring and comments left out (they state the answer, and nbgrader only clears the
+    part between the solution markers): the task above the cell says what to write."""
     from .multistep_solutions import SOLUTIONS
 
-    return inspect.getsource(SOLUTIONS[exercise_key][step_key]).strip()
+    return strip_answer_text(inspect.getsource(SOLUTIONS[exercise_key][step_key]))
+
+
+def strip_answer_text(source: str) -> str:
+    """``source`` (one function) without its docstring and without comment lines other
+    than nbgrader's ``### BEGIN/END SOLUTION`` markers.
+
+    Parameters
+    ----------
+    source : str
+        The source of a single ``def``.
+
+    Returns
+    -------
+    str
+        The function's source, stripped.
+    """
+    import ast
+
+    tree = ast.parse(source.strip() + "\n")
+    lines = source.strip().splitlines()
+    fn = tree.body[0]
+    drop: set[int] = set()
+    if (isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)) and fn.body
+            and isinstance(fn.body[0], ast.Expr) and isinstance(fn.body[0].value, ast.Constant)
+            and isinstance(fn.body[0].value.value, str)):
+        doc = fn.body[0]
+        drop.update(range(doc.lineno - 1, (doc.end_lineno or doc.lineno)))
+    kept = []
+    for i, line in enumerate(lines):
+        text = line.strip()
+        if i in drop:
+            continue
+        if text.startswith("#") and text not in ("### BEGIN SOLUTION", "### END SOLUTION"):
+            continue
+        if "  # " in line and not text.startswith("#"):
+            line = line[:line.index("  # ")].rstrip()
+        kept.append(line)
+    return "\n".join(kept)
 
 
 def build_source_notebook():

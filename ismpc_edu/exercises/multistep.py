@@ -131,9 +131,9 @@ def check_linear_restriction(student: Any) -> CheckResult:
     return _check_function(
         "linear restriction R(t), Eq. (19)", student, lambda r, tt: r * np.maximum(tt, 0.0),
         [(0.071, t), (0.02, 0.05 * np.arange(1, 21)), (0.0, t)],
-        mistakes=[("R(t) = r t: r is a slope in m/s, multiply (do not divide) by t",
+        mistakes=[("r is a slope in m/s: R must grow with t (yours falls as t grows)",
                    lambda r, tt: np.where(tt > 0, r / np.maximum(tt, 1e-300), 0.0)),
-                  ("R is in metres: r t, not r t in millimetres", lambda r, tt: 1e3 * r * tt)],
+                  ("R is in metres: yours is 1000 times too large", lambda r, tt: 1e3 * r * tt)],
         rtol=1e-9, atol=1e-12, unit=" m",
         ok_message="R(t) = r t: 0.071 m after 1 s with the paper's r, more than d/2 = 0.025 m")
 
@@ -178,9 +178,10 @@ def check_empty_time(student: Any) -> CheckResult:
     return _check_function(
         "when the restricted box empties, Eq. (17)", student, lambda r, d: d / (2 * r),
         [(0.071, 0.05), (0.025, 0.05), (0.1, 0.08)],
-        mistakes=[("both sides move in by R: the width d - 2R is zero at R = d/2, so "
-                   "t = d / (2 r), not d / r", lambda r, d: d / r),
-                  ("r is a slope (m/s): solve r t = d/2 for t", lambda r, d: r * d / 2)],
+        mistakes=[("both sides move in by R, so the width shrinks by 2R: yours empties the "
+                   "box when only one side has crossed it (twice too late)",
+                   lambda r, d: d / r),
+                  ("check the units: yours is in m²/s, a time is in s", lambda r, d: r * d / 2)],
         rtol=1e-6, unit=" s",
         ok_message="t = d / (2 r): 0.35 s with the paper's r = 0.071 and d = 0.05 m, shorter "
                    "than T_c = 1 s (why every robust QP of Sim. 1 is infeasible)")
@@ -204,9 +205,10 @@ def check_gamma_max(student: Any) -> CheckResult:
     return _check_function(
         "gamma^max of Prop. 1", student, ref, [(0.08, 5.4523, 0.05), (0.02, 6.14, 0.05),
                                                 (0.5, 3.0, 0.1)],
-        mistakes=[("that is Prop. 2's bound (constant mid-range), with e^{eta delta} - 1: "
-                   "Prop. 1 has e^{eta delta}", lambda dm, e, d: dm * (math.exp(e * d) - 1) / e**2),
-                  ("gamma is a length: Delta^max (m/s^2) divided by eta^2 (1/s^2), not eta",
+        mistakes=[("that is Prop. 2's bound (constant mid-range): Prop. 1's mid-range varies, "
+                   "its factor is not the one of Prop. 2",
+                   lambda dm, e, d: dm * (math.exp(e * d) - 1) / e**2),
+                  ("gamma is a length: check the units (yours is in m/s, not m)",
                    lambda dm, e, d: dm * math.exp(e * d) / e)],
         rtol=1e-6, unit=" m")
 
@@ -227,11 +229,11 @@ def check_r_interval(student: Any) -> CheckResult:
     return _check_function(
         "interval of r, Eqs. (22) and (20)", wrapped if callable(student) else student, ref,
         cases,
-        mistakes=[("r_max = d / (2 T_c): each side of the box loses R(T_c) = r T_c, so "
-                   "2 r T_c <= d", lambda g, dm, v: np.array(
+        mistakes=[("r_max: each side of the box loses R(T_c) = r T_c, the box twice that "
+                   "(yours is twice too large)", lambda g, dm, v: np.array(
                        [restriction_slope_bounds(g, dm, 1, v).r_min,
                         g.zmp_box / g.control_horizon])),
-                  ("r_min uses Prop. 2's gamma (e^{eta delta} - 1): Eq. (22) is Prop. 1's",
+                  ("r_min uses Prop. 2's gamma: Eq. (22) is Prop. 1's",
                    lambda g, dm, v: np.array([restriction_slope_bounds(g, dm, 2, v).r_min,
                                               g.zmp_box / (2 * g.control_horizon)]))],
         rtol=1e-6, unit=" m/s")
@@ -280,11 +282,17 @@ def check_choose_r(student: Any, seeds: tuple[int, ...] = (0, 1),
         return CheckResult(True, f"r = {r:.4f} m/s: no QP lost feasibility in {runs} "
                                  f"closed loops against worst-case and random members{extra}."
                                  f" {bounds}", name, details)
-    hint = (" Your r is below the exact bound: the printed (22) is not sufficient for the QP "
-            "as posed (notebook 05)." if r < exact.r_min else "")
+    # the diagnosis names the direction and where to read on, never the bound itself
+    hint = (" Your r is too small for this QP: the printed (22) treats the current ZMP as "
+            "free, in the QP it is a state (notebook 05 measures the difference)."
+            if r < exact.r_min else
+            " Your r is large enough for the class, but the smaller region (21) must still "
+            "hold the initial state.")
     return CheckResult(False, f"r = {r:.4f} m/s: feasibility was lost {lost} time(s) in "
                               f"{runs} closed loops ({infeasible} infeasible QPs).{hint} "
-                              f"{bounds}", name, details)
+                              f"r_max = {printed.r_max:.4f} m/s (20).", name,
+                       {"r": r, "lost_feasibility": lost, "infeasible_qps": infeasible,
+                        "runs": runs})
 
 
 # ------------------------------------------------------- exercise 3: Eq. (15) and the QP
@@ -377,9 +385,10 @@ def check_min_norm(student: Any) -> CheckResult:
     res = _check_function(
         "minimum-norm solution of the stability constraint", student, ref,
         [(a0, 0.4), (np.array([1.0, 0.5, 0.25]), -0.3)],
-        mistakes=[("divide by the squared norm a a, not the norm |a|",
+        mistakes=[("a u = b fails for your u by the factor |a|: check the normalisation",
                    lambda a, b: np.asarray(a) * b / float(np.linalg.norm(a))),
-                  ("u must be parallel to a (Lagrange: 2 u = lambda a), not constant",
+                  ("the minimum-norm u is not constant: Lagrange's condition says which "
+                   "direction it has",
                    lambda a, b: np.full(len(a), b / float(np.sum(a))))],
         rtol=1e-6, atol=1e-12, unit=" m/s")
     if not res.ok:
@@ -449,7 +458,9 @@ EXERCISES: dict[str, Exercise] = {e.key: e for e in (
                  "Prop. 1 (m), with `delta_max` in m/s², `eta` in 1/s, `delta` in s.",
                  "def gamma_max(delta_max, eta, delta):", 2.0,
                  ("It is the numerator term of (22) that carries Delta^max.",
-                  "Delta^max e^{eta delta} / eta^2."),
+                  "w changes by at most Delta^max per sample; over one sampling interval "
+                  "the unstable mode amplifies that by e^{eta delta}, and w is an "
+                  "acceleration: two factors 1/eta turn it into metres."),
                  check_gamma_max),
             Step("r_interval", "the interval of r: (22) and (20)",
                  "Write `r_interval(gait, delta_max, v_max)` returning `(r_min, r_max)` in "
@@ -471,9 +482,9 @@ EXERCISES: dict[str, Exercise] = {e.key: e for e in (
                  "bound may not be enough.)",
                  "def choose_r(gait, delta_max):", 3.0,
                  ("Start from your r_interval: a slope inside it satisfies (22) and (20).",
-                  "The printed (22) treats the current ZMP as free; in this QP it is a state. "
-                  "`ismpc_edu.feasibility.restriction_slope_bounds(gait, delta_max, 1, "
-                  "form='exact')` gives the bound for the QP as posed.",
+                  "The printed (22) treats the current ZMP as free; in this QP it is a state, "
+                  "and the bound for the QP as posed is larger. Notebook 05 computes both "
+                  "forms; `help(ismpc_edu.feasibility.restriction_slope_bounds)` says how.",
                   "A larger r shrinks the region (21): the first QP may then be infeasible "
                   "for the initial state, which Prop. 1 excludes by assumption."),
                  check_choose_r),

@@ -94,17 +94,37 @@ function render({ model, el }) {
     return window.devicePixelRatio || 1;
   }
 
+  // The figure fits the width it is given (the output area of JupyterLab with its file
+  // browser open, Voila, a phone): never wider than the model's width, scaled down to
+  // the element's width when that is less. The kernel renders the background for the
+  // shown size (pixel_ratio = screen ratio x scale, below), the lines are drawn scaled.
+  el.style.display = "block";
+  el.style.minWidth = "0";
+  el.style.width = "100%";
+  function shown() {
+    const w = model.get("width");
+    el.style.maxWidth = w + "px";
+    const avail = el.clientWidth;
+    return avail > 0 && avail < w ? avail : w;
+  }
+  let scale = 1;
+
   function size() {
-    // the backing store has the screen's device pixels; drawing is in CSS pixels
+    // the backing store has the screen's device pixels of the shown size; drawing is in
+    // the model's CSS pixels (the transform scales them to the shown size)
     const w = model.get("width"), h = model.get("height");
+    const cw = shown();
+    scale = cw / w;
+    const ch = Math.round(h * scale);
     const dpr = ratio();
-    if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
-      canvas.width = Math.round(w * dpr);
-      canvas.height = Math.round(h * dpr);
-      canvas.style.width = w + "px";
-      canvas.style.height = h + "px";
+    if (canvas.width !== Math.round(cw * dpr) || canvas.height !== Math.round(ch * dpr)) {
+      canvas.width = Math.round(cw * dpr);
+      canvas.height = Math.round(ch * dpr);
+      canvas.style.width = cw + "px";
+      canvas.style.height = ch + "px";
     }
-    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    canvas.dataset.scale = scale.toFixed(4);
+    ctx.setTransform(dpr * scale, 0, 0, dpr * scale, 0, 0);
     return [w, h];
   }
 
@@ -147,7 +167,8 @@ function render({ model, el }) {
     window.dispatchEvent(new Event("ismpc-figure-frame"));
     canvas.dataset.background = `${bgId}:${bg.width}x${bg.height}`;
     queueSnap();
-    if (ratio() !== asked) { watchRatio(); askRatio(); }
+    if (ratio() !== asked) watchRatio();
+    if (wanted() !== askedFor) askRatio();
   }
 
   async function update() {
@@ -175,24 +196,41 @@ function render({ model, el }) {
   // any ratio), asked again when the ratio changes (browser zoom, another screen: the
   // media query's event, and a check at each paint where no event comes, e.g. headless
   // chromium's device metrics override)
-  let asked = 0;
+  let asked = 0, askedFor = 0;
+  function wanted() {
+    // quantized, so that resizing a window asks for a few renders, not one per pixel
+    const v = Math.min(Math.max(ratio() * scale, 0.25), 2);
+    return Math.round(v * 20) / 20;
+  }
   function askRatio() {
     asked = ratio();
-    const want = Math.min(Math.max(ratio(), 1), 2);
-    if (model.get("pixel_ratio") !== want) model.send({ type: "pixel-ratio", value: want });
+    askedFor = wanted();
+    if (model.get("pixel_ratio") !== askedFor) {
+      model.send({ type: "pixel-ratio", value: askedFor });
+    }
   }
   let media = null;
   function onRatio() {
     watchRatio();
-    askRatio();
     paint();
+    askRatio();
   }
   function watchRatio() {
     if (media) media.removeEventListener("change", onRatio);
     media = window.matchMedia(`(resolution: ${ratio()}dppx)`);
     media.addEventListener("change", onRatio);
   }
-  const resized = new ResizeObserver(queueSnap);
+  let lastWidth = -1;
+  function onResize() {
+    queueSnap();
+    const cw = shown();
+    if (cw !== lastWidth) {
+      lastWidth = cw;
+      if (bg) paint();
+      else { size(); if (wanted() !== askedFor) askRatio(); }
+    }
+  }
+  const resized = new ResizeObserver(onResize);
   resized.observe(el);
   window.addEventListener("resize", queueSnap);
   window.addEventListener("scroll", queueSnap, { capture: true, passive: true });
@@ -201,6 +239,7 @@ function render({ model, el }) {
   // nothing drawn yet (a dashboard that draws on a button): ask the kernel for a frame
   if (model.get("frame") === 0) model.send({ type: "need-frame" });
   watchRatio();
+  size();
   askRatio();
   update();
   return () => {

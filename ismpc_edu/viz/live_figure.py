@@ -24,6 +24,10 @@ import traitlets
 
 _HERE = Path(__file__).parent
 
+#: smallest background resolution a view may ask for (a figure shown at a quarter of
+#: its width, a phone)
+MIN_PIXEL_RATIO = 0.25
+
 #: matplotlib markers the front end draws (others are drawn as circles)
 MARKERS = {".", "o", "|", "_", "+", "x", "s", "^", "v", "D"}
 
@@ -124,8 +128,9 @@ class LiveFigure(anywidget.AnyWidget):
     coords = traitlets.Bytes(b"").tag(sync=True)
     styles = traitlets.List([]).tag(sync=True)
     frame = traitlets.Int(0).tag(sync=True)
-    #: resolution of the background relative to ``width`` x ``height`` (a HiDPI view
-    #: asks for 2)
+    #: resolution of the background relative to ``width`` x ``height``: the view asks
+    #: for its screen's pixel ratio times the scale it shows the figure at (a HiDPI
+    #: screen: up to 2; a figure narrowed to its output area: below 1)
     pixel_ratio = traitlets.Float(1.0).tag(sync=True)
 
     def __init__(self, on_need_frame: Any = None, on_pixel_ratio: Any = None,
@@ -136,14 +141,15 @@ class LiveFigure(anywidget.AnyWidget):
         self.on_msg(self._handle)
 
     def _handle(self, _widget: Any, content: Any, _buffers: Any) -> None:
-        """A view found no frame yet (render one), or has a HiDPI screen (render the
-        background at its pixel ratio, at most 2)."""
+        """A view found no frame yet (render one), or shows the figure at another
+        resolution: a HiDPI screen, or a figure scaled down to fit a narrow output area
+        (render the background at that pixel ratio, from 0.25 to 2)."""
         if not isinstance(content, dict):
             return
         if content.get("type") == "need-frame" and self.frame == 0 and self._on_need_frame:
             self._on_need_frame()
         elif content.get("type") == "pixel-ratio" and self._on_pixel_ratio:
-            ratio = min(max(float(content.get("value", 1.0)), 1.0), 2.0)
+            ratio = min(max(float(content.get("value", 1.0)), MIN_PIXEL_RATIO), 2.0)
             if ratio != self.pixel_ratio:
                 self._on_pixel_ratio(ratio)
 

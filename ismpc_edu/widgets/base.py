@@ -250,7 +250,7 @@ class FigurePane:
                 fig.canvas.draw()  # animated artists are left out of the background
                 rgba = np.asarray(fig.canvas.buffer_rgba())
                 self._background = rgba.copy()
-                if live.pixel_ratio > 1:  # a HiDPI view: the same figure, more pixels
+                if live.pixel_ratio != 1:  # the same figure at the view's resolution
                     rgba = self._render_at(fig.dpi * live.pixel_ratio)
                 live.background = png_bytes(rgba)
                 live.background_id += 1
@@ -441,14 +441,25 @@ def dashboard_layout(controls: list[widgets.Widget], figure: widgets.Widget,
                      below: list[widgets.Widget] | None = None) -> widgets.Box:
     """Controls and status in a left column, the figure beside them (then ``below``).
 
-    Sized so that a dashboard with a figure of at most :data:`FIGURE_PX` fits a
-    1280 x 720 projector without horizontal scrolling (tests/test_browser_layout.py).
+    The figure's column takes the width left beside the controls (the live figure scales
+    itself down to it: JupyterLab at 1280 x 720 with its file browser open leaves about
+    520 px); when less than :data:`FIGURE_MIN_PX` is left (a phone) it wraps below the
+    controls and takes the full width. Nothing is clipped and nothing scrolls sideways
+    (tests/test_browser_layout.py, tests/test_browser_lab_layout.py).
     """
     left = widgets.VBox([*controls, *([status] if status is not None else [])],
                         layout=widgets.Layout(width=f"{CONTROLS_WIDTH}px",
                                               min_width=f"{CONTROLS_WIDTH}px"))
-    right = widgets.VBox([figure, *(below or [])])
-    return widgets.HBox([left, right], layout=widgets.Layout(align_items="flex-start"))
+    right = widgets.VBox([figure, *(below or [])],
+                         layout=widgets.Layout(flex=f"1 1 {FIGURE_MIN_PX}px", min_width="0",
+                                               max_width=f"{FIGURE_PX[0]}px",
+                                               overflow="visible"))
+    return widgets.HBox([left, right], layout=widgets.Layout(
+        align_items="flex-start", flex_flow="row wrap", width="100%"))
+
+
+#: narrowest figure column kept beside the controls (narrower: below them)
+FIGURE_MIN_PX = 440
 
 
 #: largest figure (pixels at :data:`DPI`) that fits beside the controls at 1280 x 720

@@ -177,7 +177,7 @@ class DartComparison(Dashboard):
         self.progress = widgets.IntProgress(value=0, min=0, max=200, description="DART",
                                             style={"description_width": "50px"})
         self.state = widgets.HTML(value="<b>DART</b>: press the button or move a slider")
-        self.bounds = widgets.HTML(layout=widgets.Layout(min_width="420px"))
+        self.bounds = widgets.HTML(layout=widgets.Layout(flex="1 1 300px", min_width="0"))
         self.log = widgets.Output(layout=widgets.Layout(max_height="80px", overflow="auto"))
         self.view3d = widgets.HTML(value="<i>3D view appears after a run</i>",
                                    layout=widgets.Layout(width="100%"))
@@ -195,10 +195,12 @@ class DartComparison(Dashboard):
         controls = [self.delta_max, self.r, self.kind] + ([self.w_m] if self.w_m else [])
         for c in (*controls, self.duration):
             c.observe(self._on_param, names="value")
+        wrap = widgets.Layout(flex_flow="row wrap", width="100%")
         self.widget = widgets.VBox([
-            widgets.HBox([widgets.VBox(controls + [self.duration]),
-                          widgets.VBox([self.bounds])]),
-            widgets.HBox([self.auto, self.run_button, self.progress, self.state]),
+            widgets.HBox([widgets.VBox(controls + [self.duration]), self.bounds],
+                         layout=wrap),
+            widgets.HBox([self.auto, self.run_button, self.progress, self.state],
+                         layout=wrap),
             self.log, self.view3d,
             self.pane.widget, self.status,
         ])

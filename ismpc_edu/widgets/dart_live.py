@@ -129,7 +129,7 @@ class DartLive:
     def __init__(self, mode: str = "both", gait: GaitParams | None = None,
                  robust: RobustParams | None = None, duration: float = 12.0,
                  speed: float = 1.0, scene_every: int = 5, plot_every: int = 15,
-                 height: int = 380) -> None:
+                 height: int = 280) -> None:
         from ..viz.meshcat_scene import MeshcatScene
 
         if mode not in MODES:
@@ -143,22 +143,27 @@ class DartLive:
         self.scene_every = max(int(scene_every), 1)
         self.plot_every = max(int(plot_every), 1)
         self.scene = MeshcatScene(backend="widget", height=height)
-        self.scene.widget.layout = widgets.Layout(width="620px", min_width="620px")
+        # the 3D view takes the width the status column leaves (JupyterLab at 1280 x 720
+        # with the file browser open: about 540 px); view, buttons and plots fit one
+        # 720 px screen (tests/test_browser_lab_layout.py)
+        self.scene.widget.layout = widgets.Layout(flex="1 1 400px", min_width="0")
         self.mode = widgets.ToggleButtons(options=list(MODES), value=mode,
                                           description="IS-MPC",
                                           style={"description_width": "60px"})
-        self.force = slider("push force [N]", 8.0, 0.0, 40.0, 0.5, ".1f", True, "330px")
+        self.force = slider("push force [N]", 8.0, 0.0, 40.0, 0.5, ".1f", True, "250px")
         self.push_duration = slider("push duration [s]", 0.3, 0.05, 2.0, 0.05, ".2f", True,
-                                     "330px")
+                                     "250px")
         self.speed = slider("speed [× real time]", float(speed), 0.1, 1.0, 0.05, ".2f", True,
-                            "330px")
+                            "270px")
+        small = widgets.Layout(width="80px")
         self.start_button = widgets.Button(description="walk", icon="play",
-                                           button_style="success")
-        self.stop_button = widgets.Button(description="stop", icon="stop")
+                                           button_style="success", layout=small)
+        self.stop_button = widgets.Button(description="stop", icon="stop", layout=small)
         self.push_buttons = {
             d: widgets.Button(description=f"push {d}", button_style="warning",
                               icon={"left": "arrow-left", "right": "arrow-right",
-                                    "forward": "arrow-up"}[d])
+                                    "forward": "arrow-up"}[d],
+                              layout=widgets.Layout(width="120px"))
             for d in DIRECTIONS}
         self.start_button.on_click(lambda _b: self.start())
         self.stop_button.on_click(lambda _b: self.stop())
@@ -166,7 +171,7 @@ class DartLive:
             b.on_click(lambda _b, d=d: self.push(d))
         self.speed.observe(lambda _c: self._reset_pace(), names="value")
         self.mode.observe(lambda _c: self._on_mode(), names="value")
-        self.status = widgets.HTML(layout=widgets.Layout(min_width="360px"))
+        self.status = widgets.HTML()
         self.events_html = widgets.HTML(layout=widgets.Layout(max_height="140px",
                                                               overflow="auto"))
         self.loops: dict[str, Any] = {}
@@ -179,18 +184,23 @@ class DartLive:
         self._fall_marked: dict[str, float] = {}
         self._build_figure()
         self.reset()
+        wrap = widgets.Layout(flex_flow="row wrap", width="100%")
         self.widget = widgets.VBox([
-            widgets.HBox([self.mode, self.start_button, self.stop_button, self.speed]),
-            widgets.HBox([*self.push_buttons.values(), self.force, self.push_duration]),
+            widgets.HBox([self.mode, self.start_button, self.stop_button, self.speed],
+                         layout=wrap),
+            widgets.HBox([*self.push_buttons.values(), self.force, self.push_duration],
+                         layout=wrap),
             widgets.HBox([self.scene.widget,
                           widgets.VBox([self.status, self.events_html],
-                                       layout=widgets.Layout(width="460px"))]),
+                                       layout=widgets.Layout(flex="0 1 290px",
+                                                             min_width="0"))],
+                         layout=wrap),
             self.pane.widget,
         ])
 
     # ------------------------------------------------------------------ building
     def _build_figure(self) -> None:
-        fig, axes = new_figure((13, 3.5), 1, 2)
+        fig, axes = new_figure((13, 3.2), 1, 2)
         self.fig, self.axes = fig, axes
         a, b = axes[0]
         a.set_title("(a) lateral CoM and ZMP (y), scrolling")
