@@ -78,6 +78,14 @@ def test_every_figure_fits_jupyterlab_with_the_file_browser(lab, browser, name):
     t0 = time.perf_counter()
     page = _open(browser, lab, name)
     sidebar = page.locator(".jp-FileBrowser").first.bounding_box()
+    # the student setup: no instructor tools, no news pop-up, each notebook listed once
+    menus = page.locator(".lm-MenuBar-itemLabel").all_inner_texts()
+    assert "Nbgrader" not in menus and "Run" in menus, menus
+    assert page.locator("button", has_text="Validate").count() == 0
+    assert page.get_by_text("Create Assignment").count() == 0
+    assert page.get_by_text("news", exact=False).count() == 0, "a news pop-up is shown"
+    listed = page.locator(".jp-DirListing-itemText").all_inner_texts()
+    assert f"{name}.ipynb" in listed and f"{name}.py" not in listed, listed
     run_all_cells(page, timeout_ms=600_000)
     page.wait_for_function(
         "(n) => Array.from(document.querySelectorAll('.ismpc-live-figure-canvas'))"

@@ -22,7 +22,7 @@ def test_dev_lab_serves_the_notebooks():
     port = free_port()
     proc = subprocess.Popen(
         [str(ROOT / "dev"), "lab", "--no-browser", f"--port={port}",
-         "--ServerApp.token=ismpc", "--ServerApp.open_browser=False"],
+         "--IdentityProvider.token=ismpc", "--ServerApp.open_browser=False"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         names = None
@@ -38,6 +38,13 @@ def test_dev_lab_serves_the_notebooks():
         assert proc.poll() is None, proc.stdout.read().decode(errors="replace")[-2000:]
         assert names is not None, "JupyterLab did not answer within 90 s"
         assert "04_zmp_restriction.ipynb" in names and "dashboards" in names
+        # what the students' file browser lists: the notebooks, not their jupytext pairs
+        assert not {n for n in names if n.endswith(".py")}, sorted(names)
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=30)
+    log = proc.stdout.read().decode(errors="replace")
+    # no warning from the way the course starts its tools (e.g. jupyter_server's
+    # "ServerApp.token config is deprecated", notebook_shim)
+    warnings = [ln for ln in log.splitlines() if "Warning" in ln or "[W " in ln]
+    assert not warnings, "\n".join(warnings)

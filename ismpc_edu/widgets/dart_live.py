@@ -147,14 +147,19 @@ class DartLive:
         # with the file browser open: about 540 px); view, buttons and plots fit one
         # 720 px screen (tests/test_browser_lab_layout.py)
         self.scene.widget.layout = widgets.Layout(flex="1 1 400px", min_width="0")
+        # two rows of controls that fit 848 px (JupyterLab's output area at 1280 px with
+        # the file browser open): the 3D view and the plots below them on one screen
         self.mode = widgets.ToggleButtons(options=list(MODES), value=mode,
                                           description="IS-MPC",
-                                          style={"description_width": "60px"})
-        self.force = slider("push force [N]", 8.0, 0.0, 40.0, 0.5, ".1f", True, "250px")
+                                          style={"description_width": "50px",
+                                                 "button_width": "76px"})
+        self.force = slider("push force [N]", 8.0, 0.0, 40.0, 0.5, ".1f", True, "236px")
         self.push_duration = slider("push duration [s]", 0.3, 0.05, 2.0, 0.05, ".2f", True,
-                                     "250px")
+                                     "236px")
         self.speed = slider("speed [× real time]", float(speed), 0.1, 1.0, 0.05, ".2f", True,
-                            "270px")
+                            "250px")
+        for sl in (self.force, self.push_duration):
+            sl.style.description_width = "92px"
         small = widgets.Layout(width="80px")
         self.start_button = widgets.Button(description="walk", icon="play",
                                            button_style="success", layout=small)
@@ -163,7 +168,7 @@ class DartLive:
             d: widgets.Button(description=f"push {d}", button_style="warning",
                               icon={"left": "arrow-left", "right": "arrow-right",
                                     "forward": "arrow-up"}[d],
-                              layout=widgets.Layout(width="120px"))
+                              layout=widgets.Layout(width="110px"))
             for d in DIRECTIONS}
         self.start_button.on_click(lambda _b: self.start())
         self.stop_button.on_click(lambda _b: self.stop())
