@@ -10,6 +10,9 @@ Everything here is plain library code (the notebooks only explain and call it):
 * :func:`infeasibility_sweep` -- Props. 1-2 put to the test: many runs over a grid of
   (Delta^max, r) with random and worst-case class members, counting infeasible QPs,
   classified as below / at / above the bound ``r_min`` of Eq. (22) or (23).
+* :func:`nominal_drift_time`, :func:`nominal_drift` -- why nominal IS-MPC falls under a
+  constant push, and how soon: the time to its first infeasible QP predicted from
+  Eq. (10), against the LIP closed loop (notebook 03, exercise 3.3).
 * :func:`checks_html`, :func:`rows_html` -- tables for the notebooks (the paper check
   itself is :mod:`ismpc_edu.paper_check`).
 """
@@ -481,3 +484,143 @@ def rows_html(rows: Sequence[dict[str, Any]], float_fmt: str = "{:.4g}") -> str:
                    for r in rows)
     return ("<table style='font-size:15px;border-collapse:collapse' border='1' "
             f"cellpadding='4'><tr>{head}</tr>{body}</table>")
+
+
+# ------------------------------------------------------------- nominal drift (nb 03)
+def nominal_drift_time(w: float, eta: float, zmp_box: float) -> float:
+    """Time (s) from the onset of a constant push ``w`` to nominal IS-MPC's first
+    infeasible QP, to first order, from Eq. (10).
+
+    Nominal IS-MPC (7) takes ``w = 0``: the ZMP it plans is the one of the unpushed walk,
+    and (10) with that ZMP moves ``x_u`` away from the unpushed run by
+    ``w / eta^2 (e^{eta t} - 1)``. The ZMP can follow at most across the whole box (its
+    width ``d``); once the deviation exceeds ``d`` no ZMP in the box bounds ``x_u`` and
+    the QP of (7) is infeasible: ``t = ln(1 + eta^2 d / w) / eta``.
+
+    Parameters
+    ----------
+    w : float
+        Constant push (m/s^2), > 0.
+    eta : float
+        ``sqrt(g / z_c)`` (1/s).
+    zmp_box : float
+        Width ``d`` of the ZMP box (m).
+
+    Returns
+    -------
+    float
+        The predicted time (s). It ignores how the controller re-plans while the push
+        builds up, which absorbs small pushes entirely (see :func:`nominal_drift`).
+    """
+    check_range("w", w, 1e-9, 50.0, unit="m/s^2")
+    return math.log(1.0 + eta**2 * zmp_box / w) / eta
+
+
+@dataclass(frozen=True)
+class DriftPoint:
+    """One push of :func:`nominal_drift`.
+
+    Attributes
+    ----------
+    w : float
+        The push (m/s^2).
+    predicted_s : float
+        :func:`nominal_drift_time` (s after the onset).
+    measured_s : float or None
+        First infeasible QP of nominal IS-MPC on the LIP (s after the onset); None when
+        every QP stayed feasible (the nominal robot walks on).
+    fell : bool
+        Whether the LIP run diverged.
+    """
+
+    w: float
+    predicted_s: float
+    measured_s: float | None
+    fell: bool
+
+    @property
+    def error(self) -> float | None:
+        """``predicted / measured - 1`` (None without a measurement)."""
+        return None if self.measured_s is None else self.predicted_s / self.measured_s - 1.0
+
+
+@dataclass(frozen=True)
+class NominalDrift:
+    """Nominal IS-MPC under constant pushes: prediction (10) against the LIP.
+
+    Attributes
+    ----------
+    gait : GaitParams
+    onset : float
+        Push onset (s).
+    points : tuple of DriftPoint
+        One per push, in the order given.
+    """
+
+    gait: GaitParams
+    onset: float
+    points: tuple[DriftPoint, ...]
+
+    @property
+    def threshold(self) -> tuple[float | None, float | None]:
+        """(largest push that stays feasible, smallest that does not) among the pushes."""
+        ok = [p.w for p in self.points if p.measured_s is None]
+        bad = [p.w for p in self.points if p.measured_s is not None]
+        return (max(ok) if ok else None, min(bad) if bad else None)
+
+    def rows(self) -> list[dict[str, Any]]:
+        """A short table: push, predicted and measured time, error, outcome."""
+        out = []
+        for p in self.points:
+            out.append({
+                "w [m/s²]": p.w,
+                "predicted (10) [s]": round(p.predicted_s, 3),
+                "LIP: first infeasible QP [s]": ("none" if p.measured_s is None
+                                                 else round(p.measured_s, 3)),
+                "error": "—" if p.error is None else f"{p.error:+.0%}",
+                "LIP outcome": "falls" if p.fell else "up at the end of the run",
+            })
+        return out
+
+
+#: pushes of :func:`nominal_drift` (m/s^2): around the threshold, up to the paper's
+DRIFT_PUSHES = (0.05, 0.06, 0.1, 0.2, 0.4, 0.71, 1.0)
+
+
+def nominal_drift(gait: GaitParams | None = None, pushes: Sequence[float] = DRIFT_PUSHES,
+                  onset: float = 2.5, duration: float = 6.0) -> NominalDrift:
+    """Run nominal IS-MPC on the LIP under each constant lateral push from ``onset`` on
+    and compare its first infeasible QP with :func:`nominal_drift_time`.
+
+    Parameters
+    ----------
+    gait : GaitParams, optional
+        Defaults to the paper's gait.
+    pushes : sequence of float
+        Lateral pushes w (m/s^2), each > 0.
+    onset, duration : float
+        Push onset and simulated time (s).
+
+    Returns
+    -------
+    NominalDrift
+    """
+    from .disturbances import ConstantPush
+
+    gait = gait or preset("paper")
+    check_range("onset", onset, 0.0, None, unit="s")
+    check_range("duration", duration, onset + gait.delta, 600.0, unit="s")
+    plan = FootstepPlan.generate(gait)
+    opts = LoopOptions(duration=duration, midrange_source="zero")
+    points = []
+    for w in pushes:
+        check_range("pushes", w, 1e-9, 50.0, unit="m/s^2")
+        res = simulate_lip(gait, ISMPC(gait, plan, None), ConstantPush(float(w), onset),
+                           opts, label=f"nominal, w = {w:g}")
+        summ = res.summary()
+        first = summ["first_infeasible_time"]
+        points.append(DriftPoint(float(w), nominal_drift_time(float(w), gait.eta,
+                                                              gait.zmp_box),
+                                 None if first is None else float(first) - onset,
+                                 res.diverged_at is not None))
+    return NominalDrift(gait, float(onset), tuple(points))

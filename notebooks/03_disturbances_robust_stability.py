@@ -27,9 +27,15 @@
 # \dot x_z^{k+i} + \frac{\eta}{1 - e^{-\eta\delta}}\Big(x_u^k - x_z^k +
 # \frac{w_m^k}{\eta^2}\Big). \tag{15}$$
 #
-# It moves the feasibility region by $-w_m/\eta^2$: under a constant push the CoM settles
-# at $x_c - x_z = -w_m/\eta^2$, **leaning against the disturbance** (*indirect
-# compensation*).
+# It moves the feasibility region by $-w_m/\eta^2$.
+#
+# **What leans, and what (15) changes.** Averaged over a stride, a gait that stays up has
+# no mean CoM acceleration, so (9) gives a mean $x_c - x_z = -w/\eta^2$ for *any* gait
+# under a constant push $w$: that lean against the disturbance is physics, not (15). What
+# (15) changes is *where in the box the ZMP sits*: knowing $w_m$, robust IS-MPC keeps the
+# ZMP centred and shifts the CoM away from the feet (*indirect compensation*); nominal
+# IS-MPC (7) does not know $w$ and lets the ZMP drift towards the edge of the box — where a
+# larger push leaves it no room (the section after the dashboard).
 
 # %%
 import os
@@ -58,9 +64,10 @@ print("a 0.71 m/s^2 step (the paper's push) with Delta^max = 0.08:",
 #
 # ## Dashboard: the class, and what (15) does with $w_m$
 #
-# (a) a class member (Fig. 1); (b) a lateral push $w_m$ from $t = 2.5$ s, with nominal
-# IS-MPC (7) (dashed) and with (15) (solid, no restriction); (c) $x_u$ against each
-# feasibility region; (d) the measured lean against $-w_m/\eta^2$.
+# (a) a class member (Fig. 1); (b) a lateral push $w$ from $t = 2.5$ s, with nominal
+# IS-MPC (7) (dashed) and with (15) (solid, no restriction; it is told $w_m = w$); (c)
+# $x_u$ against each feasibility region; (d) the measured mean $x_c - x_z$ against
+# $-w/\eta^2$. The status lists where each controller keeps the ZMP in the box.
 #
 # **Try:** tick *worst case* and raise $\Delta^{max}$; change the push; switch to the
 # observer estimate of $w_m$ (what Sect. IV uses).
@@ -68,14 +75,41 @@ print("a 0.71 m/s^2 step (the paper's push) with Delta^max = 0.08:",
 # %%
 from ismpc_edu.widgets.disturbance_dashboard import DisturbanceDashboard
 
-dist = DisturbanceDashboard(duration=4.5 if TEST_MODE else 6.0)
+dist = DisturbanceDashboard(duration=5.0 if TEST_MODE else 6.0)
 dist.widget
 
 # %%
+from ismpc_edu.widgets.disturbance_dashboard import offset_text
+
 s = dist.last
-print(f"nominal (7): internally stable = {s.nominal.summary()['internally_stable']}")
-print(f"robust (15): internally stable = {s.robust.summary()['internally_stable']}, lean "
-      f"{s.lean_robust * 1e3:+.1f} mm vs -w_m/eta^2 = {s.lean_theory * 1e3:+.1f} mm")
+print(f"nominal (7): internally stable = {s.nominal.summary()['internally_stable']}, "
+      f"mean x_c - x_z {offset_text(s.lean_nominal, s.nominal)}")
+print(f"robust (15): internally stable = {s.robust.summary()['internally_stable']}, "
+      f"mean x_c - x_z {offset_text(s.lean_robust, s.robust)} "
+      f"(-w/eta^2 = {s.lean_theory * 1e3:+.1f} mm)")
+
+# %% [markdown]
+# A push small enough for nominal IS-MPC to walk on shows the difference: the same lean,
+# the ZMP in another place.
+
+# %%
+with dist.hold():
+    dist.w_m.value = 0.05
+small = dist.last
+for name, run, lean, zmp in (("nominal (7)", small.nominal, small.lean_nominal,
+                              small.zmp_nominal),
+                             ("robust (15)", small.robust, small.lean_robust,
+                              small.zmp_robust)):
+    print(f"w = 0.05: {name}: mean x_c - x_z {offset_text(lean, run)}, "
+          f"ZMP from box centre {offset_text(zmp, run)}")
+print(f"-w/eta^2 = {small.lean_theory * 1e3:+.1f} mm; half the box d/2 = "
+      f"{gait.zmp_box / 2 * 1e3:.0f} mm")
+# the claims of the text above, checked on this run
+assert abs(small.lean_nominal - small.lean_theory) < 0.2e-3
+assert abs(small.lean_robust - small.lean_theory) < 0.2e-3
+assert abs(small.zmp_robust) < 2e-3 < 10e-3 < small.zmp_nominal
+with dist.hold():
+    dist.w_m.value = 0.71
 
 # %% [markdown]
 # ## Exercise 3.1 — the right-hand side of (15)
@@ -101,6 +135,52 @@ check_robust_rhs(robust_rhs)
 my_lean = ...  # metres
 
 check_lean(my_lean)
+
+# %% [markdown]
+# ## Why nominal IS-MPC falls, and how soon
+#
+# Nominal IS-MPC (7) plans as if $w = 0$. Keep the ZMP of the unpushed walk in (10): from
+# the onset of a constant push, $x_u$ moves away from the unpushed run by the solution of
+# $\dot e = \eta e + w/\eta$, $e(0) = 0$. The controller can move the ZMP after it, but
+# at most across the whole box, its width $d$: once $e$ exceeds $d$ no ZMP in the box keeps
+# $x_u$ bounded, and the QP of (7) is infeasible.
+#
+# ## Exercise 3.3 — the time to the first infeasible QP
+#
+# Solve for the time $t$ at which $e(t) = d$. Write `nominal_drift_time(w, eta, d)` (s;
+# $w$ in m/s², $\eta$ in 1/s, $d$ in m). The check compares it with the LIP closed loop.
+
+# %%
+from ismpc_edu.exercises import check_nominal_drift
+
+
+def nominal_drift_time(w, eta, d):
+    # YOUR CODE HERE
+    raise NotImplementedError
+
+
+check_nominal_drift(nominal_drift_time)
+
+# %% [markdown]
+# The library's prediction against nominal IS-MPC on the LIP (paper gait, push from
+# 2.5 s), for pushes from just below the threshold to above the paper's:
+
+# %%
+import pandas as pd
+
+from ismpc_edu.experiments import nominal_drift
+
+drift = nominal_drift(gait)
+print(pd.DataFrame(drift.rows()).to_string(index=False))
+ok, bad = drift.threshold
+print(f"nominal IS-MPC keeps every QP feasible at w = {ok:g}, not at {bad:g} m/s^2")
+
+# %% [markdown]
+# Well above the threshold the first-order time is close to the LIP's (the column
+# *error*): the push is too fast for the controller to do more than chase $x_u$. Near the
+# threshold it fails: there the controller re-plans while the deviation builds up and
+# absorbs most of the push by keeping the ZMP off-centre (the small push above) — until the
+# gait's own sway no longer fits in what is left of the box.
 
 # %% [markdown]
 # **Take-away.** (15) compensates the *known* part $w_m$; the unknown part $\Delta w$ can

@@ -17,6 +17,7 @@ SOLUTIONS = {
     "stability_rhs": sol.stability_rhs,
     "robust_rhs": sol.robust_rhs,
     "lean": sol.lean(),
+    "nominal_drift": sol.nominal_drift,
     "restriction_shrink": sol.restriction_shrink,
     "r_min": sol.r_min,
     "tolerable_delta_max": sol.tolerable_delta_max,
@@ -79,6 +80,9 @@ WRONG = [
     ("gamma_prop2", lambda dm, eta, d: dm * math.exp(eta * d) * (math.exp(eta * d) - 1) / eta**2,
      "printed in the proof"),
     ("push_force", lambda m, w: w / m, "F = m w"),
+    ("nominal_drift", lambda w, e, d: math.log(1 + e**2 * d / 2 / w) / e, "half"),
+    ("nominal_drift", lambda w, e, d: math.log(e**2 * d / w) / e, "t = 0"),
+    ("nominal_drift", lambda w, e, d: math.log(1 + e * d / w) / e, "units"),
     ("ramp_disturbance", lambda s, g: g * math.sin(math.radians(s)), "sign"),
     ("ramp_disturbance", lambda s, g: -g * math.sin(s), "degrees"),
     ("ramp_disturbance", lambda s, g: -g * math.tan(math.radians(s)), "tan"),
@@ -143,3 +147,25 @@ def test_implied_mass_accepts_a_rounded_answer_and_states_the_tolerance():
     res = checks.check_implied_mass(4.4)
     assert not res.ok
     assert "1 %" in res.message and "kg" in res.message
+
+
+def test_nominal_drift_prediction_against_the_lip():
+    """Eq. (10)'s first-order time to nominal's first infeasible QP is within 20 % of the
+    LIP closed loop for pushes well above the threshold, and the threshold lies between
+    0.05 (nominal walks on, every QP feasible) and 0.06 m/s^2."""
+    from ismpc_edu.experiments import nominal_drift
+
+    drift = nominal_drift()
+    assert drift.threshold == (0.05, 0.06)
+    by_w = {p.w: p for p in drift.points}
+    for w in (0.1, 0.2, 0.4, 0.71, 1.0):
+        assert by_w[w].measured_s is not None and abs(by_w[w].error) < 0.2, by_w[w]
+        assert by_w[w].fell
+    # stronger pushes fail sooner, in the prediction and on the LIP
+    strong = [by_w[w] for w in (0.1, 0.2, 0.4, 0.71, 1.0)]
+    assert all(a.measured_s > b.measured_s for a, b in zip(strong, strong[1:]))
+    assert all(a.predicted_s > b.predicted_s for a, b in zip(strong, strong[1:]))
+    # near the threshold the first-order model misses: the controller absorbs the push
+    assert by_w[0.06].measured_s > 2 * by_w[0.06].predicted_s
+    res = checks.check_nominal_drift(sol.nominal_drift)
+    assert res.ok and "LIP" in res.message

@@ -20,6 +20,7 @@ from .checks import (
     check_gamma_prop2,
     check_implied_mass,
     check_lean,
+    check_nominal_drift,
     check_push_force,
     check_r_min,
     check_ramp_disturbance,
@@ -33,7 +34,8 @@ from .theorem_exercise import check_r_min_by_bisection
 
 __all__ = [
     "ALL_CHECKS", "CheckResult", "check_divergent_component", "check_doubling_time", "check_eta",
-    "check_gamma_prop2", "check_implied_mass", "check_lean", "check_push_force", "check_r_min",
+    "check_gamma_prop2", "check_implied_mass", "check_lean", "check_nominal_drift",
+    "check_push_force", "check_r_min",
     "check_ramp_disturbance", "check_restriction_shrink", "check_robust_rhs",
     "check_stability_rhs", "check_tolerable_delta_max", "check_r_min_by_bisection", "Scoreboard",
 ]

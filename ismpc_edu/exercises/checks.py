@@ -281,6 +281,36 @@ def check_lean(student: Any, w: float = 0.71, com_height: float = 0.33,
                               "the disturbance")
 
 
+def check_nominal_drift(student: Any) -> CheckResult:
+    """Exercise 3.3: ``nominal_drift_time(w, eta, d)``, the time (s) from the onset of a
+    constant push ``w`` (m/s^2) to nominal IS-MPC's first infeasible QP, from Eq. (10)
+    (the ZMP of the unpushed walk kept, the deviation of ``x_u`` against the box width
+    ``d`` in m); on success, the prediction is compared with the LIP closed loop."""
+    from ..experiments import nominal_drift, nominal_drift_time
+
+    g = preset("paper")
+    res = _check_function(
+        "time to nominal's first infeasible QP, from Eq. (10)", student,
+        nominal_drift_time,
+        [(0.71, g.eta, g.zmp_box), (0.2, g.eta, g.zmp_box), (1.0, 6.14, 0.08)],
+        mistakes=[("the ZMP can follow x_u across the whole box, not half of it",
+                   lambda w, e, d: math.log(1 + e**2 * d / 2 / w) / e),
+                  ("at the onset the deviation of x_u is zero: check your solution of (10) "
+                   "at t = 0",
+                   lambda w, e, d: math.log(e**2 * d / w) / e),
+                  ("check the units: w / eta is a velocity, the deviation of x_u is a length",
+                   lambda w, e, d: math.log(1 + e * d / w) / e)],
+        rtol=1e-6, unit=" s")
+    if not res.ok:
+        return res
+    drift = nominal_drift(g, pushes=(0.2, 0.71))
+    said = "; ".join(f"w = {p.w:g}: predicted {p.predicted_s:.2f} s, LIP {p.measured_s:.2f} s"
+                     for p in drift.points if p.measured_s is not None)
+    return CheckResult(True, f"right. Against the LIP closed loop (paper gait, push from "
+                             f"{drift.onset:g} s): {said}.", res.exercise,
+                       {"points": [p.__dict__ for p in drift.points]})
+
+
 # ------------------------------------------------------------------------- notebook 04
 def _shrink(r: float, eta: float, tc: float) -> float:
     return r / eta * (1 - math.exp(-eta * tc) * (1 + eta * tc))
@@ -432,6 +462,7 @@ ALL_CHECKS: dict[str, Callable[..., CheckResult]] = {
     "stability_rhs": check_stability_rhs,
     "robust_rhs": check_robust_rhs,
     "lean": check_lean,
+    "nominal_drift": check_nominal_drift,
     "restriction_shrink": check_restriction_shrink,
     "r_min": check_r_min,
     "tolerable_delta_max": check_tolerable_delta_max,

@@ -48,6 +48,12 @@ def lean(w: float = 0.71, com_height: float = 0.33, gravity: float = 9.81) -> fl
 
 
 # notebook 04 -------------------------------------------------------------------------
+def nominal_drift(w: float, eta: float, zmp_box: float) -> float:
+    """(10) with the unpushed ZMP: x_u deviates by w/eta^2 (e^{eta t} - 1); infeasible
+    once that exceeds the box width d."""
+    return math.log(1.0 + eta**2 * zmp_box / w) / eta
+
+
 def restriction_shrink(r: float, eta: float, control_horizon: float) -> float:
     """eta * int_0^{T_c} e^{-eta tau} r tau dtau, by parts."""
     T = control_horizon

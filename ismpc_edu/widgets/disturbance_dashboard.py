@@ -10,6 +10,8 @@ each; (d) the steady lateral lean of the CoM, ``-w_m / eta^2``, against the meas
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import ipywidgets as widgets
@@ -38,19 +40,47 @@ from .base import (
 AXIS = 1
 
 
-def lean_offset(result: SimulationResult, start: float, settle: float = 1.0) -> float:
-    """Mean lateral offset of the CoM from the ZMP-box centre (m), over whole strides
-    (two steps, so the sway averages out) from ``start + settle`` on; NaN if the run
-    diverged or is too short."""
+def _stride_window(result: SimulationResult, start: float, settle: float) -> np.ndarray | None:
+    """Ticks of the whole strides (two steps: the sway averages out) from ``start +
+    settle`` on; None if the run diverged or no whole stride fits."""
     g = result.gait
     stride = 2 * (g.single_support + g.double_support)
     t0 = start + settle
     n = int((float(result.t[-1]) - t0) // stride) if result.t.size else 0
     if result.diverged_at is not None or n < 1:
+        return None
+    return (result.t >= t0) & (result.t < t0 + n * stride)
+
+
+def lean_offset(result: SimulationResult, start: float, settle: float = 1.0) -> float:
+    """Mean lateral ``x_c - x_z`` over whole strides from ``start + settle`` on (m).
+
+    Any gait that stays up under a constant push w has ``-w / eta^2`` here: (9) averaged
+    over a stride, where the mean CoM acceleration is 0. NaN if the run diverged or is
+    too short (no whole stride after settling)."""
+    sel = _stride_window(result, start, settle)
+    if sel is None:
         return float("nan")
-    sel = (result.t >= t0) & (result.t < t0 + n * stride)
+    return float(np.mean(result.com[sel, AXIS] - result.zmp[sel, AXIS]))
+
+
+def zmp_offset(result: SimulationResult, start: float, settle: float = 1.0) -> float:
+    """Mean lateral offset of the ZMP from the ZMP-box centre over the same strides (m):
+    where in the box the controller keeps the ZMP (NaN as :func:`lean_offset`)."""
+    sel = _stride_window(result, start, settle)
+    if sel is None:
+        return float("nan")
     centre = 0.5 * (result.zmp_lower[sel, AXIS] + result.zmp_upper[sel, AXIS])
-    return float(np.mean(result.com[sel, AXIS] - centre))
+    return float(np.mean(result.zmp[sel, AXIS] - centre))
+
+
+def offset_text(value: float, result: SimulationResult) -> str:
+    """A measured offset for the status: mm, or why there is none (fell, too short)."""
+    if math.isfinite(value):
+        return f"{value * 1e3:+.1f} mm"
+    if result.diverged_at is not None:
+        return f"— (fell at {result.diverged_at:.2f} s)"
+    return "— (run too short: no whole stride after settling)"
 
 
 @dataclass
@@ -68,7 +98,9 @@ class DisturbanceSnapshot:
     lean_theory : float
         ``-w_m / eta^2`` (m).
     lean_nominal, lean_robust : float
-        Measured mean offsets (NaN if diverged).
+        Measured mean ``x_c - x_z`` (NaN if diverged or too short).
+    zmp_nominal, zmp_robust : float
+        Measured mean offset of the ZMP from the box centre (NaN likewise).
     """
 
     t_class: np.ndarray
@@ -80,6 +112,8 @@ class DisturbanceSnapshot:
     lean_theory: float
     lean_nominal: float
     lean_robust: float
+    zmp_nominal: float = float("nan")
+    zmp_robust: float = float("nan")
 
 
 class DisturbanceDashboard(Dashboard):
@@ -187,13 +221,13 @@ class DisturbanceDashboard(Dashboard):
         self._style_lateral(c, half)
         d.set_title("(d) leaning against the disturbance")
         wgrid = np.linspace(-1.5, 1.5, 2)
-        d.plot(wgrid, -wgrid / g.eta**2 * 1e3, color="k", lw=2, label=r"$-w_m/\eta^2$")
+        d.plot(wgrid, -wgrid / g.eta**2 * 1e3, color="k", lw=2, label=r"$-w/\eta^2$")
         self.d_r, = d.plot([], [], "o", color=COLOURS["com"], ms=12, label="robust (15)")
         self.d_n, = d.plot([], [], "s", color="#d62728", ms=10, label="nominal (7)")
         d.set_xlim(-1.5, 1.5)
         d.set_ylim(-60, 60)
         d.set_xlabel("$w_m$ [m/s$^2$]")
-        d.set_ylabel("mean CoM offset from box centre [mm]")
+        d.set_ylabel("mean $x_c - x_z$ [mm]")
         d.legend(loc="upper right", fontsize=9)
         fig.tight_layout(pad=0.4)
         self.pane = FigurePane(fig, [
@@ -274,7 +308,9 @@ class DisturbanceDashboard(Dashboard):
             t_class=tc, w_class=wc, wm_class=wmc, membership=report, nominal=nominal,
             robust=robust, lean_theory=-float(self.w_m.value) / g.eta**2,
             lean_nominal=lean_offset(nominal, self.push_start),
-            lean_robust=lean_offset(robust, self.push_start))
+            lean_robust=lean_offset(robust, self.push_start),
+            zmp_nominal=zmp_offset(nominal, self.push_start),
+            zmp_robust=zmp_offset(robust, self.push_start))
 
     def draw(self) -> None:
         s = self.last
@@ -308,7 +344,11 @@ class DisturbanceDashboard(Dashboard):
              f"({sn['infeasible_steps']} infeasible QPs)", bool(sn["internally_stable"])),
             ("robust (15): stable", f"{sr['internally_stable']} "
              f"({sr['infeasible_steps']} infeasible QPs)", bool(sr["internally_stable"])),
-            ("lean −w_m/η²", f"{s.lean_theory * 1e3:+.1f} mm", None),
-            ("measured lean (robust)", f"{s.lean_robust * 1e3:+.1f} mm", None),
+            ("mean x_c − x_z of any gait that stays up, −w/η²",
+             f"{s.lean_theory * 1e3:+.1f} mm", None),
+            ("measured x_c − x_z", f"nominal {offset_text(s.lean_nominal, n)}, robust "
+             f"{offset_text(s.lean_robust, r)}", None),
+            ("ZMP from box centre", f"nominal {offset_text(s.zmp_nominal, n)}, robust "
+             f"{offset_text(s.zmp_robust, r)}", None),
             ("update", f"{self.timing.total_ms:.0f} ms (previous)", None),
         ])
