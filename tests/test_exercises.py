@@ -163,8 +163,8 @@ def test_nominal_drift_prediction_against_the_lip():
         assert by_w[w].fell
     # stronger pushes fail sooner, in the prediction and on the LIP
     strong = [by_w[w] for w in (0.1, 0.2, 0.4, 0.71, 1.0)]
-    assert all(a.measured_s > b.measured_s for a, b in zip(strong, strong[1:]))
-    assert all(a.predicted_s > b.predicted_s for a, b in zip(strong, strong[1:]))
+    assert all(a.measured_s > b.measured_s for a, b in zip(strong[:-1], strong[1:], strict=True))
+    assert all(a.predicted_s > b.predicted_s for a, b in zip(strong[:-1], strong[1:], strict=True))
     # near the threshold the first-order model misses: the controller absorbs the push
     assert by_w[0.06].measured_s > 2 * by_w[0.06].predicted_s
     res = checks.check_nominal_drift(sol.nominal_drift)

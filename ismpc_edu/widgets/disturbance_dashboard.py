@@ -11,7 +11,6 @@ each; (d) the steady lateral lean of the CoM, ``-w_m / eta^2``, against the meas
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass
 
 import ipywidgets as widgets
