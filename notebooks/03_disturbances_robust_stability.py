@@ -47,8 +47,8 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # %%
 import numpy as np
 
-from ismpc_edu.disturbances import RandomClassDisturbance, check_membership
-from ismpc_edu.params import preset
+from ismpc_edu.core.disturbances import RandomClassDisturbance, check_membership
+from ismpc_edu.core.params import preset
 
 gait = preset("paper")
 w = RandomClassDisturbance(delta_max=0.08, delta=gait.delta, duration=2.0, seed=3)
@@ -115,7 +115,7 @@ with dist.hold():
 # ## Exercise 3.1 — the right-hand side of (15)
 
 # %%
-from ismpc_edu.exercises import check_lean, check_robust_rhs
+from ismpc_edu.course.exercises import check_lean, check_robust_rhs
 
 
 def robust_rhs(x_u, x_z, w_m, tail, eta, delta):
@@ -151,7 +151,7 @@ check_lean(my_lean)
 # $w$ in m/s², $\eta$ in 1/s, $d$ in m). The check compares it with the LIP closed loop.
 
 # %%
-from ismpc_edu.exercises import check_nominal_drift
+from ismpc_edu.course.exercises import check_nominal_drift
 
 
 def nominal_drift_time(w, eta, d):
@@ -168,7 +168,7 @@ check_nominal_drift(nominal_drift_time)
 # %%
 import pandas as pd
 
-from ismpc_edu.experiments import nominal_drift
+from ismpc_edu.studies.experiments import nominal_drift
 
 drift = nominal_drift(gait)
 print(pd.DataFrame(drift.rows()).to_string(index=False))

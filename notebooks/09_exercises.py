@@ -33,7 +33,7 @@ import os
 
 import numpy as np
 
-from ismpc_edu.exercises import Scoreboard
+from ismpc_edu.course.exercises import Scoreboard
 
 TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"  # the checks are short: CI runs them all
 
@@ -116,7 +116,7 @@ board.check_step("restricted_zmp", "empty_time", empty_time)
 # Write `gamma_max(delta_max, eta, delta)`: the bound on gamma in the proof of Prop. 1
 # (m), with `delta_max` in m/s², `eta` in 1/s, `delta` in s.
 #
-# <details><summary><b>Hint 1</b></summary>It is the numerator term of (22) that carries Delta^max.</details><details><summary><b>Hint 2</b></summary>Delta^max e^{eta delta} / eta^2.</details>
+# <details><summary><b>Hint 1</b></summary>It is the numerator term of (22) that carries Delta^max.</details><details><summary><b>Hint 2</b></summary>w changes by at most Delta^max per sample; over one sampling interval the unstable mode amplifies that by e^{eta delta}, and w is an acceleration: two factors 1/eta turn it into metres.</details>
 
 # %%
 def gamma_max(delta_max, eta, delta):
@@ -157,7 +157,7 @@ board.check_step("tune_r", "r_interval", r_interval)
 # loop: no QP may lose feasibility once it was feasible. (Notebook 05 shows why the
 # printed bound may not be enough.)
 #
-# <details><summary><b>Hint 1</b></summary>Start from your r_interval: a slope inside it satisfies (22) and (20).</details><details><summary><b>Hint 2</b></summary>The printed (22) treats the current ZMP as free; in this QP it is a state. <code>ismpc_edu.feasibility.restriction_slope_bounds(gait, delta_max, 1, form=&#x27;exact&#x27;)</code> gives the bound for the QP as posed.</details><details><summary><b>Hint 3</b></summary>A larger r shrinks the region (21): the first QP may then be infeasible for the initial state, which Prop. 1 excludes by assumption.</details>
+# <details><summary><b>Hint 1</b></summary>Start from your r_interval: a slope inside it satisfies (22) and (20).</details><details><summary><b>Hint 2</b></summary>The printed (22) treats the current ZMP as free; in this QP it is a state, and the bound for the QP as posed is larger. Notebook 05 computes both forms; <code>help(ismpc_edu.core.feasibility.restriction_slope_bounds)</code> says how.</details><details><summary><b>Hint 3</b></summary>A larger r shrinks the region (21): the first QP may then be infeasible for the initial state, which Prop. 1 excludes by assumption.</details>
 
 # %%
 def choose_r(gait, delta_max):

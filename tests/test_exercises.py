@@ -7,8 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from ismpc_edu.exercises import ALL_CHECKS, CheckResult, checks
-from ismpc_edu.exercises import solutions as sol
+from ismpc_edu.course.exercises import ALL_CHECKS, CheckResult, checks
+from ismpc_edu.course.exercises.solutions_source import load_solutions
+
+sol = load_solutions("single_step")
 
 SOLUTIONS = {
     "eta": sol.eta,
@@ -136,7 +138,7 @@ def test_solutions_are_not_in_the_checkers():
     import inspect
 
     assert "solutions" not in inspect.getsource(checks).split('"""', 2)[2].replace(
-        "ismpc_edu.exercises.solutions", "")
+        "ismpc_edu.course.exercises.solutions", "")
 
 
 def test_implied_mass_accepts_a_rounded_answer_and_states_the_tolerance():
@@ -153,7 +155,7 @@ def test_nominal_drift_prediction_against_the_lip():
     """Eq. (10)'s first-order time to nominal's first infeasible QP is within 20 % of the
     LIP closed loop for pushes well above the threshold, and the threshold lies between
     0.05 (nominal walks on, every QP feasible) and 0.06 m/s^2."""
-    from ismpc_edu.experiments import nominal_drift
+    from ismpc_edu.studies.experiments import nominal_drift
 
     drift = nominal_drift()
     assert drift.threshold == (0.05, 0.06)
