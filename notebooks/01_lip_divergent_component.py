@@ -73,6 +73,8 @@ lip.capture.click()
 print(f"|x_c(T) - x_z| with the ZMP where it was: {gap_before:.3g} m (the CoM has run "
       f"away: the gap grows as e^(eta t)); with the ZMP on x_u(0): "
       f"{lip.last.final_gap * 1e3:.3f} mm")
+# the text's claims on this run: the CoM ran away, and now comes to rest on the ZMP
+assert gap_before > 0.1 and lip.last.final_gap < 1e-4
 
 # %% [markdown]
 # ## Exercise 1.1 — the divergent component (Eq. 2)

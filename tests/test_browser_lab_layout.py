@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 from browser_support import MARKS
 
-from ismpc_edu.browser_session import jupyter_server, run_all_cells
+from ismpc_edu.bench.browser_session import jupyter_server, run_all_cells
 
 pytestmark = MARKS
 

@@ -206,10 +206,11 @@ def test_lip_capture_point_stops_the_com():
     assert d.last.x_u[-1] - 0.0 == pytest.approx(d.last.x_u0 * math.exp(d.last.eta * 1.5),
                                                  rel=1e-6)
     d.capture.click()
-    assert d.x_z.value == pytest.approx(d.last.x_u0)
+    assert d.zmp() == pytest.approx(d.last.x_u0)
+    assert d.x_z.value == pytest.approx(0.018)  # the slider shows it on its 1 mm step
     assert d.last.final_gap < 1e-4
     # x_s converges to the ZMP whatever it is
-    assert abs(d.last.x_s[-1] - d.x_z.value) < 1e-3 * abs(d.last.x_s0 - d.x_z.value) + 1e-9
+    assert abs(d.last.x_s[-1] - d.zmp()) < 1e-3 * abs(d.last.x_s0 - d.zmp()) + 1e-9
     y = d.l_xc.get_ydata().copy()
     d.com_height.value = 0.8  # slower pendulum
     assert d.last.eta == pytest.approx(math.sqrt(9.81 / 0.8))
@@ -422,3 +423,19 @@ def test_lip_status_reads_metres_once_the_com_runs_away():
     assert d.last.final_gap > 1.0
     assert f"{d.last.final_gap:.1f} m<" in d.status.value and "mm" in d.status.value
     assert f"{d.last.final_gap * 1e3:.1f} mm" not in d.status.value
+
+
+def test_lip_capture_survives_the_slider_snapping_to_its_step():
+    """x_z <- x_u(0) keeps the exact x_u(0) (0.0183 m) although the slider shows and
+    echoes it rounded to its 1 mm step: the CoM comes to rest (a rounded ZMP would let it
+    run away by hundreds of mm within the 1.5 s shown)."""
+    from ismpc_edu.widgets.lip_dashboard import LipDashboard
+
+    lip = LipDashboard()
+    assert lip.last.final_gap > 0.1
+    lip.capture.click()
+    assert lip.last.final_gap < 1e-4
+    lip.x_z.value = round(lip.x_z.value, 3)  # what the front end sends back
+    assert lip.last.final_gap < 1e-4 and "exact" in lip.status.value
+    lip.x_z.value = 0.05  # moved away: the slider's value again
+    assert lip.zmp() == 0.05 and lip.last.final_gap > 0.01

@@ -81,6 +81,7 @@ class LipDashboard(Dashboard):
         self.x_z = slider("x_z [m]", 0.0, -0.15, 0.15, 0.001, ".3f", continuous)
         self.capture = widgets.Button(description="x_z ← x_u(0)", button_style="info")
         self.capture.on_click(self._on_capture)
+        self._xz_exact: float | None = None
         self._watch(self.com_height, self.x_c0, self.xdot_c0, self.x_z)
         fig, axes = new_figure(figure_size(840, 360), 1, 2)
         self.fig, self.axes = fig, axes
@@ -119,16 +120,33 @@ class LipDashboard(Dashboard):
         self.update()
 
     def _on_capture(self, _b: Any = None) -> None:
+        """x_z on x_u(0) exactly: the slider shows it rounded to its step (the front end
+        snaps a value to the step and sends the rounded one back), and any rounding
+        would grow by e^(eta t), so the exact value is kept while the slider stays
+        within half a step of it."""
         eta = natural_frequency(self.com_height.value)
         x_u0 = float(divergent_component(self.x_c0.value, self.xdot_c0.value, eta))
-        self.x_z.value = float(np.clip(x_u0, self.x_z.min, self.x_z.max))
+        exact = float(np.clip(x_u0, self.x_z.min, self.x_z.max))
+        with self.hold():
+            self._xz_exact = exact
+            self.x_z.value = round(exact / self.x_z.step) * self.x_z.step
+            self._pending = True  # update with the exact value even if the slider is unmoved
+
+    def zmp(self) -> float:
+        """The ZMP used: the captured exact x_u(0), or the slider's value once moved."""
+        exact = getattr(self, "_xz_exact", None)
+        value = float(self.x_z.value)
+        if exact is not None and abs(value - exact) <= 0.5 * self.x_z.step + 1e-12:
+            return exact
+        self._xz_exact = None
+        return value
 
     def compute(self) -> None:
         eta = natural_frequency(float(self.com_height.value))
         n = int(round(self.horizon / self.dt)) + 1
         lip = DiscreteLIP.build(eta, self.dt)
         # exact discretisation, ZMP still: (x_c, xdot_c, x_z) with zero ZMP velocity
-        state = np.array([self.x_c0.value, self.xdot_c0.value, self.x_z.value], dtype=float)
+        state = np.array([self.x_c0.value, self.xdot_c0.value, self.zmp()], dtype=float)
         Ad = lip.Ad
         traj = np.empty((n, 3))
         traj[0] = state
@@ -146,7 +164,7 @@ class LipDashboard(Dashboard):
 
     def draw(self) -> None:
         s = self.last
-        xz = float(self.x_z.value)
+        xz = self.zmp()
         self.l_xc.set_data(s.t, s.x_c)
         self.l_xu.set_data(s.t, s.x_u)
         self.l_xs.set_data(s.t, s.x_s)
@@ -156,6 +174,8 @@ class LipDashboard(Dashboard):
         gap0 = s.x_u0 - xz
         self.status.value = html_status([
             ("η = √(g/z_c)", f"{s.eta:.3f} 1/s", None),
+            ("x_z", f"{xz * 1e3:+.2f} mm" + (" (= x_u(0), exact)" if self._xz_exact is not None
+                                              else ""), None),
             ("x_u(0) − x_z", f"{gap0 * 1e3:+.1f} mm, grows as e^(ηt)", abs(gap0) < 1e-3),
             (f"x_u({self.horizon:g} s) − x_z", _length(s.x_u[-1] - xz, signed=True), None),
             ("x_s − x_z", f"{(s.x_s0 - xz) * 1e3:+.1f} mm → 0 as e^(−ηt)", None),
