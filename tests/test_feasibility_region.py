@@ -109,3 +109,26 @@ def test_region_at_convenience_matches_controller_limits():
     np.testing.assert_allclose(reg.lower, out.x_u_lower, atol=1e-12)
     np.testing.assert_allclose(reg.upper, out.x_u_upper, atol=1e-12)
     np.testing.assert_array_equal(reg.contains(out.x_u), out.feasible)
+
+
+def test_rho_as_written_in_the_docs():
+    """rho = (1 - e^{-eta delta}) / (eta delta) with the paper's values, as the docstring
+    of ismpc_edu.core.feasibility and docs/theorem_derivation.md write it (four digits)."""
+    import inspect
+    import math
+    from pathlib import Path
+
+    from ismpc_edu.core import feasibility
+    from ismpc_edu.core.params import preset
+
+    g = preset("paper")
+    rho = (1 - math.exp(-g.eta * g.delta)) / (g.eta * g.delta)
+    doc = inspect.getsource(feasibility)
+    derivation = (Path(__file__).resolve().parents[1] / "docs"
+                  / "theorem_derivation.md").read_text()
+    assert f"({rho:.4f} with the paper's values)" in doc
+    assert f"({(1 - rho) * 100:.2f} % of that" in doc
+    assert f"({rho:.4f} with the paper's values)" in derivation
+    assert f"({1 - rho:.4f})" in derivation
+    for wrong in ("0.874 ", "0.126)", "12.6 %"):
+        assert wrong not in doc and wrong not in derivation, wrong

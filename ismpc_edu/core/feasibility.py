@@ -7,7 +7,7 @@ Two forms of the region are provided:
   evaluated for the piecewise-linear ZMP that starts at ``x_z^k``.
 * :func:`feasibility_region_paper` is Eq. (8)/(21) as printed: integrals of the bounds
   from t_k on (the ZMP at t_k may be anywhere in the box). It differs from the exact one
-  by ``(1 - (1 - e^{-eta delta}) / (eta delta)) * (bound(t_k) - x_z^k)`` (12.6 % of that
+  by ``(1 - (1 - e^{-eta delta}) / (eta delta)) * (bound(t_k) - x_z^k)`` (12.47 % of that
   distance with the paper's values).
 
 The bounds of Props. 1-2 come in two forms (:data:`BOUND_FORMS`): ``"paper"``, Eqs.
@@ -207,7 +207,7 @@ def beta_per_unit_slope(gait: GaitParams, form: str = "paper") -> float:
     (Eq. (A8) of ``docs/theorem_derivation.md``). The first factor is the proof's own
     integral over ``[t_{k+1}, t_{k+C}]`` (the printed closed form integrates over
     ``[t_k, t_{k+C}]``); the second is the share of x_u that the samples after t_{k+1}
-    can still move once ``x_z^{k+1}`` is fixed (0.874 with the paper's values). It is
+    can still move once ``x_z^{k+1}`` is fixed (0.8753 with the paper's values). It is
     :func:`beta_sampled` of ``R(t) = t``.
     """
     eta, d, Tc = gait.eta, gait.delta, gait.control_horizon

@@ -87,6 +87,17 @@ def section_iv_checks(gait: GaitParams | None = None) -> list[Check]:
                      f"Delta (e^(eta delta) - 1)/eta^2 = {_f(gp)}", False,
                      f"the proof's extra e^(eta delta) = {_f(math.exp(eta * g.delta))} is a "
                      "typo: Eq. (23) and the integral agree with us"))
+    # Eq. (24) as printed reads beta <= mu + gamma; Prop. 1's proof needs the restriction
+    # term beta to cover gamma^max + mu^max ((22) is that with equality at r_min)
+    cover = b1.gamma_max + b1.mu_max
+    out.append(Check("Eq. (24): direction of the inequality", "beta <= mu^max + gamma^max",
+                     f"beta >= gamma^max + mu^max = {_f(cover)} m (push, Delta^max = 0.08)",
+                     False,
+                     "reversed in print: Prop. 1 needs the restriction to cover the "
+                     "disturbance (beta at least gamma^max + mu^max)"))
+    out.append(Check("Eq. (14): symbol of the exponent", "omega",
+                     f"eta = {_f(eta, 4)} 1/s", False,
+                     "omega is written for eta (the only natural frequency of the LIP)"))
     w = lin.weighted_integral(eta, g.control_horizon)
     out.append(Check("Eq. (21): restriction term", "int e^{-eta(tau-t_k)} R dtau",
                      f"eta * int ... = {_f(w)} m (r = 0.071)", False,

@@ -367,8 +367,16 @@ def check_r_min(student: Callable[[GaitParams, float, float], float]) -> CheckRe
              "not e^{eta delta} - 1", prop2),
             ("mu^max (the tail mismatch) is missing: tiny here, but part of (22)", no_mu),
             ("the factor e^{eta delta} of gamma^max is missing", no_exp),
-        ], rtol=1e-6, unit=" m/s", ok_message="r_min = 0.0710 m/s for Delta^max = 0.08: the "
-                                               "paper's r")
+        ], rtol=1e-6, unit=" m/s", ok_message=_r_min_message(g0))
+
+
+def _r_min_message(g: GaitParams) -> str:
+    """Exercise 4.2's success message: the paper's r is (22)'s r_min, and it breaks (20)."""
+    b = restriction_slope_bounds(g, 0.08, 1, 0.5)
+    return (f"r_min = {b.r_min:.4f} m/s for Delta^max = 0.08: the r the paper uses (0.071) "
+            f"— above r_max = d / (2 T_c) = {b.r_max:.4f} m/s of Eq. (20), so with T_c = "
+            f"{g.control_horizon:g} s Prop. 1's interval is empty and the restricted box "
+            "empties inside the horizon (notebook 04)")
 
 
 # ------------------------------------------------------------------------- notebook 05
