@@ -75,6 +75,7 @@ def test_dashboard_fits_a_projector_offline(voila, browser, name):
         " return c && Number(c.dataset.frames || 0) > 0; }", timeout=60_000)
     page.wait_for_timeout(1000)
     shot = page.screenshot()
+    html = page.content()
     if os.environ.get("ISMPC_SCREENSHOTS"):
         Path(os.environ["ISMPC_SCREENSHOTS"], f"voila_{name}_1280x720.png").write_bytes(shot)
     scroll = page.evaluate("() => [document.documentElement.scrollWidth,"
@@ -87,6 +88,9 @@ def test_dashboard_fits_a_projector_offline(voila, browser, name):
     assert box["y"] >= 0 and box["y"] + box["height"] <= 720, box
     assert (ink > 2000).all(), f"a panel is blank: ink per panel {ink.tolist()}"
     assert not _remote(requests), f"requests that leave the machine: {_remote(requests)}"
+    # nor a reference that would, once the page had a diagram (nbconvert's mermaid loader)
+    for cdn in ("cdnjs.cloudflare.com", "cdn.jsdelivr.net", "mermaid.esm"):
+        assert cdn not in html, f"the page refers to {cdn}"
     assert any(urlparse(u).hostname in LOCAL for u in requests)  # the recorder works
     assert not [e for e in errors if "matplotlib" in e.lower() or "live_figure" in e], errors
 

@@ -197,3 +197,22 @@ def test_pages_open_offline_in_chromium(site, request):
     assert canvases >= 1  # the recorded MeshCat page drew its WebGL canvas
     assert all(u.startswith(("file:", "data:", "blob:", "about:")) for u in urls), \
         [u for u in urls if not u.startswith(("file:", "data:", "blob:"))][:5]
+
+
+def test_site_kernels_start_without_a_warning(tmp_path, capfd):
+    """The site's kernels run over IPC: ipykernel's "Kernel is running over TCP without
+    encryption" warning (once per notebook over TCP) is not printed."""
+    import nbformat
+
+    src = tmp_path / "nbs"
+    src.mkdir()
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# A page"),
+                                         nbformat.v4.new_code_cell("print(6 * 7)")])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                 "language": "python"}
+    nbformat.write(nb, src / "01_page.ipynb")
+    report = build_site(tmp_path / "out", [src / "01_page.ipynb"], test_mode=True)
+    err = capfd.readouterr().err
+    assert [p.html for p in report.pages] == ["01_page.html"]
+    assert "42" in (tmp_path / "out" / "01_page.html").read_text()
+    assert "without encryption" not in err and "WARNING" not in err, err[-2000:]

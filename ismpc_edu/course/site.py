@@ -214,6 +214,24 @@ def course_notebooks(folder: Path | None = None) -> list[Path]:
     return sorted(p for p in folder.glob("[0-9][0-9]_*.ipynb"))
 
 
+def ipc_kernel_manager(folder: Path) -> type:
+    """A kernel manager class whose kernels talk over Unix sockets in ``folder``.
+
+    Over TCP (jupyter_client's default) every kernel ipykernel starts warns that it "is
+    running over TCP without encryption"; the site's kernels are local, so they use IPC
+    transport instead, and nbclient still starts and stops each one.
+    """
+    from jupyter_client.manager import AsyncKernelManager
+
+    class IpcKernelManager(AsyncKernelManager):
+        def __init__(self, **kwargs: Any) -> None:
+            kwargs.setdefault("transport", "ipc")
+            kwargs.setdefault("ip", str(Path(folder) / "kernel"))
+            super().__init__(**kwargs)
+
+    return IpcKernelManager
+
+
 def build_site(out_dir: str | Path, notebooks: Sequence[str | Path] | None = None,
                test_mode: bool = False, timeout: int = 1200) -> SiteReport:
     """Execute the notebooks and write the static site to ``out_dir`` (see module doc).
@@ -249,6 +267,7 @@ def build_site(out_dir: str | Path, notebooks: Sequence[str | Path] | None = Non
                 nb.cells.append(nbformat.v4.new_code_cell(
                     EXPORT_CELL.format(marker=MARKER, out=str(out / "3d"), stem=stem)))
                 NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                               kernel_manager_class=ipc_kernel_manager(Path(tmp)),
                                resources={"metadata": {"path": str(work)}},
                                store_widget_state=True).execute()
                 last = nb.cells.pop()
