@@ -152,9 +152,10 @@ def _solution_code(exercise: str, step: str) -> str:
                      if "### BEGIN SOLUTION" not in line and "### END SOLUTION" not in line)
 
 
-# nbgrader's own gradebook code warns about SQLAlchemy session handling (not ours)
-@pytest.mark.filterwarnings("ignore:Object of type:Warning")
-def test_nbgrader_student_version_and_grading(tmp_path, capsys):
+# nbgrader's own gradebook code warns about SQLAlchemy session handling: grade() hides
+# it, and any that escapes fails the test
+@pytest.mark.filterwarnings("error:Object of type:Warning")
+def test_nbgrader_student_version_and_grading(tmp_path, capfd):
     """generate (CLI): the student notebook has no solution code; grade: a correct
     submission scores every point (API), a wrong one exactly the steps it got right
     (CLI, JSON out)."""
@@ -164,7 +165,7 @@ def test_nbgrader_student_version_and_grading(tmp_path, capsys):
     from ismpc_edu.course.exercises.grading import grade
 
     assert main(["course", "generate", "--dir", str(tmp_path / "course"), "--json"]) == 0
-    student_nb = Path(json.loads(capsys.readouterr().out)["student_notebook"])
+    student_nb = Path(json.loads(capfd.readouterr().out)["student_notebook"])
     text = student_nb.read_text()
     assert "raise NotImplementedError()" in text
     for exercise, step in STEPS:
@@ -201,7 +202,11 @@ def test_nbgrader_student_version_and_grading(tmp_path, capsys):
     nbformat.write(wrong, bad_path)
     assert main(["course", "grade", "--dir", str(tmp_path / "course"), "--student", "bob",
                  "--submission", str(bad_path), "--json"]) == 0
-    bad = json.loads(capsys.readouterr().out)
+    printed = capfd.readouterr()
+    bad = json.loads(printed.out)
+    # the grading prints its result only: no kernel warning (IPC), no SAWarning
+    assert "without encryption" not in printed.err and "Warning" not in printed.err, \
+        printed.err[-2000:]
     lost = sum(ms.EXERCISES[e].step(s).points for e, s in
                [("restricted_zmp", "restricted_bounds"), ("tune_r", "choose_r"),
                 ("stability_constraint", "min_norm")])

@@ -27,8 +27,11 @@ Command line::
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import inspect
 import shutil
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -163,7 +166,21 @@ def _api(root: Path):
     cfg.CourseDirectory.course_id = COURSE_ID
     cfg.ClearSolutions.code_stub = {"python": "# YOUR CODE HERE\nraise NotImplementedError()"}
     cfg.ExecutePreprocessor.timeout = 120
+    # local kernels over Unix sockets: over TCP ipykernel warns, for every graded
+    # notebook, that it "is running over TCP without encryption". The sockets' path is
+    # absolute (nbgrader starts each kernel in its notebook's folder)
+    cfg.KernelManager.transport = "ipc"
+    cfg.KernelManager.ip = str(_kernel_dir() / "kernel")
     return NbGraderAPI(config=cfg)
+
+
+@functools.lru_cache(maxsize=1)
+def _kernel_dir() -> Path:
+    """One folder per process for the kernels' Unix sockets (removed with their kernels
+    but for the empty folder)."""
+    import tempfile
+
+    return Path(tempfile.mkdtemp(prefix="ismpc-kernels-"))
 
 
 def _raise_on_failure(result: dict[str, Any], what: str) -> None:
@@ -209,6 +226,22 @@ class GradeReport:
                 "steps": {k: {"score": s, "max_score": m} for k, (s, m) in self.steps.items()}}
 
 
+@contextlib.contextmanager
+def _nbgrader_session_warnings_off() -> Iterator[None]:
+    """nbgrader's gradebook (``nbgrader/api.py``) adds submissions to relationships before
+    their objects are in its SQLAlchemy session, and SQLAlchemy warns ("Object of type
+    <SubmittedAssignment> not in session ...", an ``SAWarning``) on a first grade. The
+    rows are written all the same (the scores read back are checked by the tests): the
+    warning is nbgrader's, hidden here so that ``course grade`` prints only its result."""
+    import warnings
+
+    from sqlalchemy.exc import SAWarning
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Object of type", category=SAWarning)
+        yield
+
+
 def grade(root: str | Path, student: str, submission: str | Path) -> GradeReport:
     """Autograde ``submission`` (a filled-in student notebook) for ``student`` with
     nbgrader and read the scores back from its gradebook."""
@@ -224,8 +257,9 @@ def grade(root: str | Path, student: str, submission: str | Path) -> GradeReport
     dest = root / "submitted" / student / ASSIGNMENT
     dest.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(submission, dest / f"{ASSIGNMENT}.ipynb")
-    _raise_on_failure(_api(root).autograde(ASSIGNMENT, student), "autograde")
-    with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
+    with _nbgrader_session_warnings_off():
+        _raise_on_failure(_api(root).autograde(ASSIGNMENT, student), "autograde")
+    with _nbgrader_session_warnings_off(), Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
         sub = gb.find_submission(ASSIGNMENT, student)
         steps = {}
         for nb in sub.notebooks:
