@@ -74,6 +74,14 @@ def test_dashboard_rendered_as_it_stood(site):
     body = (out / "04_zmp_restriction.html").read_text()
     dash = body[body.index("ismpc-dashboard"):]
     assert "Δmax [m/s²] = <b>" in dash and "r_min (Eq. 22" in dash
+    # the controls read as their readouts do (r: 3 decimals), not as raw floats
+    values = re.findall(r"[^<>]* = <b>([^<]*)</b>", dash)
+    assert values and not [v for v in values if re.fullmatch(r"-?\d+\.\d{5,}", v)], values
+    assert re.search(r"r \[m/s\] = <b>\d\.\d{3}</b>", dash), values
+    # (24) and the guarantee agree: both green or both red (the same beta judges both)
+    line24 = re.search(r"\(24\)</b>: <span style=.color:(#[0-9a-f]+).>", dash)
+    holds = re.search(r"guarantee of Prop\. \d</b>: <span style=.color:(#[0-9a-f]+).>", dash)
+    assert line24 and holds and line24.group(1) == holds.group(1)
     assert "application/vnd.jupyter.widget-view+json" not in body  # no widget left behind
     m = re.search(r"src=['\"]data:image/png;base64,([A-Za-z0-9+/=]+)['\"]", dash)
     assert m, "the dashboard figure is not in the page"

@@ -57,7 +57,9 @@ def test_sliders_name_the_symbols(push_dash):
     d = push_dash
     assert d.delta_max.description.startswith("Δmax")
     assert d.r.description.startswith("r ")
-    assert d.w_m is not None and d.w_m.description.startswith("w_m")
+    # the paper's names: w is the push, w_m the controller's mid-range (here the observer's
+    # estimate, plot (b))
+    assert d.w_m is not None and d.w_m.description.startswith("w (push)")
     assert not d.delta_max.continuous_update and not d.r.continuous_update  # on release
 
 
@@ -76,6 +78,30 @@ def test_r_slider_reruns_only_the_robust_robot_with_the_new_value(push_dash):
     # the plot shows the new robust run
     np.testing.assert_allclose(d.lines["robust"]["com"].get_ydata(), s.results["robust"].com[:, 1])
     assert "r = 0.012" in _text(d.status.value)
+
+
+def test_delta_max_with_r_fixed_says_why_nothing_changes(push_dash):
+    """Delta^max enters the QP only through r: with r fixed a new Delta^max re-runs
+    nothing (the same runs) and the status says so; with r = r_min(Delta^max) ticked, r
+    follows Delta^max (slider disabled) and the robust robot is re-run."""
+    d = push_dash
+    d.r.value = 0.03
+    robust_before = d.last.results["robust"]
+    d.delta_max.value = 0.12
+    assert d.last.results["robust"] is robust_before and d.last.rerun == ()
+    assert "r is fixed" in _text(d.bounds.value)
+    d.r_auto.value = True
+    try:
+        b = restriction_slope_bounds(d.gait, 0.12, d.proposition, d.v_max)
+        assert d.r.disabled and d.r.value == pytest.approx(round(b.r_min, 3))
+        d.delta_max.value = 0.04
+        b = restriction_slope_bounds(d.gait, 0.04, d.proposition, d.v_max)
+        assert d.r.value == pytest.approx(round(b.r_min, 3))
+        assert d.last.results["robust"].extra["r"] == pytest.approx(d.r.value)
+        assert "r follows Δmax" in _text(d.bounds.value)
+    finally:
+        d.r_auto.value = False
+    assert not d.r.disabled
 
 
 def test_restriction_kind_is_applied(push_dash):

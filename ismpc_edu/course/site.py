@@ -107,6 +107,19 @@ def _buffer(entry: dict[str, Any], key: str) -> bytes | None:
     return None
 
 
+def _readout(state: dict[str, Any]) -> str:
+    """A control's value as its readout shows it (its ``readout_format``, e.g. ".3f"),
+    not the float behind it (0.017756718452012366)."""
+    value = state.get("value")
+    fmt = state.get("readout_format")
+    if isinstance(value, float) and isinstance(fmt, str):
+        try:
+            return format(value, fmt)
+        except ValueError:  # a d3 format Python does not know
+            return f"{value:.4g}"
+    return str(value)
+
+
 def _widget_html(model_id: str, state: dict[str, Any], pages_3d: dict[str, str],
                  depth: int = 0) -> str:
     """Plain HTML for a widget and its children, from the stored widget state."""
@@ -131,7 +144,7 @@ def _widget_html(model_id: str, state: dict[str, Any], pages_3d: dict[str, str],
     if name == "LabelModel":
         return f"<div>{html.escape(str(st.get('value', '')))}</div>"
     if name.endswith("SliderModel") or name.endswith("TextModel"):
-        value = html.escape(str(st.get("value")))
+        value = html.escape(_readout(st))
         return f"<div class='ismpc-control'>{desc} = <b>{value}</b></div>"
     if name in ("DropdownModel", "ToggleButtonsModel", "RadioButtonsModel", "SelectModel"):
         labels = st.get("_options_labels", [])

@@ -172,9 +172,18 @@ class DartComparison(Dashboard):
                                      value="linear", description="R(t)",
                                      style={"description_width": "150px"},
                                      layout=widgets.Layout(width="300px"))
+        # Delta^max enters the QP only through r (R(t) = r t): with r fixed a new
+        # Delta^max changes the bounds shown, not the run; ticked, r follows Delta^max
+        # (r_min of the scenario's proposition) and its slider is disabled
+        self.r_auto = widgets.Checkbox(value=False, indent=False,
+                                       description="r = r_min(Δmax) (Prop. "
+                                                   f"{base.robust.proposition})")
+        self.r_auto.observe(self._on_r_auto, names="value")
+        self.delta_max.observe(self._follow_delta_max, names="value")
+        # the true push w (the paper's w); the controller's w_m is the observer's ŵ
         self.w_m: widgets.FloatSlider | None = None
         if scenario == "push":
-            self.w_m = slider("w_m (push) [m/s²]", 0.71, 0.0, 1.5, 0.01, ".2f", False)
+            self.w_m = slider("w (push) [m/s²]", 0.71, 0.0, 1.5, 0.01, ".2f", False)
         self.auto = widgets.Checkbox(value=bool(rerun_on_change),
                                      description="re-run DART on release", indent=False)
         self.run_button = widgets.Button(description="Run nominal + robust in DART",
@@ -199,8 +208,10 @@ class DartComparison(Dashboard):
         self._build()
         self.status.value = html_status([("DART", "no run yet", None)])
         self.show_bounds()
-        controls = [self.delta_max, self.r, self.kind] + ([self.w_m] if self.w_m else [])
-        for c in (*controls, self.duration):
+        controls = [self.delta_max, self.r, self.r_auto, self.kind] + (
+            [self.w_m] if self.w_m else [])
+        for c in (self.delta_max, self.r, self.kind, *([self.w_m] if self.w_m else []),
+                  self.duration):
             c.observe(self._on_param, names="value")
         wrap = widgets.Layout(flex_flow="row wrap", width="100%")
         self.widget = widgets.VBox([
@@ -305,7 +316,30 @@ class DartComparison(Dashboard):
                       f"{mine.delta_max_tolerable:.3f} m/s²", dm <= mine.delta_max_tolerable))
         items.append(("recursive feasibility guaranteed", "yes" if guaranteed else "no",
                       guaranteed))
+        if kind in ("linear", "saturated"):
+            items.append(("Δmax in the run", "through r only: r follows Δmax (r_min)"
+                          if self.r_auto.value else "none: r is fixed, so a new Δmax "
+                          "changes the bounds above, not the run (tick r = r_min(Δmax))",
+                          None))
         return items
+
+    def r_from_delta_max(self) -> float:
+        """r_min of the scenario's proposition for the Delta^max slider, on the r slider's
+        step and range (what ``r_auto`` sets)."""
+        b = restriction_slope_bounds(self.gait, float(self.delta_max.value), self.proposition,
+                                     self.v_max)
+        r = round(b.r_min / self.r.step) * self.r.step
+        return float(min(max(r, self.r.min), self.r.max))
+
+    def _on_r_auto(self, _change: Any = None) -> None:
+        self.r.disabled = bool(self.r_auto.value)
+        if self.r_auto.value:
+            self.r.value = self.r_from_delta_max()
+        self.show_bounds()
+
+    def _follow_delta_max(self, _change: Any = None) -> None:
+        if self.r_auto.value:
+            self.r.value = self.r_from_delta_max()
 
     def show_bounds(self) -> None:
         """Refresh the Props. 1-2 status (immediate feedback on every slider change)."""
@@ -417,7 +451,9 @@ class DartComparison(Dashboard):
         common = (p["duration"], p.get("w_m"), self.seed, self.show_3d)
         if kind == "nominal":
             return ("nominal", *common)
-        return ("robust", *common, p["delta_max"], p["r"], p["kind"])
+        # with r given (linear, saturated) Delta^max does not enter the QP: the same run
+        dm = None if p["kind"] in ("linear", "saturated") else p["delta_max"]
+        return ("robust", *common, dm, p["r"], p["kind"])
 
     def _runs(self) -> Iterator[None]:
         """Both runs (cached ones are not re-simulated), then the snapshot and 3D page."""

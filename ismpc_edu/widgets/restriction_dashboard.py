@@ -138,7 +138,9 @@ class RestrictionDashboard(Dashboard):
         b0 = restriction_slope_bounds(g, 0.02, 1, self.v_max)
         self.delta_max = slider("Δmax [m/s²]", 0.02, 0.0, 0.3, 0.005, continuous=continuous)
         self.r = slider("r [m/s]", round(b0.r_min, 3), 0.0, 0.08, 0.001, ".3f", continuous)
-        self.w_m = slider("w_m [m/s²]", 0.0, -1.0, 1.0, 0.01, ".2f", continuous)
+        # the mid-range the class member starts from; with Prop. 1 it then varies by up
+        # to Delta^max per delta (12), so w_m^k at t_k differs from this value
+        self.w_m = slider("w_m(0) [m/s²]", 0.0, -1.0, 1.0, 0.01, ".2f", continuous)
         self.t_k = slider("t_k [s]", 3.0, 0.0, self.duration - g.delta, 0.01, ".2f",
                           continuous)
         self.kind = widgets.Dropdown(options=["linear", "saturated", "exponential", "none"],
@@ -318,10 +320,17 @@ class RestrictionDashboard(Dashboard):
             ed = g.eta * g.delta
             beta *= (1.0 - np.exp(-ed)) / ed
         self._beta = beta
+        self._cover = margin.gamma_max + margin.mu_max
+        self._beta_how = "integrated for R(t)"
         if self.kind.value == "linear":
-            # the proposition itself: r_min (22)/(23) in the chosen form <= r <= r_max (20)
+            # the proposition itself: r_min (22)/(23) in the chosen form <= r <= r_max (20);
+            # (24) is shown with the same beta (r times the closed form of (22)/(23)), so
+            # that its colour and the guarantee's always agree
             r = float(self.r.value)
             guaranteed = bool(bounds.r_min <= r * (1 + 1e-9) and r <= bounds.r_max * (1 + 1e-9))
+            self._beta = r * bounds.beta_per_r
+            self._cover = bounds.gamma_max + bounds.mu_max
+            self._beta_how = f"r × the β/r of ({'22' if prop == 1 else '23'})"
         else:
             # inequality (24) with beta integrated for this R(t), and Eq. (17)
             guaranteed = bool(beta >= margin.gamma_max + margin.mu_max and margin.respects_17)
@@ -425,14 +434,17 @@ class RestrictionDashboard(Dashboard):
             (f"r_min (Eq. {eq}, {self.form.value})", f"{b.r_min:.4f} m/s", None),
             ("r_max = d/(2T_c) (Eq. 20)", f"{b.r_max:.4f} m/s", None),
             ("tolerable Δmax", f"{b.delta_max_tolerable:.4f} m/s²", None),
-            ("β vs γmax + μmax (24)",
-             f"{self._beta * 1e3:.3f} vs {(s.margin.gamma_max + s.margin.mu_max) * 1e3:.3f}"
-             " mm", self._beta >= s.margin.gamma_max + s.margin.mu_max),
+            (f"β ({self._beta_how}) ≥ γmax + μmax (24)",
+             f"{self._beta * 1e3:.4f} vs {self._cover * 1e3:.4f} mm",
+             bool(self._beta >= self._cover * (1 - 1e-9))),
             ("R(t) ≤ d/2 (17)", "yes" if s.margin.respects_17 else "NO: box empty",
              s.margin.respects_17),
             ("guarantee of Prop. " + str(b.proposition), "holds" if s.guaranteed else
              "does not hold", s.guaranteed),
-            ("region shift −w_m^k/η² at t_k", f"{s.region_shift * 1e3:+.1f} mm", None),
+            ("region shift −w_m^k/η² at t_k", f"{s.region_shift * 1e3:+.1f} mm (w_m^k = "
+             f"{s.w_m_at_tk:+.3f} m/s²" + (": Prop. 1's mid-range varies from w_m(0) by "
+                                            "up to Δmax per δ, Eq. (12))" if b.proposition == 1
+                                            else ", constant: Prop. 2)"), None),
             ("infeasible QPs", f"{s.infeasible_steps} of {res.t.size}",
              s.infeasible_steps == 0),
             ("internally stable", str(summ["internally_stable"]),
