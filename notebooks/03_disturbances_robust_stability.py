@@ -55,12 +55,16 @@ w = RandomClassDisturbance(delta_max=0.08, delta=gait.delta, duration=2.0, seed=
 t = np.arange(0.0, 2.0, 0.005)
 samples = np.array([w.value(x)[0] for x in t])
 print(check_membership(t, samples, 0.08, gait.delta, w_m=np.array([w.midrange(x)[0] for x in t])))
-print("a 0.71 m/s^2 step (the paper's push) with Delta^max = 0.08:",
-      check_membership(t, np.where(t > 1.0, 0.71, 0.0), 0.08, gait.delta))
+step = check_membership(t, np.where(t > 1.0, 0.71, 0.0), 0.08, gait.delta)
+print("a 0.71 m/s^2 step (the paper's push) with Delta^max = 0.08:", step)
+print(f"its mid-range jumps by {step.max_midrange_jump:.3f} m/s^2 in one interval "
+      f"(Eq. (12) allows 0.08), first at t = {step.first_violation_time:g} s")
+assert not step.member and step.max_midrange_jump > 0.08  # what the text below says
 
 # %% [markdown]
 # The paper's push is *not* a member of the class at its onset: Eq. (12) lets the
-# mid-range move by $\Delta^{max} = 0.08$ per $\delta$, the step needs 0.71.
+# mid-range move by $\Delta^{max} = 0.08$ per $\delta$, and the step's mid-range jumps by
+# far more than that (printed above: the 0.71 step is split over two intervals).
 #
 # ## Dashboard: the class, and what (15) does with $w_m$
 #
@@ -69,7 +73,9 @@ print("a 0.71 m/s^2 step (the paper's push) with Delta^max = 0.08:",
 # $x_u$ against each feasibility region; (d) the measured mean $x_c - x_z$ against
 # $-w/\eta^2$. The status lists where each controller keeps the ZMP in the box.
 #
-# **Try:** tick *worst case* and raise $\Delta^{max}$; change the push; switch to the
+# **Try:** tick *worst case* and raise $\Delta^{max}$ (it changes the class member of
+# panel (a) only: the push runs of (b)-(d) take $w_m = w$ and no restriction, so
+# $\Delta^{max}$ does not enter them); change the push; switch to the
 # observer estimate of $w_m$ (what Sect. IV uses).
 
 # %%

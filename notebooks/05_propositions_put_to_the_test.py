@@ -178,26 +178,32 @@ assert paper_run.violations > 0 and paper_run.min_margin < -1e-6
 # outside of CI (the same as `ismpc-edu theorem --save grid.json`); CI runs 3 cells.
 
 # %%
-from ismpc_edu.studies.adversarial_study import QUICK_CELLS, grid_cells, sweep_verdict, theorem_sweep
+from ismpc_edu.sim.tables import details_html
+from ismpc_edu.studies.adversarial_study import (
+    QUICK_CELLS,
+    grid_cells,
+    grid_rows,
+    grid_summary,
+    sweep_verdict,
+    theorem_sweep,
+)
 
 grid = theorem_sweep(QUICK_CELLS[:3] if TEST_MODE else grid_cells(),
                      duration=3.0 if TEST_MODE else 6.0)
-rows = []
-for c in grid:
-    row = {"T_c": c.spec.control_horizon, "T_p": c.spec.preview_horizon,
-           "delta": c.spec.delta, "Delta^max": c.spec.delta_max, "Prop.": c.spec.proposition,
-           "r printed": c.r_paper, "r exact": c.r_exact, "satisfiable": c.satisfiable}
-    for key, v in c.runs.items():
-        row[key] = f"{v['min_margin']:.1e} ({v['infeasible']})"
-    rows.append(row)
-display(HTML(rows_html(rows)))
+display(HTML(rows_html(grid_summary(grid))))
 verdict = sweep_verdict(grid)
-print(verdict)
+print(f"{verdict['satisfiable']} of {verdict['cells']} cells satisfiable; runs with the "
+      f"exact r that failed: {verdict['exact_runs_failing']}; cells where the printed r "
+      f"is broken: {verdict['paper_cells_broken']} of {verdict['paper_cells']}")
+display(HTML(details_html(f"every cell ({len(grid)}): smallest margin per adversary (m), "
+                          "infeasible QPs in brackets", rows_html(grid_rows(grid)))))
 assert verdict["exact_runs_failing"] == 0
 assert verdict["paper_cells_broken"] == verdict["paper_cells"] > 0
 
 # %% [markdown]
-# Each entry: smallest margin over the run (m) and, in brackets, infeasible QPs.
+# The short table is the claim: with the exact $r$ no adversary run breaks the margin;
+# with the printed one, every cell where the two differ is broken. The cells themselves
+# are in the collapsed block.
 #
 # ## Exercise 5.1 — the tolerable $\Delta^{max}$
 #

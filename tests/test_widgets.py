@@ -284,8 +284,13 @@ def test_paper_check_explorer():
     p = PaperCheckExplorer()
     assert p.last.r_max == pytest.approx(0.025)
     assert p.last.r_push == pytest.approx(0.071, abs=5e-4)
+    # at the paper's values nothing differs from the notebook's table: not shown twice
+    assert p.changed == [] and "as in the table above" in p.table.value
+    assert "<details>" in p.table.value  # the whole table, collapsed
     p.control_horizon.value = 0.35
     assert p.last.r_max == pytest.approx(0.05 / 0.7)
+    assert any("Eq. 20" in c.what for c in p.changed)
+    assert len(p.changed) < len(p.last.checks)
     p.zmp_box.value = 0.15
     assert p.error is None and p.last.r_max == pytest.approx(0.15 / 0.7)
 

@@ -40,3 +40,11 @@ def rows_html(rows: Sequence[dict[str, Any]], float_fmt: str = "{:.4g}") -> str:
                    for r in rows)
     return ("<table style='font-size:15px;border-collapse:collapse' border='1' "
             f"cellpadding='4'><tr>{head}</tr>{body}</table>")
+
+
+def details_html(summary: str, body: str) -> str:
+    """``body`` (HTML) in a collapsed ``<details>`` block titled ``summary``: the full
+    data behind a short table, one click away (JupyterLab, Voila and the static site all
+    render it; it needs no kernel to open)."""
+    return (f"<details><summary><b>{html.escape(summary)}</b></summary>"
+            f"<div style='max-height:420px;overflow:auto'>{body}</div></details>")

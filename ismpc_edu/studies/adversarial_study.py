@@ -484,6 +484,43 @@ def sweep_verdict(results: Sequence[CellResult]) -> dict[str, Any]:
             "paper_cells_broken": paper_broken, "paper_shallowest_break": worst_paper}
 
 
+def grid_rows(results: Sequence[CellResult]) -> list[dict[str, Any]]:
+    """One row per cell: its parameters, both slopes, and per (form, adversary) the
+    smallest margin over the run (m) with the infeasible QPs in brackets (the details
+    behind :func:`grid_summary`)."""
+    rows = []
+    for c in results:
+        row: dict[str, Any] = {
+            "T_c": c.spec.control_horizon, "T_p": c.spec.preview_horizon,
+            "delta": c.spec.delta, "Delta^max": c.spec.delta_max,
+            "Prop.": c.spec.proposition, "r printed": c.r_paper, "r exact": c.r_exact,
+            "satisfiable": c.satisfiable}
+        for key, v in c.runs.items():
+            row[key] = f"{v['min_margin']:.1e} ({v['infeasible']})"
+        rows.append(row)
+    return rows
+
+
+def grid_summary(results: Sequence[CellResult]) -> list[dict[str, Any]]:
+    """The grid in a few rows: per proposition and form of r, the cells run (satisfiable
+    ones), the adversary runs, how many of them broke the margin (a violation) or met an
+    infeasible QP, and the smallest margin (m)."""
+    rows = []
+    for prop in sorted({c.spec.proposition for c in results}):
+        cells = [c for c in results if c.spec.proposition == prop]
+        sat = [c for c in cells if c.satisfiable]
+        for form, label in (("paper", "printed (22)/(23)"), ("exact", "exact (A12)")):
+            runs = [v for c in sat for k, v in c.runs.items() if k.startswith(f"{form}/")]
+            margins = [v["min_margin"] for v in runs]
+            rows.append({
+                "Prop.": prop, "r from": label, "cells": len(cells),
+                "satisfiable": len(sat), "adversary runs": len(runs),
+                "runs breaking the margin": sum(int(v["violations"] > 0) for v in runs),
+                "runs with an infeasible QP": sum(int(v["infeasible"] > 0) for v in runs),
+                "smallest margin [m]": f"{min(margins):.1e}" if margins else "—"})
+    return rows
+
+
 def bisect_r_min(gait: GaitParams, delta_max: float, proposition: int,
                  adversary: str = "greedy", duration: float = 4.0, iterations: int = 12,
                  r_low: float = 0.0, r_high: float | None = None, seed: int = 0) -> float:

@@ -149,9 +149,11 @@ class DisturbanceDashboard(Dashboard):
                                         indent=False)
         self.worst_case = widgets.Checkbox(value=False, description="worst case",
                                            indent=False)
-        self.w_m = slider("w_m [m/s²]", 0.71, -1.5, 1.5, 0.01, ".2f", continuous)
-        self.source = widgets.ToggleButtons(options=[("w_m known", "oracle"),
-                                                     ("w_m from observer", "observer")],
+        # the push w of panels (b)-(d) (the paper's w); the controller's w_m is w itself
+        # ("w_m = w known") or the observer's estimate ŵ
+        self.w_m = slider("w (push) [m/s²]", 0.71, -1.5, 1.5, 0.01, ".2f", continuous)
+        self.source = widgets.ToggleButtons(options=[("w_m = w known", "oracle"),
+                                                     ("w_m = ŵ observer", "observer")],
                                             value="oracle",
                                             style={"button_width": f"{CONTROLS_WIDTH // 2 - 12}px"})
         #: panel (a)'s member keeps its varying mid-range within +-this (m/s^2): as far as

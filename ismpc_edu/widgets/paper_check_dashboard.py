@@ -13,7 +13,7 @@ import ipywidgets as widgets
 
 from ismpc_edu.core.feasibility import restriction_slope_bounds
 from ismpc_edu.core.params import GaitParams, preset
-from ismpc_edu.sim.tables import checks_html
+from ismpc_edu.sim.tables import checks_html, details_html
 from ismpc_edu.widgets.base import CONTROLS_WIDTH, dashboard_layout, html_status, slider
 
 
@@ -50,6 +50,8 @@ class PaperCheckExplorer:
         self.table = widgets.HTML()
         self.status = widgets.HTML()
         self.error: str | None = None
+        self._baseline: list | None = None
+        self.changed: list = []
         self.n_updates = 0
         for c in (self.zmp_box, self.control_horizon, self.delta):
             c.observe(lambda _ch: self.update(), names="value")
@@ -82,7 +84,18 @@ class PaperCheckExplorer:
         b1 = restriction_slope_bounds(g, 0.08, 1)
         b2 = restriction_slope_bounds(g, 0.28, 2)
         self.last = PaperCheckSnapshot(g, checks, b1.r_min, b2.r_min, b1.r_max)
-        self.table.value = checks_html(checks)
+        # only what the sliders change: the rows that differ from the paper's setting
+        # (the notebook shows that table above); the whole table stays one click away
+        if self._baseline is None:
+            self._baseline = section_iv_checks(preset("paper"))
+        changed = [c for c, b in zip(checks, self._baseline, strict=True)
+                   if (c.ours, c.agrees) != (b.ours, b.agrees)]
+        self.changed = changed
+        head = (checks_html(changed) if changed else
+                "<p><i>the paper's setting: every row as in the table above; move a "
+                "slider</i></p>")
+        self.table.value = head + details_html(f"all {len(checks)} rows for these values",
+                                               checks_html(checks))
         self.status.value = html_status([
             ("r_min push (22)", f"{b1.r_min:.4f} m/s", b1.satisfiable),
             ("r_min ramps (23)", f"{b2.r_min:.4f} m/s", b2.satisfiable),
