@@ -25,7 +25,7 @@
 # |---|---|
 # | your computer (Linux, macOS, WSL) | in the repository: `./dev lab` — installs everything into `.venv` (1-2 min the first time) and opens JupyterLab on `notebooks/` |
 # | Binder | the *launch binder* badge of the README (`binder/requirements.txt` pins the tested versions); nothing to install |
-# | a JupyterHub | in a terminal of the hub: `python3 -m venv ~/ismpc && ~/ismpc/bin/pip install -e '.[dashboard]' && ~/ismpc/bin/python -m ipykernel install --user --name ismpc`, then choose the kernel *ismpc* |
+# | a JupyterHub | in a terminal of the hub: `python3 -m venv ~/ismpc && ~/ismpc/bin/pip install -e '.[lab,dart,sweep,dashboard]' && ~/ismpc/bin/python -m ipykernel install --user --name ismpc`, then choose the kernel *ismpc* (the student's extras: not `course`, nbgrader's instructor tools) |
 # | a lecture (no code) | `.venv/bin/voila notebooks/dashboards/restriction.ipynb` (also `lip`, `nominal`, `disturbance`, `sweep`, `dart_push`, `dart_ramps`, `dart_live`) |
 #
 # The 3D views are widgets that talk over the notebook's own connection, so they work on

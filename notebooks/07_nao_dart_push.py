@@ -138,8 +138,12 @@ pass_rates(push_table)
 from ismpc_edu.dart.certification import certified_gait
 from ismpc_edu.viz.certification_map import plot_certification_map
 
+from IPython.display import HTML, display
+
+from ismpc_edu.sim.tables import details_html, rows_html
+
 gait, cert = certified_gait()
-print(cert)
+display(HTML(rows_html(cert.rows())))
 fig_cert = plot_certification_map(other_band=("ramps band, blend 0.1", 0.92))
 
 # %% [markdown]
@@ -158,9 +162,12 @@ if ok:
                                  robust=certified_robust("push", gait),
                                  duration=3.0 if TEST_MODE else 10.0,
                                  options=certified_dart_options())
+    from ismpc_edu.sim.tables import dict_html
+
     s = cert_run.summary()
-    print({k: s[k] for k in ("infeasible_steps", "fell", "steps_completed")},
-          cert_run.extra["infeasibility"])
+    display(HTML(dict_html({**{k: s[k] for k in ("infeasible_steps", "fell",
+                                                 "steps_completed")},
+                            "infeasibility": cert_run.extra["infeasibility"]})))
 
 # %% [markdown]
 # Measured (10 s, `ismpc-edu simulate --plant dart --scenario push|ramps --controller
@@ -211,7 +218,7 @@ onset["robust"]
 # %%
 cert_seeds = load_or_run(push_seeds_spec(), cache_path("dart_push_seeds_certified.parquet"),
                          test_spec=push_seeds_spec(test=True), progress=False)
-print(run_rows(cert_seeds).to_string(index=False))
+display(HTML(details_html("every run", rows_html(run_rows(cert_seeds).to_dict("records")))))
 outcome_counts(cert_seeds)
 
 # %% [markdown]

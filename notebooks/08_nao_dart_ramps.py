@@ -95,8 +95,13 @@ ramps_table = load_or_run(ramps_map_spec(), cache_path("dart_ramps_map.parquet")
 ramps_table["course"] = "zigzag 1.5-1.6 deg"
 fig_map = plot_map(ramps_table, x="seed", y="course", metric="fell",
                    facet="controller", title="fell within 10 s (1 = fell)")
-print(ramps_table[["controller", "seed", "fell", "fall_time", "steps_completed",
-                   "infeasible_steps"]].to_string(index=False))
+from IPython.display import HTML, display
+
+from ismpc_edu.sim.tables import details_html, rows_html
+
+display(HTML(details_html("every run", rows_html(
+    ramps_table[["controller", "seed", "fell", "fall_time", "steps_completed",
+                 "infeasible_steps"]].to_dict("records")))))
 pass_rates(ramps_table)
 
 # %% [markdown]
@@ -154,7 +159,7 @@ cert_ramps["course"] = ["in-sample" if s in MAP_SEEDS else "held out"
                         for s in cert_ramps["seed"]]
 fig_cert_map = plot_map(cert_ramps, x="seed", y="course", metric="fell", facet="controller",
                         title="certified preset: fell within 10 s (1 = fell)")
-print(run_rows(cert_ramps).to_string(index=False))
+display(HTML(details_html("every run", rows_html(run_rows(cert_ramps).to_dict("records")))))
 outcome_counts(cert_ramps)
 
 # %% [markdown]

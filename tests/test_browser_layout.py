@@ -130,3 +130,32 @@ def test_directory_listing_offline(voila, browser, path):
     assert icons >= len(DASHBOARDS), f"only {icons} icons drawn"
     assert not _remote(requests), f"requests that leave the machine: {_remote(requests)}"
     assert any(urlparse(u).hostname in LOCAL for u in requests)  # the recorder works
+
+
+#: a phone held upright (CSS pixels)
+PHONE = {"width": 390, "height": 844}
+
+
+@pytest.mark.parametrize("name", ["restriction", "lip"])
+def test_dashboard_fits_a_phone(voila, browser, name):
+    """At a phone's width the figure wraps below the controls and scales down to the
+    screen: nothing scrolls sideways, the whole canvas is inside the width."""
+    page = browser.new_page(viewport=PHONE)
+    page.goto(voila.page(f"voila/render/{name}.ipynb"), timeout=120_000)
+    canvas = page.locator(".ismpc-live-figure-canvas").first
+    canvas.wait_for(timeout=120_000)
+    page.wait_for_function(
+        "() => { const c = document.querySelector('.ismpc-live-figure-canvas');"
+        " return c && Number(c.dataset.frames || 0) > 0; }", timeout=60_000)
+    page.wait_for_timeout(1000)
+    if os.environ.get("ISMPC_SCREENSHOTS"):
+        Path(os.environ["ISMPC_SCREENSHOTS"], f"voila_{name}_phone.png").write_bytes(
+            page.screenshot(full_page=True))
+    scroll = page.evaluate("() => [document.documentElement.scrollWidth,"
+                           " document.documentElement.clientWidth]")
+    box = canvas.bounding_box()
+    scale = float(canvas.get_attribute("data-scale") or 1)
+    page.close()
+    assert scroll[0] <= scroll[1], f"horizontal scroll: content {scroll[0]} > {scroll[1]} px"
+    assert box["x"] >= 0 and box["x"] + box["width"] <= PHONE["width"], box
+    assert box["width"] > 250 and scale < 1, (box, scale)  # scaled down, still drawn

@@ -48,3 +48,20 @@ def test_dev_lab_serves_the_notebooks():
     # "ServerApp.token config is deprecated", notebook_shim)
     warnings = [ln for ln in log.splitlines() if "Warning" in ln or "[W " in ln]
     assert not warnings, "\n".join(warnings)
+
+
+def test_student_setups_leave_the_instructor_tools_out():
+    """The JupyterHub line of notebook 00 installs the student's extras, not nbgrader's
+    (``course``, ``all``); Binder configures its environment as ``./dev`` does (nbgrader's
+    menus and server extensions off, no news pop-up, notebook_shim off)."""
+    import re
+
+    nb00 = (ROOT / "notebooks" / "00_start_here.py").read_text()
+    hub = next(line for line in nb00.splitlines() if "JupyterHub |" in line)
+    extras = re.search(r"pip install -e '\.\[([^\]]*)\]'", hub).group(1).split(",")
+    assert "lab" in extras and not {"course", "all"} & set(extras), extras
+    assert "configure-env" in (ROOT / "binder" / "postBuild").read_text()
+    dev = (ROOT / "dev").read_text()
+    for off in ("@jupyter/nbgrader", "apputils-extension:announcements",
+                "validate_assignment", "formgrader", "notebook_shim"):
+        assert off in dev[dev.index("quiet_extensions() {"):dev.index("offline_voila() {")], off

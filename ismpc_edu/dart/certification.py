@@ -198,6 +198,25 @@ class MeasuredCertificate:
     def as_dict(self) -> dict:
         return dict(self.__dict__)
 
+    def rows(self) -> list[dict[str, str]]:
+        """The certificate as a short table for a notebook: quantity, push, ramps."""
+        def yes(ok: bool) -> str:
+            return "yes" if ok else "no"
+
+        return [
+            {"quantity": "largest measured band [m/s²]", "push": f"{self.band_push:.3f}",
+             "ramps": f"{self.band_ramps:.3f}"},
+            {"quantity": "Δmax used [m/s²]", "push": f"{self.delta_push:.3f}",
+             "ramps": f"{self.delta_ramps:.3f}"},
+            {"quantity": "r_min, exact (A12) [m/s]", "push": f"{self.r_min_push:.4f}",
+             "ramps": f"{self.r_min_ramps:.4f}"},
+            {"quantity": "r used / r_max (20) [m/s]", "push": f"{self.r:.4f} / {self.r_max:.4f}",
+             "ramps": f"{self.r:.4f} / {self.r_max:.4f}"},
+            {"quantity": "QP re-solved every δ; first QP feasible",
+             "push": f"{yes(self.control_rate_ok)}; {yes(self.first_qp_ok)}", "ramps": "same"},
+            {"quantity": "certificate holds", "push": yes(self.holds), "ramps": yes(self.holds)},
+        ]
+
 
 def certify_measured(gait: GaitParams, band_push: float, band_ramps: float,
                      rate: float = MIDRANGE_RATE, margin: float = MARGIN

@@ -48,3 +48,28 @@ def details_html(summary: str, body: str) -> str:
     render it; it needs no kernel to open)."""
     return (f"<details><summary><b>{html.escape(summary)}</b></summary>"
             f"<div style='max-height:420px;overflow:auto'>{body}</div></details>")
+
+
+def dict_html(data: dict[str, Any], float_fmt: str = "{:.4g}") -> str:
+    """A two-column HTML table of a (possibly nested) dict: nested keys are joined with
+    dots (``infeasibility.first_time``), floats written with ``float_fmt``; for the
+    summaries a notebook would otherwise print as a nested dict."""
+    flat: list[tuple[str, Any]] = []
+
+    def walk(prefix: str, value: Any) -> None:
+        if isinstance(value, dict):
+            for k, v in value.items():
+                walk(f"{prefix}.{k}" if prefix else str(k), v)
+        else:
+            flat.append((prefix, value))
+
+    walk("", data)
+
+    def cell(v: Any) -> str:
+        if isinstance(v, float):
+            return float_fmt.format(v)
+        return html.escape(str(v))
+
+    body = "".join(f"<tr><td>{html.escape(k)}</td><td>{cell(v)}</td></tr>" for k, v in flat)
+    return ("<table style='font-size:15px;border-collapse:collapse' border='1' "
+            f"cellpadding='4'>{body}</table>")
