@@ -102,7 +102,7 @@ def test_wrong_numbers_are_diagnosed():
     lean = sol.lean()
     assert "sign" in checks.check_lean(-lean).message
     assert "millimetres" in checks.check_lean(lean * 1e3).message
-    assert "F / w" in checks.check_implied_mass(0.71 / 3.2).message
+    assert "upside down" in checks.check_implied_mass(0.71 / 3.2).message
     assert not checks.check_lean(0.5).ok
 
 
@@ -171,3 +171,22 @@ def test_nominal_drift_prediction_against_the_lip():
     assert by_w[0.06].measured_s > 2 * by_w[0.06].predicted_s
     res = checks.check_nominal_drift(sol.nominal_drift)
     assert res.ok and "LIP" in res.message
+
+
+def test_diagnoses_do_not_state_the_answer():
+    """A known mistake is named by what is wrong with it (units, sign, a factor), not by
+    the formula that is right: no diagnosis writes out a solution's expression."""
+    import ast
+    import inspect
+
+    answers = ("sqrt(g / z_c)", "ln(2) / eta", "x_u = x_c + xdot_c/eta", "= -w/eta^2",
+               "m = F / w", "F = m w, so", "g sin(theta), not", "(1 - e^{-eta T}(1 + eta T))",
+               "(e^{eta delta} - 1)/eta", "solve e^(eta t) = 2")
+    tree = ast.parse(inspect.getsource(checks))
+    messages = [ast.literal_eval(t.elts[0]) for node in ast.walk(tree)
+                if isinstance(node, ast.keyword) and node.arg == "mistakes"
+                for t in node.value.elts if isinstance(t, ast.Tuple)]
+    assert len(messages) > 30
+    for m in messages:
+        for a in answers:
+            assert a not in m, f"{a!r} in the diagnosis {m!r}"

@@ -152,9 +152,9 @@ def check_eta(student: Callable[[float, float], float]) -> CheckResult:
     return _check_function(
         "eta of the LIP, Eq. (1)", student, lambda z, g: math.sqrt(g / z),
         [(0.33, 9.81), (0.26, 9.81), (1.0, 9.81), (0.8, 1.62)],
-        mistakes=[("upside down: eta = sqrt(g / z_c) (1/s), not sqrt(z_c / g) (s)",
+        mistakes=[("upside down: yours has units of s, eta is a frequency (1/s)",
                    lambda z, g: math.sqrt(z / g)),
-                  ("take the square root: eta^2 = g / z_c", lambda z, g: g / z)],
+                  ("yours is eta squared (1/s^2): eta itself is in 1/s", lambda z, g: g / z)],
         rtol=1e-6, unit=" 1/s",
         ok_message="eta = sqrt(g / z_c): 5.45 1/s for the paper's NAO (z_c = 0.33 m), "
                    "6.14 1/s for ours (0.26 m)")
@@ -174,7 +174,8 @@ def check_divergent_component(student: Callable[[Any, Any, float], Any]) -> Chec
              "velocity term", lambda x, v, e: x - v / e),
             ("the velocity must be divided by eta (x_u is a position in metres: xdot_c/eta "
              "has units (m/s)/(1/s) = m)", lambda x, v, e: x + v * e),
-            ("you returned xdot_c/eta only: x_u = x_c + xdot_c/eta", lambda x, v, e: v / e),
+            ("you returned the velocity term only: x_u is a position of the CoM plus that "
+             "term", lambda x, v, e: v / e),
         ], unit=" m", ok_message="x_u = x_c + xdot_c/eta: the CoM 'plus where its velocity "
                                  "takes it'")
 
@@ -186,9 +187,9 @@ def check_doubling_time(student: Callable[[float], float]) -> CheckResult:
         "doubling time of x_u - x_z", student, lambda e: math.log(2) / e,
         [(5.4523,), (3.0,), (9.9,)],
         mistakes=[
-            ("1/eta is the time constant (growth by e = 2.718), not the doubling time: "
-             "solve e^(eta t) = 2", lambda e: 1 / e),
-            ("units: eta is in 1/s, so the time is ln(2) / eta, not ln(2) * eta",
+            ("1/eta is the time constant (growth by e = 2.718), not the doubling time",
+             lambda e: 1 / e),
+            ("units: eta is in 1/s, yours is in 1/s too, not in s",
              lambda e: math.log(2) * e),
         ], unit=" s", ok_message="t = ln 2 / eta (0.127 s for the paper's NAO: the CoM runs "
                                  "away fast)")
@@ -274,8 +275,8 @@ def check_lean(student: Any, w: float = 0.71, com_height: float = 0.33,
     exp = -w / eta2
     return _check_value(
         f"lean under w = {w:g} m/s^2", student, exp,
-        mistakes=[("sign: the CoM leans *against* the push, x_c - x_z = -w/eta^2", -exp),
-                  ("w/eta has units of m/s, not m: divide by eta^2", -w / math.sqrt(eta2)),
+        mistakes=[("sign: the CoM leans *against* the push", -exp),
+                  ("yours has units of m/s: a lean is a length (m)", -w / math.sqrt(eta2)),
                   ("answer in metres, not millimetres", exp * 1e3)],
         unit=" m", ok_message=f"x_c - x_z = -w/eta^2 = {exp * 1e3:.1f} mm: leaning against "
                               "the disturbance")
@@ -331,8 +332,8 @@ def check_restriction_shrink(student: Callable[[float, float, float], float]) ->
             ("this is Eq. (21) as printed, without the factor eta in front of the integral: "
              "R is in metres and so is the region, so eta must be there (it comes from the "
              "eta of Eq. (8))", lambda r, eta, tc: _shrink(r, eta, tc) / eta),
-            ("integrate by parts: int_0^T tau e^{-eta tau} dtau = (1 - e^{-eta T}(1 + eta T))"
-             " / eta^2", lambda r, eta, tc: r * tc * (1 - math.exp(-eta * tc))),
+            ("check the integral of tau e^{-eta tau} over [0, T_c]: integrate by parts",
+             lambda r, eta, tc: r * tc * (1 - math.exp(-eta * tc))),
             ("that is R(T_c) = r T_c, the restriction at the end of the horizon; the region "
              "shrinks by its exponentially weighted average", lambda r, eta, tc: r * tc),
         ], rtol=1e-4, unit=" m",
@@ -406,8 +407,8 @@ def check_implied_mass(student: Any) -> CheckResult:
     """Exercise 6.1: the mass implied by '3.2 N corresponds to w = 0.71 m/s^2'."""
     return _check_value(
         "mass implied by 3.2 N <-> 0.71 m/s^2", student, 3.2 / 0.71,
-        mistakes=[("F = m w, so m = F / w, not w / F", 0.71 / 3.2),
-                  ("F = m w, so m = F / w, not F w", 3.2 * 0.71)],
+        mistakes=[("upside down: F = m w (yours is w / F)", 0.71 / 3.2),
+                  ("F = m w: solve it for m (yours is F w)", 3.2 * 0.71)],
         unit=" kg", ok_message="4.51 kg, lighter than the 5.1954 kg of the NAO H25 model: "
                                "with the real mass, 3.2 N gives 0.616 m/s^2")
 
@@ -424,7 +425,7 @@ def check_gamma_prop2(student: Callable[[float, float, float], float]) -> CheckR
         [(0.28, 5.4523, 0.05), (0.1, 3.0, 0.1), (1.0, 6.14, 0.05)],
         mistakes=[
             ("that is the bound printed in the proof of Prop. 2, with an extra e^{eta delta}: "
-             "integrate again, int_0^delta e^{eta s} ds = (e^{eta delta} - 1)/eta",
+             "integrate the exponential over one delta again",
              lambda dm, eta, d: dm * math.exp(eta * d) * (math.exp(eta * d) - 1) / eta**2),
             ("that is the bound of Prop. 1 (mid-range changing)",
              lambda dm, eta, d: dm * math.exp(eta * d) / eta**2),
@@ -439,8 +440,8 @@ def check_push_force(student: Callable[[float, float], float]) -> CheckResult:
     return _check_function(
         "push force for a disturbance w", student, lambda m, w: m * w,
         [(5.1954, 0.71), (4.5, 0.71), (60.0, 0.3)],
-        mistakes=[("w = F/m, so F = m w, not w / m", lambda m, w: w / m),
-                  ("w = F/m, so F = m w, not m / w", lambda m, w: m / w)],
+        mistakes=[("F = m w (Newton): yours divides instead", lambda m, w: w / m),
+                  ("F = m w (Newton): yours divides instead (m / w)", lambda m, w: m / w)],
         unit=" N", ok_message="F = m w: 3.69 N on the 5.1954 kg NAO (the paper's 3.2 N "
                               "assumes 4.5 kg)")
 
@@ -452,12 +453,12 @@ def check_ramp_disturbance(student: Callable[[float, float], float]) -> CheckRes
         "ramp disturbance", student, lambda s, g: -g * math.sin(math.radians(s)),
         [(1.6, 9.81), (-1.6, 9.81), (5.0, 9.81), (0.3, 1.62)],
         mistakes=[
-            ("sign: walking uphill decelerates the CoM, w = -g sin(theta)",
+            ("sign: walking uphill decelerates the CoM",
              lambda s, g: g * math.sin(math.radians(s))),
             ("the angle is in degrees: convert with math.radians before the sine",
              lambda s, g: -g * math.sin(s)),
-            ("the gravity component along the slope is g sin(theta), not g tan(theta) "
-             "(close for small slopes, but not equal)",
+            ("not tan: the gravity component along the slope is another function of the "
+             "angle (close for small slopes, but not equal)",
              lambda s, g: -g * math.tan(math.radians(s))),
         ], rtol=1e-6, unit=" m/s^2",
         ok_message="w = -g sin(theta): +-0.274 m/s^2 for +-1.6 deg (the paper rounds to 0.28)")
