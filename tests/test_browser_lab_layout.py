@@ -28,8 +28,10 @@ pytestmark = MARKS
 ROOT = Path(__file__).resolve().parents[1]
 VIEWPORT = {"width": 1280, "height": 720}
 #: notebooks with dashboards -> number of live figures they show at least
-NOTEBOOKS = {"03_disturbances_robust_stability": 1, "04_zmp_restriction": 1,
-             "07_nao_dart_push": 2}
+NOTEBOOKS = {"01_lip_divergent_component": 1, "02_nominal_ismpc": 1,
+             "03_disturbances_robust_stability": 1, "04_zmp_restriction": 1,
+             "05_propositions_put_to_the_test": 1, "07_nao_dart_push": 2,
+             "08_nao_dart_ramps": 1}
 
 #: per live-figure canvas: its box, its output area's box, the notebook window's box
 BOXES = """() => {
