@@ -180,6 +180,9 @@ drift = nominal_drift(gait)
 print(pd.DataFrame(drift.rows()).to_string(index=False))
 ok, bad = drift.threshold
 print(f"nominal IS-MPC keeps every QP feasible at w = {ok:g}, not at {bad:g} m/s^2")
+# the text below, checked on this table: close well above the threshold, off near it
+assert all(abs(p.error) < 0.2 for p in drift.points if p.w >= 2 * bad)
+assert any(p.error is not None and p.error < -0.5 for p in drift.points if p.w < 2 * bad)
 
 # %% [markdown]
 # Well above the threshold the first-order time is close to the LIP's (the column
