@@ -271,10 +271,13 @@ check_push_force(push_force)
 #
 # The dashboard above has the paper's knobs: **Δmax** (the range of the disturbance
 # class (11)), **r** (the slope of the restriction (19)), the kind of **R(t)**, and
-# **w_m**, the push's acceleration (the mid-range of (9): 0.71 m/s² in Sim. 1). Move one:
+# **w**, the push's acceleration (the paper's $w$: 0.71 m/s² in Sim. 1; the controller's
+# $w_m$ is the observer's estimate $\hat w$, plot (b)). $\Delta^{max}$ enters the QP only
+# through $r$: with $r$ fixed, a new $\Delta^{max}$ changes the status, not the run (the
+# status says so); tick **r = r_min(Δmax)** to let $r$ follow it. Move one:
 # the status of Props. 1-2 beside the sliders changes at once (is $r \ge r_{min}$ of (22)
 # and (23)? is $r \le d/(2T_c)$, Eq. (20)? for another R(t): the condition (24)); on
-# release DART re-runs — only the robust robot, unless w_m changed — with the progress
+# release DART re-runs — only the robust robot, unless w changed — with the progress
 # bar moving, and the plots and the 3D robots are replaced together when it ends (about
 # 1-2 s for a 10 s run on an idle laptop).
 #
