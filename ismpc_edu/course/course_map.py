@@ -175,10 +175,11 @@ NOTEBOOKS: tuple[NotebookInfo, ...] = (
                  30, "a table of paper vs recomputed values, agreeing or not"),
     NotebookInfo("07_nao_dart_push", "The NAO in DART under a push", "Sim. 1, Fig. 3",
                  ("compare nominal and robust IS-MPC on a full-body robot",
-                  "drive DART from the Δmax, r, w_m sliders",
+                  "drive DART from the Δmax, r and push w sliders",
                   "push the robot live and watch the observer's estimate"),
                  45, "Fig. 3: the nominal CoM leaving its ZMP band and the robot falling; the "
-                     "robust one leaning about 18 mm against the push"),
+                     "robust one leaning against the push (by how much: the notebook "
+                     "prints it)"),
     NotebookInfo("08_nao_dart_ramps", "The NAO in DART on ramps", "Sim. 2, Fig. 4",
                  ("model a slope as a disturbance w = −g sin θ",
                   "compare the outcome with the paper's and say why it differs"),
