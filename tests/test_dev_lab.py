@@ -40,6 +40,15 @@ def test_dev_lab_serves_the_notebooks():
         assert "04_zmp_restriction.ipynb" in names and "dashboards" in names
         # what the students' file browser lists: the notebooks, not their jupytext pairs
         assert not {n for n in names if n.endswith(".py")}, sorted(names)
+        import ipaddress
+
+        import psutil
+
+        tree = psutil.Process(proc.pid)
+        pids = {tree.pid} | {p.pid for p in tree.children(recursive=True)}
+        socks = [c.laddr for c in psutil.net_connections(kind="tcp")
+                 if c.status == psutil.CONN_LISTEN and c.pid in pids]
+        assert socks and all(ipaddress.ip_address(a.ip).is_loopback for a in socks), socks
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=30)
