@@ -81,6 +81,11 @@ def test_configure_env_writes_an_offline_voila_and_is_idempotent(tmp_path):
     assert server["tornado_settings"] == {"headers": {"X-Test": "1"}, "mathjax_url": None,
                                           "mathjax_config": None}
     assert server["open_browser"] is False
+    # the file browser lists each notebook once: its jupytext pair hidden, the defaults kept
+    hidden = json.loads((etc / "jupyter_server_config.json").read_text())[
+        "ContentsManager"]["hide_globs"]
+    assert {"__pycache__", "03_disturbances_robust_stability.py", "lip.py"} <= set(hidden)
+    assert "03_disturbances_robust_stability.ipynb" not in hidden
 
     # a second run (Binder rebuild, ./dev setup again) changes no byte
     before = _tree(prefix)
