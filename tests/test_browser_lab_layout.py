@@ -30,7 +30,8 @@ VIEWPORT = {"width": 1280, "height": 720}
 #: notebooks with dashboards -> number of live figures they show at least
 NOTEBOOKS = {"01_lip_divergent_component": 1, "02_nominal_ismpc": 1,
              "03_disturbances_robust_stability": 1, "04_zmp_restriction": 1,
-             "05_propositions_put_to_the_test": 1, "07_nao_dart_push": 2,
+             "05_propositions_put_to_the_test": 1, "06_paper_check": 0,
+             "07_nao_dart_push": 2,
              "08_nao_dart_ramps": 1}
 
 #: per live-figure canvas: its box, its output area's box, the notebook window's box
@@ -39,13 +40,16 @@ BOXES = """() => {
       '.jp-NotebookPanel:not(.lm-mod-hidden) .jp-WindowedPanel-outer')
     || document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook');
   const w = win.getBoundingClientRect();
-  return Array.from(document.querySelectorAll('.ismpc-live-figure-canvas'))
+  // the live figures and matplotlib's own (ipympl) figures, not the 3D views' WebGL
+  return Array.from(document.querySelectorAll(
+      '.ismpc-live-figure-canvas, .jupyter-matplotlib-canvas-div canvas:first-child'))
     .filter(c => c.offsetParent !== null)
     .map(c => {
       const b = c.getBoundingClientRect();
       const area = c.closest('.jp-OutputArea-output') || c.closest('.jp-Cell-outputArea');
       const a = area.getBoundingClientRect();
-      return {canvas: [b.left, b.right, b.width, b.height], area: [a.left, a.right],
+      return {kind: c.className || 'ipympl',
+              canvas: [b.left, b.right, b.width, b.height], area: [a.left, a.right],
               window: [w.left, w.right], scrolls: area.scrollWidth > area.clientWidth + 1};
     });
 }"""
@@ -96,7 +100,8 @@ def test_every_figure_fits_jupyterlab_with_the_file_browser(lab, browser, name):
     page.wait_for_timeout(1500)  # the last resize and background at the shown size
     boxes = []
     for _ in range(3):  # JupyterLab renders the cells near the window: visit them all
-        page.evaluate("() => document.querySelectorAll('.ismpc-live-figure-canvas')"
+        page.evaluate("() => document.querySelectorAll('.ismpc-live-figure-canvas,"
+                      " .jupyter-matplotlib-canvas-div canvas')"
                       ".forEach(c => c.scrollIntoView({block: 'center'}))")
         page.wait_for_timeout(500)
         boxes = page.evaluate(BOXES)

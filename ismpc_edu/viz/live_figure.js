@@ -82,7 +82,26 @@ async function decode(view) {
   return await createImageBitmap(new Blob([bytes], { type: "image/png" }));
 }
 
+// matplotlib's own widget figures (ipympl: the course's pyplot figures under
+// `%matplotlib widget`) have a fixed pixel size; in a narrow output area (JupyterLab at
+// 1280 px with the file browser open) they would be cut on the right. Scale them down
+// to the output's width instead, as images are (one style for the page).
+const FIT_IPYMPL = `
+.jupyter-matplotlib-figure, .jupyter-matplotlib-canvas-container { max-width: 100%; }
+.jupyter-matplotlib-canvas-div { max-width: 100%; height: auto !important; }
+.jupyter-matplotlib-canvas-div canvas { max-width: 100%; height: auto !important; }
+`;
+
+function fitMatplotlibFigures() {
+  if (document.getElementById("ismpc-fit-ipympl")) return;
+  const style = document.createElement("style");
+  style.id = "ismpc-fit-ipympl";
+  style.textContent = FIT_IPYMPL;
+  document.head.appendChild(style);
+}
+
 function render({ model, el }) {
+  fitMatplotlibFigures();
   const canvas = document.createElement("canvas");
   canvas.className = "ismpc-live-figure-canvas";
   el.classList.add("ismpc-live-figure");
