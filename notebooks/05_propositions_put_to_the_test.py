@@ -44,9 +44,9 @@ TEST_MODE = os.environ.get("ISMPC_EDU_TEST") == "1"
 # %%
 from IPython.display import HTML, display
 
-from ismpc_edu.studies.experiments import infeasibility_sweep
-from ismpc_edu.sim.tables import rows_html
 from ismpc_edu.core.params import preset
+from ismpc_edu.sim.tables import rows_html
+from ismpc_edu.studies.experiments import infeasibility_sweep
 
 # %% [markdown]
 # ## 1. The paper's setting ($T_c = 1$ s, 100 Hz), Prop. 1
@@ -124,10 +124,10 @@ assert not results["exact"].counterexamples()
 # $\Delta^{max} = 0.05$ m/s², constant mid-range (Prop. 2). Lateral axis.
 
 # %%
-from ismpc_edu.studies.adversaries import make_adversary
 from ismpc_edu.core.feasibility import restriction_slope_bounds
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.studies.adversarial_study import MARGIN_TOL, run_adversary, theorem_gait
+from ismpc_edu.studies.adversaries import make_adversary
 
 cell_gait = theorem_gait(0.2, 1.0, 0.05)
 cell_plan = FootstepPlan.generate(cell_gait)

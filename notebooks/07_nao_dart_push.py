@@ -95,8 +95,8 @@ if ok:
 # through Dask); in CI a reduced sweep runs instead.
 
 # %%
-from ismpc_edu.sweep.dart_maps import cache_path, pass_rates, push_cases, push_map_spec
 from ismpc_edu.sweep import load_or_run, plot_map
+from ismpc_edu.sweep.dart_maps import cache_path, pass_rates, push_cases, push_map_spec
 
 push_table = load_or_run(push_map_spec(), cache_path("dart_push_map.parquet"),
                          test_spec=push_map_spec(test=True), progress=False)
@@ -135,12 +135,11 @@ pass_rates(push_table)
 # 8 runs) times 1.2. Then $r = 0.97\,d/(2T_c)$ satisfies (20) and the exact (22)/(23).
 
 # %%
-from ismpc_edu.dart.certification import certified_gait
-from ismpc_edu.viz.certification_map import plot_certification_map
-
 from IPython.display import HTML, display
 
+from ismpc_edu.dart.certification import certified_gait
 from ismpc_edu.sim.tables import details_html, rows_html
+from ismpc_edu.viz.certification_map import plot_certification_map
 
 gait, cert = certified_gait()
 display(HTML(rows_html(cert.rows())))

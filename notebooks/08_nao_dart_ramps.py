@@ -87,8 +87,8 @@ if ok:
 # data/dart_ramps_map.toml --out data/dart_ramps_map.parquet`); a reduced sweep in CI.
 
 # %%
-from ismpc_edu.sweep.dart_maps import cache_path, pass_rates, ramps_map_spec
 from ismpc_edu.sweep import load_or_run, plot_map
+from ismpc_edu.sweep.dart_maps import cache_path, pass_rates, ramps_map_spec
 
 ramps_table = load_or_run(ramps_map_spec(), cache_path("dart_ramps_map.parquet"),
                           test_spec=ramps_map_spec(test=True), progress=False)
