@@ -54,7 +54,7 @@ board
 # Write `linear_restriction(r, t)`: $R(t) = r\,t$ for $t \ge 0$ (`t` in s, may be a numpy
 # array; `r` in m/s; result in m).
 #
-# <details><summary><b>Hint 1</b></summary>Eq. (19): R grows linearly with the time into the horizon.</details><details><summary><b>Hint 2</b></summary>Use numpy so that an array <code>t</code> gives an array: <code>r * np.asarray(t)</code>.</details>
+# <details><summary><b>Hint 1</b></summary>Eq. (19): R grows linearly with the time into the horizon.</details><details><summary><b>Hint 2</b></summary>Use numpy so that an array <code>t</code> gives an array (<code>np.asarray</code>); (19) is for t &gt;= 0.</details>
 
 # %%
 def linear_restriction(r, t):
@@ -72,7 +72,7 @@ board.check_step("restricted_zmp", "linear_restriction", linear_restriction)
 # Write `restricted_bounds(lower, upper, R)`: the bounds of (18) from the nominal ones of
 # (5) and R at the same prediction samples (arrays in m). Return `(new_lower, new_upper)`.
 #
-# <details><summary><b>Hint 1</b></summary>Eq. (18) moves *both* bounds towards the middle of the box.</details><details><summary><b>Hint 2</b></summary>The lower bound goes up by R, the upper one comes down by R.</details><details><summary><b>Hint 3</b></summary><code>return lower + R, upper - R</code> (with numpy arrays).</details>
+# <details><summary><b>Hint 1</b></summary>Eq. (18) moves *both* bounds towards the middle of the box.</details><details><summary><b>Hint 2</b></summary>The lower bound goes up by R, the upper one comes down by R.</details><details><summary><b>Hint 3</b></summary>They are numpy arrays: the arithmetic works element by element; return the pair (lower, upper).</details>
 
 # %%
 def restricted_bounds(lower, upper, R):
@@ -182,7 +182,7 @@ board.check_step("tune_r", "choose_r", choose_r)
 # Write `stability_weights(eta, delta, C)`: the C weights of the ZMP velocities in (15) (a
 # numpy array, dimensionless).
 #
-# <details><summary><b>Hint 1</b></summary>(15): sum_{i=0}^{C-1} e^{-i eta delta} xdot_z^{k+i} = ...</details><details><summary><b>Hint 2</b></summary><code>np.exp(-eta * delta * np.arange(C))</code>.</details>
+# <details><summary><b>Hint 1</b></summary>(15): sum_{i=0}^{C-1} e^{-i eta delta} xdot_z^{k+i} = ...</details><details><summary><b>Hint 2</b></summary><code>np.arange(C)</code> gives i = 0..C-1, and numpy&#x27;s <code>exp</code> works on the whole array.</details>
 
 # %%
 def stability_weights(eta, delta, C):
@@ -200,7 +200,7 @@ board.check_step("stability_constraint", "stability_weights", stability_weights)
 # Write `robust_rhs(x_u, x_z, w_m, tail, eta, delta)` (m/s): positions in m, `w_m` in
 # m/s², `tail` in m/s.
 #
-# <details><summary><b>Hint 1</b></summary>(15) is (7) with x_u replaced by x_u + w_m / eta^2.</details><details><summary><b>Hint 2</b></summary>- tail + eta / (1 - e^{-eta delta}) (x_u - x_z + w_m / eta^2).</details>
+# <details><summary><b>Hint 1</b></summary>(15) is (7) with x_u replaced by x_u + w_m / eta^2.</details><details><summary><b>Hint 2</b></summary>Start from the right side of (7) (exercise 2.1 of notebook 02) and make that one replacement inside its parenthesis.</details>
 
 # %%
 def robust_rhs(x_u, x_z, w_m, tail, eta, delta):

@@ -84,7 +84,9 @@ def test_choose_r_printed_bound_loses_feasibility_in_closed_loop():
 
 #: what the solutions' docstrings and the old hints said: the answers themselves
 ANSWER_TEXT = ("d / (2 r)", "d / (2.0 * r)", "e^{eta delta} / eta^2", "a b / (a a)",
-               "exact-form", "form='exact'", 'form="exact"', "0.0904")
+               "exact-form", "form='exact'", 'form="exact"', "0.0904",
+               "r * np.asarray(t)", "lower + R, upper - R", "np.exp(-eta * delta * np.arange",
+               "(x_u - x_z + w_m / eta^2)")
 
 
 def test_feedback_never_prints_the_answer():

@@ -427,7 +427,8 @@ EXERCISES: dict[str, Exercise] = {e.key: e for e in (
                  "(`t` in s, may be a numpy array; `r` in m/s; result in m).",
                  "def linear_restriction(r, t):", 1.0,
                  ("Eq. (19): R grows linearly with the time into the horizon.",
-                  "Use numpy so that an array `t` gives an array: `r * np.asarray(t)`."),
+                  "Use numpy so that an array `t` gives an array (`np.asarray`); (19) is "
+                  "for t >= 0."),
                  check_linear_restriction),
             Step("restricted_bounds", "the restricted bounds (18)",
                  "Write `restricted_bounds(lower, upper, R)`: the bounds of (18) from the "
@@ -436,7 +437,8 @@ EXERCISES: dict[str, Exercise] = {e.key: e for e in (
                  "def restricted_bounds(lower, upper, R):", 2.0,
                  ("Eq. (18) moves *both* bounds towards the middle of the box.",
                   "The lower bound goes up by R, the upper one comes down by R.",
-                  "`return lower + R, upper - R` (with numpy arrays)."),
+                  "They are numpy arrays: the arithmetic works element by element; return the pair "
+                  "(lower, upper)."),
                  check_restricted_bounds),
             Step("empty_time", "when the box empties (17)",
                  "Write `empty_time(r, d)`: the time (s) after which the restricted box of "
@@ -502,14 +504,15 @@ EXERCISES: dict[str, Exercise] = {e.key: e for e in (
                  "velocities in (15) (a numpy array, dimensionless).",
                  "def stability_weights(eta, delta, C):", 1.0,
                  ("(15): sum_{i=0}^{C-1} e^{-i eta delta} xdot_z^{k+i} = ...",
-                  "`np.exp(-eta * delta * np.arange(C))`."),
+                  "`np.arange(C)` gives i = 0..C-1, and numpy's `exp` works on the whole array."),
                  check_stability_weights),
             Step("robust_rhs", "the right side of (15)",
                  "Write `robust_rhs(x_u, x_z, w_m, tail, eta, delta)` (m/s): positions in "
                  "m, `w_m` in m/s², `tail` in m/s.",
                  "def robust_rhs(x_u, x_z, w_m, tail, eta, delta):", 2.0,
                  ("(15) is (7) with x_u replaced by x_u + w_m / eta^2.",
-                  "- tail + eta / (1 - e^{-eta delta}) (x_u - x_z + w_m / eta^2)."),
+                  "Start from the right side of (7) (exercise 2.1 of notebook 02) and make "
+                  "that one replacement inside its parenthesis."),
                  _robust_rhs_check),
             Step("stability_constraint", "your (15) in the package's QP",
                  "Write `stability_constraint(x_u, x_z, w_m, tail, gait)` returning "
