@@ -165,3 +165,27 @@ def _check_live_walk(boxes: dict | None) -> None:
             f"the live walk's {what} is not on the screen with the rest: {boxes}"
         assert right <= boxes["window"][2] + 0.5, f"the {what} is clipped: {boxes}"
     assert boxes["scene"][3] - boxes["scene"][1] >= 200, f"3D view too small: {boxes}"
+
+
+def test_figures_fit_with_the_sidebars_closed(lab, browser):
+    """The other layout a lecturer uses: both sidebars closed (a wider output area): the
+    dashboard figure still lies inside its output area, at most at its own size."""
+    page = _open(browser, lab, "04_zmp_restriction")
+    page.locator("[data-id='filebrowser']").first.click()  # close the file browser
+    page.locator(".jp-FileBrowser").first.wait_for(state="hidden", timeout=30_000)
+    run_all_cells(page, timeout_ms=600_000)
+    page.wait_for_function(
+        "() => Array.from(document.querySelectorAll('.ismpc-live-figure-canvas'))"
+        ".some(c => Number(c.dataset.frames || 0) > 0)", timeout=120_000)
+    page.wait_for_timeout(1500)
+    page.evaluate("() => document.querySelector('.ismpc-live-figure-canvas')"
+                  ".scrollIntoView({block: 'center'})")
+    page.wait_for_timeout(500)
+    boxes = page.evaluate(BOXES)
+    page.close()
+    live = [b for b in boxes if b["kind"] == "ismpc-live-figure-canvas"]
+    assert live, boxes
+    for b in live:
+        left, right, width, _height = b["canvas"]
+        assert left >= b["area"][0] - 0.5 and right <= b["area"][1] + 0.5, b
+        assert width <= 840 + 0.5 and width > 700, b  # wider area: (nearly) full size
