@@ -11,11 +11,12 @@ from ismpc_edu.core.observer import StateObserverParams
 from ismpc_edu.core.params import GaitParams
 from ismpc_edu.dart.blind_walker import BlindOptions
 from ismpc_edu.dart.sensing import SensorNoise
+from ismpc_edu.dart.stabilizer import StabilizerGains
 from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT
 from ismpc_edu.dart.world import PhysicsOptions
 from ismpc_edu.sim.scenarios import MIDRANGE_SOURCES
 
-FEEDBACKS = ("estimate", "blend", "measured", "model")
+FEEDBACKS = ("estimate", "blend", "observer", "measured", "model")
 WHOLEBODY = ("admittance", "stiff")
 OBSERVER_MODELS = ("lip", "whole_body")
 
@@ -34,13 +35,17 @@ class DartOptions:
         ``"observer"``, ``"oracle"`` (the true w) or ``"zero"``; ``None`` takes the
         scenario's (push: observer, ramps: zero).
     feedback : str
-        The state IS-MPC is fed at every tick: ``"blend"`` (default: the prediction
-        model's state pulled towards the measured CoM, CoM velocity and ZMP with
-        ``blend_gains``, the authors' "quasi-closed loop"), ``"estimate"`` (the
-        :class:`~ismpc_edu.core.observer.StateObserver` estimate from the same measurements),
-        ``"measured"`` (the noisy measurements themselves) or ``"model"`` (the prediction
-        model's own roll-out, the open loop of earlier versions, for comparison only).
-        Measured outcomes of each are in ``robots/README.md``.
+        The state IS-MPC is fed at every tick: ``"estimate"`` (default: the CoM position
+        and velocity of the :class:`~ismpc_edu.core.observer.StateObserver`, the ZMP
+        state its own last commanded ZMP; the
+        :class:`~ismpc_edu.dart.stabilizer.Stabilizer` keeps the CoM reference of the
+        kinematic layer and answers for commanded vs measured ZMP), ``"blend"`` (the
+        prediction model's state pulled towards the measured CoM, CoM velocity and ZMP
+        with ``blend_gains``, the authors' "quasi-closed loop"), ``"observer"`` (the whole
+        observer estimate, its ZMP included), ``"measured"`` (the noisy measurements
+        themselves) or ``"model"`` (the prediction model's own roll-out, the open loop of
+        earlier versions, for comparison only).  Measured outcomes:
+        ``python -m ismpc_edu.dart.outcomes`` and ``robots/README.md``.
     blend_gains : (3,) floats
         Gains on ``(x_c, xdot_c, x_z)`` of ``"blend"``, in [0, 1].
     wholebody : str
@@ -87,12 +92,16 @@ class DartOptions:
         The disturbance the ``"admittance"`` reference integrates: ``"w_hat"`` (default,
         the observer's estimate) or ``"w_m"`` (the mid-range IS-MPC is given, so that the
         model carried to the next tick sees no ``w_hat - w_m``).
+    stabilizer : StabilizerGains
+        Gains of the stabilizer of ``feedback="estimate"`` (DCM feedback, foot damping,
+        foot force difference; :mod:`ismpc_edu.dart.stabilizer`, with their derivations
+        and the measured choice of the defaults).
     """
 
     physics: PhysicsOptions = PhysicsOptions()
     swing_height: float = 0.02
     midrange_source: str | None = None
-    feedback: str = "blend"
+    feedback: str = "estimate"
     blend_gains: tuple[float, float, float] = (0.1, 0.1, 0.1)
     wholebody: str = "admittance"
     sensor_noise: SensorNoise | None = SensorNoise()
@@ -105,6 +114,7 @@ class DartOptions:
     blind: BlindOptions | None = None
     midrange_rate: float | None = None
     reference_w: str = "w_hat"
+    stabilizer: StabilizerGains = StabilizerGains()
 
     def __post_init__(self) -> None:
         if self.reference_w not in ("w_hat", "w_m"):

@@ -13,11 +13,14 @@ Each control tick ``t_k = k * control_dt`` (100 Hz), in
    never reads the true push or slope;
 3. ``w_m^k`` is the observer's estimate (push), the true w (``"oracle"``) or 0 (ramps);
 4. IS-MPC (:meth:`~ismpc_edu.core.ismpc.ISMPC.step`) is fed the robot's state
-   (``DartOptions.feedback``, default: the model's state pulled towards the
-   measurements);
-5. the whole-body layer integrates the LIP (9) with ``w_hat`` over the tick from that state
-   with the first ZMP velocity (``DartOptions.wholebody="admittance"``): that CoM is the
-   reference of the kinematic controller; the physics runs one tick with the pushes (a
+   (``DartOptions.feedback``, default ``"estimate"``: the observer's CoM position and
+   velocity, and its own last commanded ZMP);
+5. the stabilizer (:mod:`ismpc_edu.dart.stabilizer`) integrates the LIP (9) with ``w_hat``
+   over the tick from its CoM reference with IS-MPC's first ZMP velocity and the DCM
+   feedback on the ZMP (``DartOptions.wholebody="admittance"``): that CoM is the
+   reference of the kinematic controller, and the stance feet get the foot damping and
+   force difference offsets from their measured wrenches; the physics runs one tick with
+   the pushes (a
    force ``total mass x w`` at a point of :data:`~ismpc_edu.dart.walker.PUSH_POINTS`; the
    paper's 0.71 m/s^2 gives 5.1954 x 0.71 = 3.69 N); ramps are real terrain that the
    walker does not read.
