@@ -24,6 +24,15 @@ def test_dev_lab_serves_the_notebooks():
         [str(ROOT / "dev"), "lab", "--no-browser", f"--port={port}",
          "--IdentityProvider.token=ismpc", "--ServerApp.open_browser=False"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    # the server's log as it comes (a thread): what it printed while starting and serving,
+    # before this test stops it (stopping it can interrupt helpers, e.g. JupyterLab's
+    # "npm prefix" probe, which then log a warning of the shutdown, not of the setup)
+    import threading
+
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(
+        ln.decode(errors="replace").rstrip() for ln in proc.stdout), daemon=True)
+    reader.start()
     try:
         names = None
         deadline = time.time() + 90
@@ -35,7 +44,7 @@ def test_dev_lab_serves_the_notebooks():
                 break
             except OSError:
                 time.sleep(0.5)
-        assert proc.poll() is None, proc.stdout.read().decode(errors="replace")[-2000:]
+        assert proc.poll() is None, "\n".join(lines[-40:])
         assert names is not None, "JupyterLab did not answer within 90 s"
         assert "04_zmp_restriction.ipynb" in names and "dashboards" in names
         # what the students' file browser lists: the notebooks, not their jupytext pairs
@@ -49,13 +58,15 @@ def test_dev_lab_serves_the_notebooks():
         socks = [c.laddr for c in psutil.net_connections(kind="tcp")
                  if c.status == psutil.CONN_LISTEN and c.pid in pids]
         assert socks and all(ipaddress.ip_address(a.ip).is_loopback for a in socks), socks
+        time.sleep(1.0)  # the start-up log is complete once the contents answered
+        served = list(lines)
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=30)
-    log = proc.stdout.read().decode(errors="replace")
     # no warning from the way the course starts its tools (e.g. jupyter_server's
     # "ServerApp.token config is deprecated", notebook_shim)
-    warnings = [ln for ln in log.splitlines() if "Warning" in ln or "[W " in ln]
+    warnings = [ln for ln in served if "Warning" in ln or "[W " in ln]
+    assert any("ServerApp" in ln for ln in served), served[-20:]  # the log was read
     assert not warnings, "\n".join(warnings)
 
 
