@@ -97,8 +97,8 @@ if ok:
 # through Dask); in CI a reduced sweep runs instead.
 
 # %%
-from ismpc_edu.sweep.dart_maps import cache_path, pass_rates, push_cases, push_map_spec
 from ismpc_edu.sweep import load_or_run, plot_map
+from ismpc_edu.sweep.dart_maps import cache_path, pass_rates, push_cases, push_map_spec
 
 push_table = load_or_run(push_map_spec(), cache_path("dart_push_map.parquet"),
                          test_spec=push_map_spec(test=True), progress=False)
@@ -142,11 +142,14 @@ pass_rates(push_table)
 # 8 runs) times 1.2. Then $r = 0.97\,d/(2T_c)$ satisfies (20) and the exact (22)/(23).
 
 # %%
+from IPython.display import HTML, display
+
 from ismpc_edu.dart.certification import certified_gait
+from ismpc_edu.sim.tables import details_html, rows_html
 from ismpc_edu.viz.certification_map import plot_certification_map
 
 gait, cert = certified_gait()
-print(cert)
+display(HTML(rows_html(cert.rows())))
 fig_cert = plot_certification_map(other_band=("ramps band, blend 0.1", 0.92))
 
 # %% [markdown]
@@ -165,9 +168,12 @@ if ok:
                                  robust=certified_robust("push", gait),
                                  duration=3.0 if TEST_MODE else 10.0,
                                  options=certified_dart_options())
+    from ismpc_edu.sim.tables import dict_html
+
     s = cert_run.summary()
-    print({k: s[k] for k in ("infeasible_steps", "fell", "steps_completed")},
-          cert_run.extra["infeasibility"])
+    display(HTML(dict_html({**{k: s[k] for k in ("infeasible_steps", "fell",
+                                                 "steps_completed")},
+                            "infeasibility": cert_run.extra["infeasibility"]})))
 
 # %% [markdown]
 # *Measured at commit a1857dc (2026-12-15); today's: the `certified` rows of
@@ -221,7 +227,7 @@ onset["robust"]
 # %%
 cert_seeds = load_or_run(push_seeds_spec(), cache_path("dart_push_seeds_certified.parquet"),
                          test_spec=push_seeds_spec(test=True), progress=False)
-print(run_rows(cert_seeds).to_string(index=False))
+display(HTML(details_html("every run", rows_html(run_rows(cert_seeds).to_dict("records")))))
 outcome_counts(cert_seeds)
 
 # %% [markdown]
@@ -277,10 +283,13 @@ check_push_force(push_force)
 #
 # The dashboard above has the paper's knobs: **Δmax** (the range of the disturbance
 # class (11)), **r** (the slope of the restriction (19)), the kind of **R(t)**, and
-# **w_m**, the push's acceleration (the mid-range of (9): 0.71 m/s² in Sim. 1). Move one:
+# **w**, the push's acceleration (the paper's $w$: 0.71 m/s² in Sim. 1; the controller's
+# $w_m$ is the observer's estimate $\hat w$, plot (b)). $\Delta^{max}$ enters the QP only
+# through $r$: with $r$ fixed, a new $\Delta^{max}$ changes the status, not the run (the
+# status says so); tick **r = r_min(Δmax)** to let $r$ follow it. Move one:
 # the status of Props. 1-2 beside the sliders changes at once (is $r \ge r_{min}$ of (22)
 # and (23)? is $r \le d/(2T_c)$, Eq. (20)? for another R(t): the condition (24)); on
-# release DART re-runs — only the robust robot, unless w_m changed — with the progress
+# release DART re-runs — only the robust robot, unless w changed — with the progress
 # bar moving, and the plots and the 3D robots are replaced together when it ends (about
 # 1-2 s for a 10 s run on an idle laptop).
 #

@@ -74,6 +74,14 @@ def test_dashboard_rendered_as_it_stood(site):
     body = (out / "04_zmp_restriction.html").read_text()
     dash = body[body.index("ismpc-dashboard"):]
     assert "Δmax [m/s²] = <b>" in dash and "r_min (Eq. 22" in dash
+    # the controls read as their readouts do (r: 3 decimals), not as raw floats
+    values = re.findall(r"[^<>]* = <b>([^<]*)</b>", dash)
+    assert values and not [v for v in values if re.fullmatch(r"-?\d+\.\d{5,}", v)], values
+    assert re.search(r"r \[m/s\] = <b>\d\.\d{3}</b>", dash), values
+    # (24) and the guarantee agree: both green or both red (the same beta judges both)
+    line24 = re.search(r"\(24\)</b>: <span style=.color:(#[0-9a-f]+).>", dash)
+    holds = re.search(r"guarantee of Prop\. \d</b>: <span style=.color:(#[0-9a-f]+).>", dash)
+    assert line24 and holds and line24.group(1) == holds.group(1)
     assert "application/vnd.jupyter.widget-view+json" not in body  # no widget left behind
     m = re.search(r"src=['\"]data:image/png;base64,([A-Za-z0-9+/=]+)['\"]", dash)
     assert m, "the dashboard figure is not in the page"
@@ -197,3 +205,22 @@ def test_pages_open_offline_in_chromium(site, request):
     assert canvases >= 1  # the recorded MeshCat page drew its WebGL canvas
     assert all(u.startswith(("file:", "data:", "blob:", "about:")) for u in urls), \
         [u for u in urls if not u.startswith(("file:", "data:", "blob:"))][:5]
+
+
+def test_site_kernels_start_without_a_warning(tmp_path, capfd):
+    """The site's kernels run over IPC: ipykernel's "Kernel is running over TCP without
+    encryption" warning (once per notebook over TCP) is not printed."""
+    import nbformat
+
+    src = tmp_path / "nbs"
+    src.mkdir()
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# A page"),
+                                         nbformat.v4.new_code_cell("print(6 * 7)")])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                 "language": "python"}
+    nbformat.write(nb, src / "01_page.ipynb")
+    report = build_site(tmp_path / "out", [src / "01_page.ipynb"], test_mode=True)
+    err = capfd.readouterr().err
+    assert [p.html for p in report.pages] == ["01_page.html"]
+    assert "42" in (tmp_path / "out" / "01_page.html").read_text()
+    assert "without encryption" not in err and "WARNING" not in err, err[-2000:]

@@ -19,6 +19,7 @@ SOLUTIONS = {
     "stability_rhs": sol.stability_rhs,
     "robust_rhs": sol.robust_rhs,
     "lean": sol.lean(),
+    "nominal_drift": sol.nominal_drift,
     "restriction_shrink": sol.restriction_shrink,
     "r_min": sol.r_min,
     "tolerable_delta_max": sol.tolerable_delta_max,
@@ -81,6 +82,9 @@ WRONG = [
     ("gamma_prop2", lambda dm, eta, d: dm * math.exp(eta * d) * (math.exp(eta * d) - 1) / eta**2,
      "printed in the proof"),
     ("push_force", lambda m, w: w / m, "F = m w"),
+    ("nominal_drift", lambda w, e, d: math.log(1 + e**2 * d / 2 / w) / e, "half"),
+    ("nominal_drift", lambda w, e, d: math.log(e**2 * d / w) / e, "t = 0"),
+    ("nominal_drift", lambda w, e, d: math.log(1 + e * d / w) / e, "units"),
     ("ramp_disturbance", lambda s, g: g * math.sin(math.radians(s)), "sign"),
     ("ramp_disturbance", lambda s, g: -g * math.sin(s), "degrees"),
     ("ramp_disturbance", lambda s, g: -g * math.tan(math.radians(s)), "tan"),
@@ -98,7 +102,7 @@ def test_wrong_numbers_are_diagnosed():
     lean = sol.lean()
     assert "sign" in checks.check_lean(-lean).message
     assert "millimetres" in checks.check_lean(lean * 1e3).message
-    assert "F / w" in checks.check_implied_mass(0.71 / 3.2).message
+    assert "upside down" in checks.check_implied_mass(0.71 / 3.2).message
     assert not checks.check_lean(0.5).ok
 
 
@@ -145,3 +149,44 @@ def test_implied_mass_accepts_a_rounded_answer_and_states_the_tolerance():
     res = checks.check_implied_mass(4.4)
     assert not res.ok
     assert "1 %" in res.message and "kg" in res.message
+
+
+def test_nominal_drift_prediction_against_the_lip():
+    """Eq. (10)'s first-order time to nominal's first infeasible QP is within 20 % of the
+    LIP closed loop for pushes well above the threshold, and the threshold lies between
+    0.05 (nominal walks on, every QP feasible) and 0.06 m/s^2."""
+    from ismpc_edu.studies.experiments import nominal_drift
+
+    drift = nominal_drift()
+    assert drift.threshold == (0.05, 0.06)
+    by_w = {p.w: p for p in drift.points}
+    for w in (0.1, 0.2, 0.4, 0.71, 1.0):
+        assert by_w[w].measured_s is not None and abs(by_w[w].error) < 0.2, by_w[w]
+        assert by_w[w].fell
+    # stronger pushes fail sooner, in the prediction and on the LIP
+    strong = [by_w[w] for w in (0.1, 0.2, 0.4, 0.71, 1.0)]
+    assert all(a.measured_s > b.measured_s for a, b in zip(strong[:-1], strong[1:], strict=True))
+    assert all(a.predicted_s > b.predicted_s for a, b in zip(strong[:-1], strong[1:], strict=True))
+    # near the threshold the first-order model misses: the controller absorbs the push
+    assert by_w[0.06].measured_s > 2 * by_w[0.06].predicted_s
+    res = checks.check_nominal_drift(sol.nominal_drift)
+    assert res.ok and "LIP" in res.message
+
+
+def test_diagnoses_do_not_state_the_answer():
+    """A known mistake is named by what is wrong with it (units, sign, a factor), not by
+    the formula that is right: no diagnosis writes out a solution's expression."""
+    import ast
+    import inspect
+
+    answers = ("sqrt(g / z_c)", "ln(2) / eta", "x_u = x_c + xdot_c/eta", "= -w/eta^2",
+               "m = F / w", "F = m w, so", "g sin(theta), not", "(1 - e^{-eta T}(1 + eta T))",
+               "(e^{eta delta} - 1)/eta", "solve e^(eta t) = 2")
+    tree = ast.parse(inspect.getsource(checks))
+    messages = [ast.literal_eval(t.elts[0]) for node in ast.walk(tree)
+                if isinstance(node, ast.keyword) and node.arg == "mistakes"
+                for t in node.value.elts if isinstance(t, ast.Tuple)]
+    assert len(messages) > 30
+    for m in messages:
+        for a in answers:
+            assert a not in m, f"{a!r} in the diagnosis {m!r}"

@@ -107,6 +107,19 @@ def _buffer(entry: dict[str, Any], key: str) -> bytes | None:
     return None
 
 
+def _readout(state: dict[str, Any]) -> str:
+    """A control's value as its readout shows it (its ``readout_format``, e.g. ".3f"),
+    not the float behind it (0.017756718452012366)."""
+    value = state.get("value")
+    fmt = state.get("readout_format")
+    if isinstance(value, float) and isinstance(fmt, str):
+        try:
+            return format(value, fmt)
+        except ValueError:  # a d3 format Python does not know
+            return f"{value:.4g}"
+    return str(value)
+
+
 def _widget_html(model_id: str, state: dict[str, Any], pages_3d: dict[str, str],
                  depth: int = 0) -> str:
     """Plain HTML for a widget and its children, from the stored widget state."""
@@ -131,7 +144,7 @@ def _widget_html(model_id: str, state: dict[str, Any], pages_3d: dict[str, str],
     if name == "LabelModel":
         return f"<div>{html.escape(str(st.get('value', '')))}</div>"
     if name.endswith("SliderModel") or name.endswith("TextModel"):
-        value = html.escape(str(st.get("value")))
+        value = html.escape(_readout(st))
         return f"<div class='ismpc-control'>{desc} = <b>{value}</b></div>"
     if name in ("DropdownModel", "ToggleButtonsModel", "RadioButtonsModel", "SelectModel"):
         labels = st.get("_options_labels", [])
@@ -214,6 +227,24 @@ def course_notebooks(folder: Path | None = None) -> list[Path]:
     return sorted(p for p in folder.glob("[0-9][0-9]_*.ipynb"))
 
 
+def ipc_kernel_manager(folder: Path) -> type:
+    """A kernel manager class whose kernels talk over Unix sockets in ``folder``.
+
+    Over TCP (jupyter_client's default) every kernel ipykernel starts warns that it "is
+    running over TCP without encryption"; the site's kernels are local, so they use IPC
+    transport instead, and nbclient still starts and stops each one.
+    """
+    from jupyter_client.manager import AsyncKernelManager
+
+    class IpcKernelManager(AsyncKernelManager):
+        def __init__(self, **kwargs: Any) -> None:
+            kwargs.setdefault("transport", "ipc")
+            kwargs.setdefault("ip", str(Path(folder) / "kernel"))
+            super().__init__(**kwargs)
+
+    return IpcKernelManager
+
+
 def build_site(out_dir: str | Path, notebooks: Sequence[str | Path] | None = None,
                test_mode: bool = False, timeout: int = 1200) -> SiteReport:
     """Execute the notebooks and write the static site to ``out_dir`` (see module doc).
@@ -249,6 +280,7 @@ def build_site(out_dir: str | Path, notebooks: Sequence[str | Path] | None = Non
                 nb.cells.append(nbformat.v4.new_code_cell(
                     EXPORT_CELL.format(marker=MARKER, out=str(out / "3d"), stem=stem)))
                 NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                               kernel_manager_class=ipc_kernel_manager(Path(tmp)),
                                resources={"metadata": {"path": str(work)}},
                                store_widget_state=True).execute()
                 last = nb.cells.pop()

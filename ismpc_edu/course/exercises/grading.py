@@ -27,8 +27,11 @@ Command line::
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import inspect
 import shutil
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -60,11 +63,51 @@ def _meta(grade_id: str, *, solution: bool = False, grade: bool = False, locked:
 
 
 def solution_source(exercise_key: str, step_key: str) -> str:
-    """The solution function of a step, as written in ``course/solutions/multistep.py``."""
+    """The solution function of a step, as written in ``course/solutions/multistep.py``, with its
+    docstring and comments left out (they state the answer, and nbgrader only clears the
+    part between the solution markers): the task above the cell says what to write."""
     from ismpc_edu.course.exercises.solutions_source import load_solutions
 
     solutions = load_solutions("multistep").SOLUTIONS
-    return inspect.getsource(solutions[exercise_key][step_key]).strip()
+    return strip_answer_text(inspect.getsource(solutions[exercise_key][step_key]))
+
+
+def strip_answer_text(source: str) -> str:
+    """``source`` (one function) without its docstring and without comment lines other
+    than nbgrader's ``### BEGIN/END SOLUTION`` markers.
+
+    Parameters
+    ----------
+    source : str
+        The source of a single ``def``.
+
+    Returns
+    -------
+    str
+        The function's source, stripped.
+    """
+    import ast
+
+    tree = ast.parse(source.strip() + "\n")
+    lines = source.strip().splitlines()
+    fn = tree.body[0]
+    drop: set[int] = set()
+    if (isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)) and fn.body
+            and isinstance(fn.body[0], ast.Expr) and isinstance(fn.body[0].value, ast.Constant)
+            and isinstance(fn.body[0].value.value, str)):
+        doc = fn.body[0]
+        drop.update(range(doc.lineno - 1, (doc.end_lineno or doc.lineno)))
+    kept = []
+    for i, line in enumerate(lines):
+        text = line.strip()
+        if i in drop:
+            continue
+        if text.startswith("#") and text not in ("### BEGIN SOLUTION", "### END SOLUTION"):
+            continue
+        if "  # " in line and not text.startswith("#"):
+            line = line[:line.index("  # ")].rstrip()
+        kept.append(line)
+    return "\n".join(kept)
 
 
 def build_source_notebook():
@@ -123,7 +166,21 @@ def _api(root: Path):
     cfg.CourseDirectory.course_id = COURSE_ID
     cfg.ClearSolutions.code_stub = {"python": "# YOUR CODE HERE\nraise NotImplementedError()"}
     cfg.ExecutePreprocessor.timeout = 120
+    # local kernels over Unix sockets: over TCP ipykernel warns, for every graded
+    # notebook, that it "is running over TCP without encryption". The sockets' path is
+    # absolute (nbgrader starts each kernel in its notebook's folder)
+    cfg.KernelManager.transport = "ipc"
+    cfg.KernelManager.ip = str(_kernel_dir() / "kernel")
     return NbGraderAPI(config=cfg)
+
+
+@functools.lru_cache(maxsize=1)
+def _kernel_dir() -> Path:
+    """One folder per process for the kernels' Unix sockets (removed with their kernels
+    but for the empty folder)."""
+    import tempfile
+
+    return Path(tempfile.mkdtemp(prefix="ismpc-kernels-"))
 
 
 def _raise_on_failure(result: dict[str, Any], what: str) -> None:
@@ -169,6 +226,22 @@ class GradeReport:
                 "steps": {k: {"score": s, "max_score": m} for k, (s, m) in self.steps.items()}}
 
 
+@contextlib.contextmanager
+def _nbgrader_session_warnings_off() -> Iterator[None]:
+    """nbgrader's gradebook (``nbgrader/api.py``) adds submissions to relationships before
+    their objects are in its SQLAlchemy session, and SQLAlchemy warns ("Object of type
+    <SubmittedAssignment> not in session ...", an ``SAWarning``) on a first grade. The
+    rows are written all the same (the scores read back are checked by the tests): the
+    warning is nbgrader's, hidden here so that ``course grade`` prints only its result."""
+    import warnings
+
+    from sqlalchemy.exc import SAWarning
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Object of type", category=SAWarning)
+        yield
+
+
 def grade(root: str | Path, student: str, submission: str | Path) -> GradeReport:
     """Autograde ``submission`` (a filled-in student notebook) for ``student`` with
     nbgrader and read the scores back from its gradebook."""
@@ -184,8 +257,9 @@ def grade(root: str | Path, student: str, submission: str | Path) -> GradeReport
     dest = root / "submitted" / student / ASSIGNMENT
     dest.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(submission, dest / f"{ASSIGNMENT}.ipynb")
-    _raise_on_failure(_api(root).autograde(ASSIGNMENT, student), "autograde")
-    with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
+    with _nbgrader_session_warnings_off():
+        _raise_on_failure(_api(root).autograde(ASSIGNMENT, student), "autograde")
+    with _nbgrader_session_warnings_off(), Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
         sub = gb.find_submission(ASSIGNMENT, student)
         steps = {}
         for nb in sub.notebooks:
