@@ -294,8 +294,8 @@ check_push_force(push_force)
 # 1-2 s for a 10 s run on an idle laptop).
 #
 # **Try:** lower r below $d/(2T_c) = 0.025$ m/s — the restricted box is no longer empty,
-# and the infeasible QPs of the robust run drop from every tick (1000 in 10 s) to about a
-# hundred (r = 0.02, measured here); raise w_m until the robust robot falls too (it did at
+# and the infeasible QPs of the robust run drop from every tick (1000 in 10 s) to the few
+# the run's status counts (r = 0.02); raise w until the robust robot falls too (try
 # 1.5 m/s²); set R(t) to *none* (robust stability constraint only).
 #
 # The same from code (several values, then one run):
