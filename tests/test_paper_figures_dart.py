@@ -132,3 +132,21 @@ def test_figure4_terrain_is_equal_aspect_over_every_ramp(ramp_runs, terrain):
             _check_time_panels(axes[1, col], axes[2, col], res, 0)
     finally:
         plt.close(fig)
+
+
+def test_a_run_without_infeasible_qps_keeps_the_layout(ramp_runs, terrain):
+    """An empty infeasible-QP rug (unclipped) must not take part in tight_layout: it once
+    shrank every panel to a sliver."""
+    import dataclasses
+
+    nom = ramp_runs["nominal"]
+    clean = dataclasses.replace(ramp_runs["robust"],
+                                feasible=np.ones_like(ramp_runs["robust"].feasible))
+    assert clean.summary()["infeasible_steps"] == 0
+    fig = figure4(nom, clean, terrain=terrain)
+    try:
+        heights = [ax.get_position().height for ax in fig.axes]
+        assert min(heights[2:]) > 0.15, heights  # the time panels keep their room
+        assert min(heights[:2]) > 0.03, heights  # the equal-aspect terrain strips
+    finally:
+        plt.close(fig)

@@ -97,9 +97,10 @@ def _infeasible_ticks(res: SimulationResult) -> np.ndarray:
 def _mark_infeasible(ax, res: SimulationResult) -> None:
     """A rug of ticks along the bottom of ``ax`` at every infeasible QP."""
     ti = _infeasible_ticks(res)
-    ax.plot(ti, np.zeros_like(ti), ls="none", marker="|", ms=14, mew=1.2,
-            color=COLOURS["infeasible"], transform=ax.get_xaxis_transform(),
-            label=f"infeasible QP ({ti.size})", gid="infeasible", clip_on=False)
+    (rug,) = ax.plot(ti, np.zeros_like(ti), ls="none", marker="|", ms=14, mew=1.2,
+                     color=COLOURS["infeasible"], transform=ax.get_xaxis_transform(),
+                     label=f"infeasible QP ({ti.size})", gid="infeasible", clip_on=False)
+    rug.set_in_layout(False)  # unclipped (and possibly empty): not part of tight_layout
 
 
 def _fall_line(ax, res: SimulationResult) -> None:
