@@ -170,7 +170,8 @@ outcome_counts(cert_ramps)
 
 # %% [markdown]
 # *History: made at commit 66d8da0 (2026-12-15), before issue 18; today's outcomes per
-# seed: `docs/dart_outcomes.md`.*
+# seed: `docs/dart_outcomes.md`, whose `certified` rows also show nominal IS-MPC falling
+# undisturbed (`none`): its falls on the ramps are not the slope's doing.*
 #
 # **What the certified preset shows** (the committed 20-run table, made at the commit in
 # its TOML's `[meta]`): **robust IS-MPC walks all 10 courses** the 10 s (18 steps,
