@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -328,7 +329,7 @@ def main(argv: list[str] | None = None) -> int:
         from pathlib import Path
 
         cmd = "python -m ismpc_edu.dart.outcomes " + " ".join(
-            argv if argv is not None else __import__("sys").argv[1:])
+            argv if argv is not None else sys.argv[1:])
         Path(a.markdown).write_text(markdown_report(rows, command=cmd.strip(),
                                                     duration=a.duration))
         print(f"wrote {a.markdown}")
