@@ -174,7 +174,7 @@ check_nominal_drift(nominal_drift_time)
 # %%
 import pandas as pd
 
-from ismpc_edu.studies.experiments import nominal_drift
+from ismpc_edu.studies.lip_runs import nominal_drift
 
 drift = nominal_drift(gait)
 print(pd.DataFrame(drift.rows()).to_string(index=False))

@@ -27,7 +27,7 @@
 #   the first QP was feasible and $r_{min} \le r \le r_{max}$: counterexamples to the
 #   proposition for this implementation.
 #
-# The sweep is `ismpc_edu.studies.experiments.infeasibility_sweep` (plain library code).
+# The sweep is `ismpc_edu.studies.lip_runs.infeasibility_sweep` (plain library code).
 #
 # Random and bang-bang members are weak tests of a *sufficient* condition. Sections 3-4
 # attack it with **adversaries** that choose the disturbance against the controller, and
@@ -46,7 +46,7 @@ from IPython.display import HTML, display
 
 from ismpc_edu.core.params import preset
 from ismpc_edu.sim.tables import rows_html
-from ismpc_edu.studies.experiments import infeasibility_sweep
+from ismpc_edu.studies.lip_runs import infeasibility_sweep
 
 # %% [markdown]
 # ## 1. The paper's setting ($T_c = 1$ s, 100 Hz), Prop. 1

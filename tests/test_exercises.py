@@ -155,7 +155,7 @@ def test_nominal_drift_prediction_against_the_lip():
     """Eq. (10)'s first-order time to nominal's first infeasible QP is within 20 % of the
     LIP closed loop for pushes well above the threshold, and the threshold lies between
     0.05 (nominal walks on, every QP feasible) and 0.06 m/s^2."""
-    from ismpc_edu.studies.experiments import nominal_drift
+    from ismpc_edu.studies.lip_runs import nominal_drift
 
     drift = nominal_drift()
     assert drift.threshold == (0.05, 0.06)

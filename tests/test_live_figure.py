@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from ismpc_edu.viz.live_figure import LiveFigure, line_frame
-from ismpc_edu.widgets import base
-from ismpc_edu.widgets.base import FigurePane, new_figure, set_limits
+from ismpc_edu.widgets import dashboard as base
+from ismpc_edu.widgets.dashboard import FigurePane, new_figure, set_limits
 
 
 @pytest.fixture

@@ -1,4 +1,4 @@
-"""experiments.MidrangeDisturbance: w = w_m^k + Delta w, with the push's onset ramp."""
+"""core.disturbances.MidrangeDisturbance: w = w_m^k + Delta w, with the push's onset ramp."""
 
 from __future__ import annotations
 

@@ -42,3 +42,12 @@ def test_notebook_table_lists_every_notebook():
 def test_every_linked_file_exists():
     for path in re.findall(r"`((?:docs|notebooks|course|robots)/[\w./]+)`", README):
         assert (ROOT / path).exists(), path
+
+
+def test_version_is_the_package_version(capsys):
+    import ismpc_edu
+    from ismpc_edu.cli.main import main
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"ismpc-edu {ismpc_edu.__version__}"
+    assert "`.venv/bin/ismpc-edu --version`" in README

@@ -235,7 +235,7 @@ def _notebook(module: str, cls: str, args: str, mode: str = "canvas",
 
     code = f"""%matplotlib widget
 import ipywidgets as W
-import ismpc_edu.widgets.base as _base
+import ismpc_edu.widgets.dashboard as _base
 _base.FIGURE_MODE = {mode!r}
 from ismpc_edu.widgets.{module} import {cls}
 dash = {cls}({args})
@@ -294,7 +294,7 @@ class BrowserBench:
 
             raise ParameterError(f"dashboards must be among {sorted(DASHBOARDS)}, "
                                  f"got {sorted(unknown)}")
-        from ismpc_edu.widgets.base import FIGURE_MODES
+        from ismpc_edu.widgets.dashboard import FIGURE_MODES
 
         if not self.modes or set(self.modes) - set(FIGURE_MODES):
             from ismpc_edu.core.exceptions import ParameterError

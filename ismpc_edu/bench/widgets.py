@@ -38,8 +38,8 @@ def bench_widget_update(n: int = 15, duration: float = 5.0) -> dict[str, Any]:
     import matplotlib
 
     from ismpc_edu.viz.live_figure import line_frame
-    from ismpc_edu.widgets import base
-    from ismpc_edu.widgets.base import png_bytes
+    from ismpc_edu.widgets import dashboard as base
+    from ismpc_edu.widgets.dashboard import png_bytes
     from ismpc_edu.widgets.restriction_dashboard import RestrictionDashboard
 
     if "ipympl" in matplotlib.get_backend().lower():  # pragma: no cover - inside a kernel

@@ -285,7 +285,10 @@ def cmd_course(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from ismpc_edu import __version__
+
     p = argparse.ArgumentParser(prog="ismpc-edu", description=__doc__)
+    p.add_argument("--version", action="version", version=f"ismpc-edu {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     b = sub.add_parser("bounds", help="Prop. 1/2 bounds on the restriction slope r",

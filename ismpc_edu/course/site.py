@@ -57,7 +57,7 @@ def export_live_views(out_dir: str, stem: str) -> dict[str, str]:
     """In a kernel: snapshot every dashboard figure; write every live MeshCat view to
     ``out_dir/stem-K.html``. Returns {widget model id: file name}."""
     from ismpc_edu.viz.meshcat_scene import LIVE_SCENES
-    from ismpc_edu.widgets.base import PANES
+    from ismpc_edu.widgets.dashboard import PANES
 
     for pane in list(PANES):
         pane.snapshot()

@@ -115,7 +115,7 @@ def line_frame(lines: list[Any], fig) -> tuple[bytes, list[dict[str, Any]]]:
 class LiveFigure(anywidget.AnyWidget):
     """The browser side of a live figure (see the module docstring).
 
-    Traits are set by :class:`ismpc_edu.widgets.base.FigurePane`; ``frame`` is increased
+    Traits are set by :class:`ismpc_edu.widgets.dashboard.FigurePane`; ``frame`` is increased
     last on each update (in the same message), which is when the view repaints.
     """
 

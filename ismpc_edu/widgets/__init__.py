@@ -23,6 +23,6 @@ from ismpc_edu.core.exceptions import require_installed
 
 require_installed(("ipywidgets", "anywidget"), "lab", "the dashboards (ismpc_edu.widgets)")
 
-from ismpc_edu.widgets.base import Dashboard, FigurePane, new_figure, using_ipympl  # noqa: E402 (after the extra's check)
+from ismpc_edu.widgets.dashboard import Dashboard, FigurePane, new_figure, using_ipympl  # noqa: E402 (after the extra's check)
 
 __all__ = ["Dashboard", "FigurePane", "new_figure", "using_ipympl"]

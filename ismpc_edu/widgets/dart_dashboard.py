@@ -40,7 +40,7 @@ from ismpc_edu.core.feasibility import restriction_margin, restriction_slope_bou
 from ismpc_edu.core.params import RESTRICTION_KINDS, GaitParams, RobustParams, preset
 from ismpc_edu.sim.plots import COLOURS
 from ismpc_edu.sim.result import SimulationResult
-from ismpc_edu.widgets.base import (
+from ismpc_edu.widgets.dashboard import (
     Dashboard,
     FigurePane,
     html_status,

@@ -40,8 +40,8 @@ import numpy as np
 from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.core.params import GaitParams, RobustParams, preset
 from ismpc_edu.sim.plots import COLOURS
-from ismpc_edu.widgets.base import FigurePane, html_status, new_figure, set_limits, slider
 from ismpc_edu.widgets.dart_dashboard import ROBOT_RGBA, running_loop
+from ismpc_edu.widgets.dashboard import FigurePane, html_status, new_figure, set_limits, slider
 
 #: Seconds of history shown by the scrolling plots.
 WINDOW_S = 5.0

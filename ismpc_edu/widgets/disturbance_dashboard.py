@@ -29,7 +29,7 @@ from ismpc_edu.core.qp import HorizonBuilder
 from ismpc_edu.sim.plots import COLOURS
 from ismpc_edu.sim.result import SimulationResult
 from ismpc_edu.sim.simulate import LoopOptions, LoopPrefix, loop_prefix, simulate_lip
-from ismpc_edu.widgets.base import (
+from ismpc_edu.widgets.dashboard import (
     CONTROLS_WIDTH,
     Dashboard,
     FigurePane,

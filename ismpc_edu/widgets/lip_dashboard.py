@@ -22,7 +22,7 @@ from ismpc_edu.core.lip import (
     natural_frequency,
 )
 from ismpc_edu.sim.plots import COLOURS
-from ismpc_edu.widgets.base import (
+from ismpc_edu.widgets.dashboard import (
     Dashboard,
     FigurePane,
     dashboard_layout,

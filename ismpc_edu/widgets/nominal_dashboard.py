@@ -21,7 +21,7 @@ from ismpc_edu.core.qp import stability_rhs
 from ismpc_edu.sim.plots import COLOURS, draw_footsteps
 from ismpc_edu.sim.result import SimulationResult
 from ismpc_edu.sim.simulate import LoopOptions, simulate_lip
-from ismpc_edu.widgets.base import (
+from ismpc_edu.widgets.dashboard import (
     Dashboard,
     FigurePane,
     dashboard_layout,

@@ -14,7 +14,7 @@ import ipywidgets as widgets
 from ismpc_edu.core.feasibility import restriction_slope_bounds
 from ismpc_edu.core.params import GaitParams, preset
 from ismpc_edu.sim.tables import checks_html, details_html
-from ismpc_edu.widgets.base import CONTROLS_WIDTH, dashboard_layout, html_status, slider
+from ismpc_edu.widgets.dashboard import CONTROLS_WIDTH, dashboard_layout, html_status, slider
 
 
 @dataclass

@@ -1,6 +1,6 @@
 """Notebook 05 dashboard: Props. 1-2 put to the test over many LIP runs.
 
-A button runs :func:`ismpc_edu.studies.experiments.infeasibility_sweep` over a grid of
+A button runs :func:`ismpc_edu.studies.lip_runs.infeasibility_sweep` over a grid of
 (Delta^max, r) for random and worst-case members of the class (11)-(12), with a progress
 bar; the figure (fraction of runs with an infeasible QP, one panel per kind, with r_min
 of (22)/(23) and r_max of (20) on top) and the table (below / at / above r_min) are
@@ -18,8 +18,8 @@ import numpy as np
 from ismpc_edu.core.feasibility import restriction_slope_bounds
 from ismpc_edu.core.params import GaitParams, preset
 from ismpc_edu.sim.tables import rows_html
-from ismpc_edu.studies.experiments import SweepResult, infeasibility_sweep
-from ismpc_edu.widgets.base import (
+from ismpc_edu.studies.lip_runs import SweepResult, infeasibility_sweep
+from ismpc_edu.widgets.dashboard import (
     CONTROLS_WIDTH,
     Dashboard,
     FigurePane,

@@ -287,7 +287,7 @@ def check_nominal_drift(student: Any) -> CheckResult:
     constant push ``w`` (m/s^2) to nominal IS-MPC's first infeasible QP, from Eq. (10)
     (the ZMP of the unpushed walk kept, the deviation of ``x_u`` against the box width
     ``d`` in m); on success, the prediction is compared with the LIP closed loop."""
-    from ismpc_edu.studies.experiments import nominal_drift, nominal_drift_time
+    from ismpc_edu.studies.lip_runs import nominal_drift, nominal_drift_time
 
     g = preset("paper")
     res = _check_function(

@@ -9,7 +9,7 @@ and checks that compare with the package on several cases to a stated relative t
 ``tune_r``
     gamma^max of Prop. 1, the interval of Eq. (22) and (20), then a slope r chosen for a
     given Delta^max and verified against worst-case and random class members (11)-(12)
-    in closed loop (:func:`ismpc_edu.studies.experiments.infeasibility_sweep`).
+    in closed loop (:func:`ismpc_edu.studies.lip_runs.infeasibility_sweep`).
 ``stability_constraint``
     the weights and right-hand side of the robust stability constraint (15), then the QP
     solved with the student's constraint, compared with the package's QP.
@@ -255,7 +255,7 @@ def check_choose_r(student: Any, seeds: tuple[int, ...] = (0, 1),
                                   "your code and run the cell again", name)
     except Exception as exc:  # noqa: BLE001 - report any error of the student's code
         return CheckResult(False, f"your function raised {type(exc).__name__}: {exc}", name)
-    from ismpc_edu.studies.experiments import infeasibility_sweep
+    from ismpc_edu.studies.lip_runs import infeasibility_sweep
 
     printed = restriction_slope_bounds(TUNE_GAIT, TUNE_DELTA_MAX, 1)
     exact = restriction_slope_bounds(TUNE_GAIT, TUNE_DELTA_MAX, 1, form="exact")

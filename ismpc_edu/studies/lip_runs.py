@@ -1,4 +1,4 @@
-"""Experiments behind the notebooks: class disturbances, sweeps of Props. 1-2, paper check.
+"""LIP runs behind notebooks 03-06: one run with a given r, sweeps of Props. 1-2, the drift.
 
 Everything here is plain library code (the notebooks only explain and call it):
 
