@@ -19,8 +19,11 @@
 # 2. the observer (`ismpc_edu.core.observer.StateObserver`, a Kalman filter on
 #    $(x_c, \dot x_c, x_z, w)$ as in [28]) estimates $\hat w$; for the push
 #    $w_m^k = \hat w(t_k)$, as in the paper;
-# 3. IS-MPC is fed the robot's state: the model's state pulled 10 % per tick towards
-#    the measured CoM, CoM velocity and ZMP (the "blend" of the authors' DART code);
+# 3. IS-MPC is fed the robot's state as the observer estimates it: the CoM position and
+#    velocity are the observer's, and its ZMP state is its own last commanded ZMP (not
+#    the noisy measured one; the stabilizer, `ismpc_edu.dart.stabilizer`, stands between
+#    IS-MPC and the joints: `docs/stabilizer.md`). `--set feedback=blend` gives instead
+#    the "blend" of the authors' DART code, the model pulled towards the measurements;
 # 4. the whole-body layer integrates the LIP (9) with $\hat w$ over the tick and the
 #    kinematic controller tracks that CoM: the CoM yields to the estimated external force
 #    (an admittance), so the contact ZMP stays where IS-MPC puts it and the push moves the

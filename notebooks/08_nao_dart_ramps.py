@@ -22,8 +22,9 @@
 #
 # The DART course: ramps 0.2 m long, $|\theta|$ in $[1.5°, 1.6°]$, alternating signs, so
 # that a 10 s walk meets both signs (the paper: "always in the range $-1.6° \div 1.6°$").
-# The loop is closed on the robot as in notebook 07 (blend of the model with the noisy
-# measurements, CoM admittance to $\hat w$).
+# The loop is closed on the robot as in notebook 07 (IS-MPC fed the observer's estimate,
+# CoM admittance to $\hat w$; the certified configuration below keeps the blend its
+# certificate was measured with).
 
 # %%
 import os
