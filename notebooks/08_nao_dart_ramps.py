@@ -181,9 +181,15 @@ outcome_counts(cert_ramps)
 # held out (seed 7: 0.411, a little above the largest in-sample 0.407), all under
 # $\Delta^{max}$ = 0.489. **Nominal IS-MPC falls on all 10**, at 3.74-4.49 s in-sample and
 # 3.37-4.36 s held out, with 213-324 infeasible QPs per run from 0.93-1.58 s on (onsets:
-# measurement kicks, a few the model's own step). So under the certified preset the
-# full body shows the paper's outcome on the ramps (nominal fails, robust walks), which
-# the paper's preset does not (both fall, above). The certificate is empirical in one
+# measurement kicks, a few the model's own step). Under the certified preset nominal
+# fails and robust walks, which the paper's preset does not show (both fall, above). But
+# this is **not** the paper's outcome: nominal IS-MPC falls under the certified preset on
+# flat ground too, undisturbed (`docs/dart_outcomes.md`, scenario `none`), because its
+# short $T_c$ = 0.15 s leaves the nominal QP infeasible even on the exact LIP. What
+# separates the two controllers here is the restriction repairing a short $T_c$, not the
+# handling of the ramps; a gait on which both walk undisturbed and the bound of (23)
+# covers what the robot feeds IS-MPC was not found (`docs/stabilizer.md`). The
+# certificate is empirical in one
 # place: its band is the largest measured on seeds 0-4 times 1.2, and the held-out
 # courses stayed inside it, the tightest (seed 7) with 16 % to spare.
 #
