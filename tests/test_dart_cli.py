@@ -76,3 +76,19 @@ def test_progress_callback_reports_ticks():
                       progress_callback=lambda k, n: seen.append((k, n)))
     assert seen[0] == (0, 100) and seen[-1] == (100, 100)
     assert len(seen) == 5  # every 25 ticks, then the end
+
+
+def test_one_gait_preset_runs_its_r_with_the_default_loop(capsys):
+    """``--preset one_gait``: r = 0.97 d / (2 T_c) (within Eq. (20)), the paper's
+    Delta^max, and the default loop (IS-MPC fed the observer's estimate)."""
+    from ismpc_edu.core.params import preset
+    from ismpc_edu.dart.certification import R_FRACTION
+
+    code = main(["simulate", "--plant", "dart", "--preset", "one_gait", "--scenario", "push",
+                 "--controller", "robust", "--duration", "0.5", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    g = preset("one_gait")
+    assert code == 0 and data["feedback"] == "estimate"
+    assert data["r"] == pytest.approx(R_FRACTION * g.zmp_box / (2 * g.control_horizon))
+    assert data["r"] < g.zmp_box / (2 * g.control_horizon)
+    assert data["delta_max"] == 0.08 and data["infeasible_steps"] == 0

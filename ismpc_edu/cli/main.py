@@ -100,6 +100,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from ismpc_edu.dart.certification import certified_robust
 
         robust = certified_robust(args.scenario, gait)
+    if args.preset == "one_gait" and not sets.robust_items():
+        from ismpc_edu.dart.certification import one_gait_robust
+
+        robust = one_gait_robust(args.scenario, gait)
     if args.plant == "lip":
         from ismpc_edu.sim.simulate import run_scenario
 
@@ -115,6 +119,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             from ismpc_edu.dart.certification import certified_dart_options
 
             options = certified_dart_options(sets.midrange_source)
+        elif args.preset == "one_gait":  # w_m rate-limited, as its bounds assume
+            from ismpc_edu.dart.certification import one_gait_dart_options
+
+            options = one_gait_dart_options(sets.midrange_source)
         else:
             options = DartOptions(midrange_source=sets.midrange_source)
         from ismpc_edu.dart.loop_sets import apply_loop_sets

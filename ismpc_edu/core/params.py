@@ -280,6 +280,15 @@ PRESETS: dict[str, Preset] = {
         "Eq. (20) and the exact Props. 1-2 hold for the band measured in DART; use "
         "ismpc_edu.dart.certification.certified_robust for r.",
     ),
+    # ismpc_edu.dart.certification.one_gait_robust: one gait for nominal and robust
+    "one_gait": Preset(
+        "one_gait",
+        GaitParams(com_height=0.26, step_length=0.04, step_width=0.10, delta=0.01,
+                   control_horizon=0.45, preview_horizon=1.45, control_dt=0.01),
+        "nao_dart with delta = control_dt = 0.01 s, T_c 0.45 s (the shortest on the "
+        "0.05 s grid with nominal IS-MPC feasible undisturbed on the exact LIP), T_p "
+        "1.45 s; use ismpc_edu.dart.certification.one_gait_robust for r.",
+    ),
 }
 
 

@@ -54,7 +54,9 @@ __all__ = ["PAPER_DISTURBANCES", "MIDRANGE_RATE", "BLEND_GAIN", "MARGIN", "R_FRA
            "CertificationRow", "certify", "gamma_split", "r_min_split",
            "MeasuredCertificate", "certify_measured", "satisfiability_map",
            "certified_gait", "certified_robust", "certified_dart_options", "measure",
-           "load_measured", "MEASURED_PATH", "first_qp_feasible", "select_certified_gait"]
+           "load_measured", "MEASURED_PATH", "first_qp_feasible", "select_certified_gait",
+           "one_gait_robust", "one_gait_dart_options",
+           "nominal_infeasible_by_horizon"]
 
 #: (name, Delta^max (m/s^2), proposition) of the paper's two disturbances (Sect. IV)
 PAPER_DISTURBANCES = (("push", 0.08, 1), ("ramps", 0.28, 2))
@@ -289,6 +291,30 @@ def satisfiability_map(gait: GaitParams, control_horizons=None, deltas=(0.01, 0.
     return rows
 
 
+def nominal_infeasible_by_horizon(gait: GaitParams | None = None, control_horizons=None,
+                                  duration: float = 10.0) -> list[dict]:
+    """Infeasible QPs of nominal IS-MPC walking undisturbed on the exact LIP (``--scenario
+    none``), per control horizon, the controller re-solved every 0.01 s (``gait``:
+    ``nao_dart``; the preview keeps ``T_p - T_c``).  A gait on which nominal IS-MPC cannot
+    walk undisturbed says nothing about disturbances: the ``certified`` preset's 0.15 s
+    is one, and ``one_gait``'s 0.45 s is the shortest on the 0.05 s grid that is not."""
+    from ismpc_edu.core.params import preset
+    from ismpc_edu.sim.simulate import run_scenario
+
+    base = gait or preset("nao_dart")
+    if control_horizons is None:
+        control_horizons = np.round(np.arange(0.1, 1.01, 0.05), 10)
+    rows = []
+    for tc in control_horizons:
+        g = _with(base, float(tc), 0.01)
+        if g is None:
+            continue
+        res = run_scenario("none", "nominal", gait=g, duration=duration)
+        rows.append({"control_horizon": float(tc),
+                     "infeasible_steps": int(res.summary()["infeasible_steps"])})
+    return rows
+
+
 def load_measured(path: Path | str = MEASURED_PATH) -> dict:
     """The committed measurement of :func:`measure`."""
     return json.loads(Path(path).read_text(encoding="utf-8"))
@@ -335,6 +361,29 @@ def certified_robust(scenario: str, gait: GaitParams) -> RobustParams:
         return rp.replace(bound_form="exact")
     dm = cert.delta_push if rp.proposition == 1 else cert.delta_ramps
     return rp.replace(r=float(cert.r), delta_max=float(dm), bound_form="exact")
+
+
+def one_gait_robust(scenario: str, gait: GaitParams) -> RobustParams:
+    """Robust parameters of ``scenario`` on the ``one_gait`` preset: the paper's
+    Delta^max (:data:`PAPER_DISTURBANCES`), the exact bounds and ``r = R_FRACTION d /
+    (2 T_c)``, within Eq. (20) (``--scenario none`` takes the push's)."""
+    from ismpc_edu.sim.scenarios import make_scenario
+
+    rp = make_scenario("push" if scenario == "none" else scenario, gait).robust
+    dm = {n: d for n, d, _ in PAPER_DISTURBANCES}
+    return rp.replace(r=R_FRACTION * gait.zmp_box / (2 * gait.control_horizon),
+                      delta_max=dm["ramps" if rp.proposition == 2 else "push"],
+                      bound_form="exact")
+
+
+def one_gait_dart_options(midrange_source: str | None = None, feedback: str = "estimate"):
+    """The DART loop of the ``one_gait`` preset: the default loop (``feedback``
+    ``"estimate"``) with w_m rate-limited to :data:`MIDRANGE_RATE`, as the bounds of
+    :func:`one_gait_robust` assume; ``feedback="blend"`` gives the certified loop's blend
+    (:data:`BLEND_GAIN`)."""
+    import dataclasses
+
+    return dataclasses.replace(certified_dart_options(midrange_source), feedback=feedback)
 
 
 def certified_dart_options(midrange_source: str | None = None):

@@ -66,9 +66,8 @@ SCENARIOS = ("none", "push", "ramps")
 
 
 def one_gait() -> GaitParams:
-    """``nao_dart`` re-solved every ``delta = control_dt = 0.01`` s, T_c 0.45 s, T_p 1.45 s."""
-    return preset("nao_dart").replace(delta=0.01, control_dt=0.01, control_horizon=0.45,
-                                      preview_horizon=1.45)
+    """The ``one_gait`` preset (``nao_dart`` re-solved every 0.01 s, T_c 0.45 s)."""
+    return preset("one_gait")
 
 
 @dataclass(frozen=True)
@@ -93,16 +92,6 @@ def _certified_robust(scenario: str, gait: GaitParams) -> RobustParams:
     return certified_robust("push" if scenario == "none" else scenario, gait)
 
 
-def _one_gait_robust(scenario: str, gait: GaitParams) -> RobustParams:
-    from ismpc_edu.dart.certification import PAPER_DISTURBANCES, R_FRACTION
-
-    rp = _scenario_robust(scenario, gait)
-    dm = dict((n, d) for n, d, _ in PAPER_DISTURBANCES)
-    return rp.replace(r=R_FRACTION * gait.zmp_box / (2 * gait.control_horizon),
-                      delta_max=dm["ramps" if rp.proposition == 2 else "push"],
-                      bound_form="exact")
-
-
 def _paper_options():
     from ismpc_edu.dart.options import DartOptions
 
@@ -117,8 +106,16 @@ def _certified_options():
 
 def _one_gait_options(feedback: str):
     def make():
-        return dataclasses.replace(_certified_options(), feedback=feedback)
+        from ismpc_edu.dart.certification import one_gait_dart_options
+
+        return one_gait_dart_options(feedback=feedback)
     return make
+
+
+def _one_gait_robust(scenario: str, gait: GaitParams) -> RobustParams:
+    from ismpc_edu.dart.certification import one_gait_robust
+
+    return one_gait_robust(scenario, gait)
 
 
 CONFIGS: dict[str, Config] = {
@@ -153,9 +150,11 @@ class Outcome:
 
 
 def run_outcome(config: str, scenario: str, controller: str, course_seed: int = 0,
-                noise_seed: int = 0, duration: float = 10.0, options=None) -> Outcome:
+                noise_seed: int = 0, duration: float = 10.0, options=None,
+                scenario_options=None) -> Outcome:
     """One 10 s DART run of ``config`` (:data:`CONFIGS`); ``options`` overrides the
-    configuration's loop options."""
+    configuration's loop options, ``scenario_options`` (a
+    :class:`~ismpc_edu.sim.scenarios.ScenarioOptions`) the DART scenario defaults."""
     from ismpc_edu.dart.closed_loop import DartClosedLoop
     from ismpc_edu.dart.infeasibility import seen_disturbance
 
@@ -169,7 +168,8 @@ def run_outcome(config: str, scenario: str, controller: str, course_seed: int = 
     rp = cfg.robust(scenario, gait)
     t0 = time.perf_counter()
     loop = DartClosedLoop(scenario, controller, gait=gait, robust=rp, duration=duration,
-                          seed=int(course_seed), options=opt)
+                          seed=int(course_seed), options=opt,
+                          scenario_options=scenario_options)
     res = loop.run()
     s, e = res.summary(), res.extra
     band = None

@@ -90,6 +90,7 @@ The gains are :class:`StabilizerGains` (``DartOptions.stabilizer``); the
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -224,45 +225,50 @@ def foot_wrenches(sensor, soles: dict, substeps: int, noise_std: float = 0.0,
     return out
 
 
-def _hull(points: np.ndarray) -> np.ndarray:
+def _cross(o, a, b) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _hull(points) -> list[tuple[float, float]]:
     """Convex hull (counter-clockwise vertices) of a few 2-D points (Andrew's monotone
-    chain)."""
-    pts = sorted(map(tuple, np.asarray(points, dtype=float)))
+    chain), as Python floats: the referee calls it every tick on 4-8 points, where numpy's
+    per-call overhead is most of the cost."""
+    pts = sorted(map(tuple, np.asarray(points, dtype=float).tolist()))
     if len(pts) <= 2:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
+        return pts
     lower: list = []
     for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0.0:
+        while len(lower) >= 2 and _cross(lower[-2], lower[-1], p) <= 0.0:
             lower.pop()
         lower.append(p)
     upper: list = []
     for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0.0:
+        while len(upper) >= 2 and _cross(upper[-2], upper[-1], p) <= 0.0:
             upper.pop()
         upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
+    return lower[:-1] + upper[:-1]
 
 
-def polygon_distance(point, polygon: np.ndarray, hull: bool = True) -> float:
+def polygon_distance(point, polygon, hull: bool = True) -> float:
     """Signed distance (m) of ``point`` (2,) to the boundary of the convex hull of
     ``polygon`` (n, 2): positive inside, negative outside.  ``hull=False``: ``polygon``
     is already convex with its vertices counter-clockwise (one sole's corners)."""
-    p = np.asarray(point, dtype=float)[:2]
-    v = _hull(polygon) if hull else np.asarray(polygon, dtype=float)
-    a, b = v, np.roll(v, -1, axis=0)
-    ab = b - a
-    length = np.hypot(ab[:, 0], ab[:, 1])
-    # signed distance to each edge line (counter-clockwise: inside is on the left)
-    side = (ab[:, 0] * (p[1] - a[:, 1]) - ab[:, 1] * (p[0] - a[:, 0])) / length
-    if np.all(side >= 0.0):
-        return float(side.min())
-    s = np.clip(((p - a) * ab).sum(axis=1) / (length**2), 0.0, 1.0)
-    near = a + s[:, None] * ab
-    return -float(np.min(np.hypot(near[:, 0] - p[0], near[:, 1] - p[1])))
+    px, py = float(point[0]), float(point[1])
+    v = _hull(polygon) if hull else np.asarray(polygon, dtype=float).tolist()
+    n = len(v)
+    inside, worst_side, nearest = True, math.inf, math.inf
+    for i in range(n):
+        ax, ay = v[i]
+        bx, by = v[(i + 1) % n]
+        ex, ey = bx - ax, by - ay
+        length = math.hypot(ex, ey)
+        # signed distance to the edge's line (counter-clockwise: inside is on the left)
+        side = (ex * (py - ay) - ey * (px - ax)) / length
+        worst_side = min(worst_side, side)
+        inside = inside and side >= 0.0
+        s = min(max(((px - ax) * ex + (py - ay) * ey) / (length * length), 0.0), 1.0)
+        nearest = min(nearest, math.hypot(ax + s * ex - px, ay + s * ey - py))
+    return worst_side if inside else -nearest
 
 
 def _closest_in_rectangle(point: np.ndarray, corners: np.ndarray) -> np.ndarray:

@@ -19,10 +19,14 @@ __all__ = ["plot_certification_map"]
 
 
 def plot_certification_map(ax=None, deltas=(0.01, 0.02, 0.05, 0.1),
-                           other_band: tuple[str, float] | None = None):
+                           other_band: tuple[str, float] | None = None,
+                           nominal_rows: list[dict] | None = None):
     """Draw the map on ``ax`` (a new figure if None); returns the figure.
 
     ``other_band``: ``(label, measured band in m/s^2)`` of another loop to mark.
+    ``nominal_rows``: :func:`~ismpc_edu.dart.certification.nominal_infeasible_by_horizon`;
+    the control horizons where nominal IS-MPC cannot walk undisturbed on the exact LIP
+    (delta 0.01 s) are shaded grey (``gid`` ``"nominal-infeasible"``).
     """
     if ax is None:
         fig, ax = plt.subplots(figsize=(7.5, 4.2), layout="constrained")
@@ -45,6 +49,15 @@ def plot_certification_map(ax=None, deltas=(0.01, 0.02, 0.05, 0.1),
         ax.axhline(MARGIN * other_band[1], color="tab:red", lw=1.2,
                    label=f"{other_band[0]} x {MARGIN:g}")
     ax.plot([g.control_horizon], [cert.delta_ramps], "k*", ms=12, label="certified preset")
+    if nominal_rows:
+        bad = [r["control_horizon"] for r in nominal_rows if r["infeasible_steps"] > 0]
+        for i, tc in enumerate(bad):
+            ax.axvspan(tc - 0.025, tc + 0.025, color="0.85", zorder=0,
+                       gid="nominal-infeasible",
+                       label="nominal infeasible undisturbed (LIP)" if i == 0 else None)
+        one = preset("one_gait")
+        ax.axvline(one.control_horizon, color="tab:green", lw=1.2,
+                   label=f"one_gait preset, T_c = {one.control_horizon:g} s")
     ax.set_xlabel("control horizon T_c (s)")
     ax.set_ylabel("largest band Delta (m/s^2)")
     ax.set_title("where (20) and the exact (22)/(23) hold, d = 0.05 m (dashed: w_m "
