@@ -124,6 +124,99 @@ pass_rates(push_table)
 # are not monotonic (torso's CoM, mid single and mid double support: falls at 4 N, walks
 # at 5 N): near the edge the outcome is sensitive.
 #
+# ## One gait for both controllers
+#
+# Under the paper's preset every robust QP is infeasible as posed ($r > d/(2T_c)$, the
+# fallback decides), so the run above does not show the restriction at work. A fair
+# test needs one gait on which **nominal IS-MPC walks undisturbed** and the robust $r$
+# satisfies Eq. (20). The map below (grey: control horizons where nominal IS-MPC's QPs
+# are infeasible undisturbed, on the exact LIP, re-solved every 0.01 s) shows where
+# that is possible: from $T_c$ = 0.45 s on (the dash-dotted line, the `one_gait` preset,
+# `--preset one_gait`). The cell prints the shortest such $T_c$ and the band (11) that
+# $r = 0.97\,d/(2T_c)$ can absorb there by the exact Props. 1-2.
+
+# %%
+from ismpc_edu.core.params import preset
+from ismpc_edu.dart.certification import nominal_infeasible_by_horizon, satisfiability_map
+from ismpc_edu.viz.certification_map import plot_certification_map
+
+horizons = (0.15, 0.3, 0.4, 0.45, 0.5) if TEST_MODE else None
+nominal_rows = nominal_infeasible_by_horizon(control_horizons=horizons)
+fig_gait = plot_certification_map(nominal_rows=nominal_rows)
+one = preset("one_gait")
+shortest = min(r["control_horizon"] for r in nominal_rows if r["infeasible_steps"] == 0)
+tol = next(r for r in satisfiability_map(one, control_horizons=(one.control_horizon,),
+                                         deltas=(one.delta,), delta_max_values=(0.08,)))
+print(f"shortest T_c with nominal feasible undisturbed: {shortest:g} s; at T_c = "
+      f"{one.control_horizon:g} s the exact bounds absorb a band of "
+      f"{tol['band_tolerable']:.2f} m/s^2 (w_m constant), "
+      f"{tol['band_tolerable_limited']:.2f} m/s^2 (w_m rate-limited)")
+
+# %% [markdown]
+# On that gait, both controllers fed the observer's estimate (the default loop), the
+# paper's push (0.71 m/s², 3.69 N, from 2.5 s) begun at five phases of the step cycle,
+# each with five sensor-noise seeds: 25 runs per controller, 10 s each. The committed
+# maps are `ismpc_edu/share/dart_outcome_maps.json`, made by
+# `python -m ismpc_edu.dart.outcome_maps --write` (a test re-runs cells of it).
+
+# %%
+from ismpc_edu.dart.outcome_maps import describe_map, load_maps
+from ismpc_edu.viz.outcome_maps import plot_outcome_map
+
+maps = load_maps()
+fig_push_map = plot_outcome_map(maps["one_gait_push"])
+print("\n".join(describe_map(maps["one_gait_push"])))
+
+# %% [markdown]
+# **What the map shows**: on one gait, fed its own sensors, nominal IS-MPC falls at
+# every phase and seed, and robust IS-MPC walks at every one, almost always with every
+# QP feasible as posed (the printed count; a yellow square gives the number of
+# infeasible QPs): the paper's outcome of Sim. 1, with the QPs posed as the
+# propositions ask. The phase at which the push begins changes *when* nominal falls
+# (the printed range), not *whether*.
+#
+# The same map under the paper's preset (the run at the top of this notebook): the same
+# outcome, but every robust QP is infeasible as posed (the count in each square), the
+# fallback carries the robust robot.
+
+# %%
+fig_paper_map = plot_outcome_map(maps["paper_push"])
+print("\n".join(describe_map(maps["paper_push"])))
+
+# %% [markdown]
+# **Does the outcome hinge on one setting of the loop?** Rows: the loop fed the
+# estimate (the default), then the "blend" of the model towards the measurements at
+# decreasing gains (0.02 per tick is a 0.5 s time constant: IS-MPC then sees mostly its
+# own model). Columns: the push phase (noise seed 0).
+
+# %%
+fig_push_gain = plot_outcome_map(maps["one_gait_push_gain"])
+print("\n".join(describe_map(maps["one_gait_push_gain"])))
+
+# %% [markdown]
+# **Read-out**: the push separates the controllers with the estimate and with the blend
+# at 0.1 per tick and below. At 0.2 and 0.5 the blend itself upsets the loop (it pulls
+# the model halfway to noisy measurements every tick: nominal falls sooner there, robust
+# runs into infeasible QPs or falls). On the push the outcome does not hinge on a
+# well-chosen blend.
+
+# %% [markdown]
+# And the stabilizer's parts and the observer's rate (rows; `docs/stabilizer.md` gives
+# each part's derivation): the chosen loop, the observer's disturbance rate at half and
+# 1.5 times its value, and each part that is off by default turned on.
+
+# %%
+fig_push_gains = plot_outcome_map(maps["one_gait_push_gains"])
+print("\n".join(describe_map(maps["one_gait_push_gains"])))
+
+# %% [markdown]
+# **Read-out**: no setting of the observer or of the stabilizer turns the outcome
+# round: nominal falls in every square, robust walks in all but one (the printed
+# count). The stabilizer's parts are off by default because on this model they do not
+# help (`docs/stabilizer.md` derives each one and says why: the DART NAO has stiff
+# servo joints and rigid soles, no compliance for foot damping to act through).
+
+# %% [markdown]
 # ## A certified configuration
 #
 # Props. 1-2 promise 0 infeasible QPs when the disturbance the controller sees stays in
@@ -324,9 +417,24 @@ if ok:
 # estimates it ($\hat w$, plot (b)) and robust IS-MPC uses that estimate as $w_m$. The
 # plots scroll with the walk; a fall is listed as an event and marked on the plots.
 #
-# **Try:** 8 N for 0.3 s to the left, once each robot has taken a few steps. Then find
-# the smallest push that makes the robust robot fall too, and compare it with the
-# nominal one's.
+# **When you push matters.** A short push does not do the same at every instant of the
+# step. The map below ran this live walk (no buttons: a script, noise seed 0) with a
+# 0.3 s push to the left begun at five phases of the first step cycle after 2 s (rows),
+# at five forces (columns); the cell prints, per controller and phase, the smallest
+# force that made it fall.
+#
+# **Try:** a push of the force the printout gives as safe for robust at every phase
+# and fatal for nominal (4 N for 0.3 s to the left, once each robot has taken a few
+# steps): only nominal falls, whatever the phase. Then push harder, and watch the
+# phase decide whether the robust robot survives.
+
+# %%
+from ismpc_edu.dart.outcome_maps import smallest_falling
+
+fig_live_map = plot_outcome_map(maps["live_push"])
+for kind, per_phase in smallest_falling(maps["live_push"]).items():
+    print(f"{kind:8s} smallest force that fell, per phase:",
+          ", ".join(f"{p:g}: {'-' if f is None else f'{f:g} N'}" for p, f in per_phase.items()))
 
 # %%
 from ismpc_edu.widgets.dart_live import DartLive
@@ -337,6 +445,6 @@ live.widget
 # %%
 if TEST_MODE:  # in CI: a short scripted walk with one push (students press the buttons)
     live.walk_for(1.0)
-    live.push("left", 8.0, 0.3)
+    live.push("left", 4.0, 0.3)
     live.walk_for(0.5)
     print("lateral CoM [m]:", live.lateral_com())

@@ -144,6 +144,59 @@ pass_rates(ramps_table)
 # the reference on $w_m$) the same walker walks all 5 courses with robust IS-MPC, its
 # soles as often half-supported: the loop decides, not the contact.
 #
+# ## One gait for both controllers on the ramps
+#
+# The `one_gait` preset of notebook 07 (re-solved every 0.01 s, $T_c$ = 0.45 s, the
+# shortest horizon on which nominal IS-MPC walks undisturbed; $r$ within Eq. (20),
+# $\Delta^{max}$ = 0.28 m/s², Prop. 2), both controllers fed the observer's estimate:
+# 5 courses x 5 sensor-noise seeds, 10 s each (the committed
+# `ismpc_edu/share/dart_outcome_maps.json`, `python -m ismpc_edu.dart.outcome_maps
+# --write`; a test re-runs cells of it).
+
+# %%
+from ismpc_edu.dart.outcome_maps import describe_map, load_maps
+from ismpc_edu.viz.outcome_maps import plot_outcome_map
+
+maps = load_maps()
+fig_ramps_map = plot_outcome_map(maps["one_gait_ramps"])
+print("\n".join(describe_map(maps["one_gait_ramps"])))
+
+# %% [markdown]
+# **What it shows**: fed its own sensors, neither controller walks these ramps. The
+# paper's Sim. 2 outcome (nominal falls, robust walks) is not reproduced on this gait and
+# loop. The next map asks whether that is the loop: rows, the loop fed the estimate and
+# then the blend of the model towards the measurements at decreasing gains; columns,
+# the course (noise seed 0).
+
+# %%
+fig_ramps_gain = plot_outcome_map(maps["one_gait_ramps_gain"])
+print("\n".join(describe_map(maps["one_gait_ramps_gain"])))
+
+# %% [markdown]
+# **Read-out: on the ramps the loop decides.** Robust IS-MPC walks every course only
+# with the blend at 0.02 or 0.01 per tick: time constants of 0.5 s and 1 s, three to
+# six times $1/\eta$, so IS-MPC sees mostly its own model and the measurements only
+# slowly. Fed the estimate, or blended faster, it falls on the first ramps like
+# nominal. What the estimate passes to IS-MPC at each tick is larger than any band
+# (11) these bounds can absorb (notebook 07 prints what they absorb at $T_c$ = 0.45 s;
+# the "largest band" column of `docs/dart_outcomes.md`, rows `one_gait` and `ramps`,
+# what the robot fed IS-MPC).
+# This is not the paper's mechanism, and we say so: on this model the robust
+# controller's advantage on unknown ramps needs a slow loop around it.
+#
+# The stabilizer's parts and the observer's rate, each moved (rows), per course:
+
+# %%
+fig_ramps_gains = plot_outcome_map(maps["one_gait_ramps_gains"])
+print("\n".join(describe_map(maps["one_gait_ramps_gains"])))
+
+# %% [markdown]
+# **Read-out**: fed the estimate, no part of the stabilizer and no observer rate makes
+# either controller walk the ramps: both fall on every course with every setting. On
+# this model the slow loop of the map above, not the stabilizer, is what carries
+# robust IS-MPC over the ramps.
+
+# %% [markdown]
 # ## The certified preset on the ramps: in-sample and held-out courses
 #
 # The same courses under `--preset certified` (notebook 07: the QP re-solved every

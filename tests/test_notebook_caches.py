@@ -33,19 +33,10 @@ def notebook_05_spec() -> SweepSpec:
 
 
 def committed() -> list[tuple[str, object]]:
-    from ismpc_edu.sweep import dart_maps as maps
+    from ismpc_edu.sweep.dart_maps import committed_tables
 
-    return [
-        ("notebooks/sweeps/05_robustness_map.parquet", notebook_05_spec),
-        ("notebooks/data/dart_push_map.parquet", maps.push_map_spec),
-        ("notebooks/data/dart_push_map_certified.parquet",
-         lambda: maps.push_map_spec(preset="certified")),
-        ("notebooks/data/dart_push_seeds_certified.parquet", maps.push_seeds_spec),
-        ("notebooks/data/dart_ramps_map.parquet", maps.ramps_map_spec),
-        ("notebooks/data/dart_ramps_map_certified.parquet",
-         lambda: maps.ramps_map_spec(preset="certified",
-                                     seeds=maps.MAP_SEEDS + maps.HELD_OUT_RAMP_SEEDS)),
-    ]
+    return [("notebooks/sweeps/05_robustness_map.parquet", notebook_05_spec)] + [
+        (f"notebooks/data/{name}", make) for name, make in committed_tables()]
 
 
 @pytest.mark.parametrize("path, make_spec", committed(), ids=[p for p, _ in committed()])

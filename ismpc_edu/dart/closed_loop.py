@@ -373,7 +373,7 @@ class DartClosedLoop:
             w_m = np.zeros(2)
         state = self._feedback_state(est, com_m, vel_m, zmp_m)
         out = self.controller.step(t, state, w_m)
-        nxt = self._reference(state, out, w_m, w_hat)
+        nxt = self._reference(state, out, w_m, w_hat, zmp_m[:2])
         self._zdot = out.zmp_velocity
         self._mpc_state[k] = state
         # the prediction model's own successor, Eq. (16) (for the infeasibility diagnosis)
@@ -489,7 +489,8 @@ class DartClosedLoop:
             return self._state + gains * (meas - self._state)
         return self._state.copy()  # "model": the prediction model's own roll-out
 
-    def _reference(self, state: np.ndarray, out: StepOutput, w_m, w_hat) -> np.ndarray:
+    def _reference(self, state: np.ndarray, out: StepOutput, w_m, w_hat,
+                   zmp_measured=None) -> np.ndarray:
         """The CoM reference at ``t_{k+1}`` for the kinematic controller: the model from
         ``state`` over one tick with the first ZMP velocity and the acceleration the
         whole-body layer lets the CoM take (``DartOptions.wholebody``).
@@ -504,7 +505,7 @@ class DartClosedLoop:
                 w = w_m
             est = self.observer.state
             ref = self.stabilizer.reference(est[0], est[1], state[2], out.zmp_velocity,
-                                            np.asarray(w, dtype=float))
+                                            np.asarray(w, dtype=float), zmp_measured)
             own = self.controller.integrate_model(state, out.zmp_velocity, w_m)
             return np.array([ref[0], ref[1], own[2]])
         if self.options.wholebody == "admittance":

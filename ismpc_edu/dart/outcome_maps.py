@@ -8,6 +8,13 @@ A map is a grid of 10 s runs of one configuration of :mod:`ismpc_edu.dart.outcom
   2.5 s, Sim. 1) begins (``ScenarioOptions.push_phase``: 0 lift-off, 0.3 mid single
   support, 0.8 mid double support), columns the sensor-noise seed;
 * ``ramps``: rows the course seed (the ramps), columns the noise seed;
+* ``*_gains`` maps (sensitivity): rows a setting of the loop (``--set`` names of
+  :mod:`ismpc_edu.dart.loop_sets`): the chosen one, the observer's rate at 0.5 x and
+  1.5 x, and each stabilizer part that is off turned on (:data:`SENSITIVITY_SETTINGS`),
+  columns the push phase or the course seed, noise seed 0;
+* ``live_push``: the live walk of notebook 07 (``DartLive``'s gait, robust parameters and
+  loop): a 0.3 s push to the left on the CoM, rows the phase of the step cycle after
+  2 s at which it begins, columns its force (N), noise seed 0;
 * ``*_gain`` maps: rows a loop setting (``feedback="estimate"``, or the blend of
   ``feedback="blend"`` at a gain), columns the course seed (ramps) or push phase (push),
   noise seed 0.
@@ -21,6 +28,7 @@ Usage::
     python -m ismpc_edu.dart.outcome_maps                  # print every map
     python -m ismpc_edu.dart.outcome_maps --maps one_gait_push --workers 2
     python -m ismpc_edu.dart.outcome_maps --write          # the committed file
+    python -m ismpc_edu.dart.outcome_maps --describe       # what the committed maps show
 """
 
 from __future__ import annotations
@@ -36,7 +44,8 @@ from pathlib import Path
 from ismpc_edu.core.exceptions import ParameterError
 
 __all__ = ["MapSpec", "MAP_SPECS", "MAPS_PATH", "WRITE_COMMAND", "Cell", "map_cells",
-           "run_cell", "run_map", "describe_map", "load_maps", "main"]
+           "run_cell", "run_map", "describe_map", "smallest_falling", "load_maps",
+           "run_live_push", "main"]
 
 #: The committed maps.
 MAPS_PATH = Path(__file__).resolve().parents[1] / "share" / "dart_outcome_maps.json"
@@ -44,9 +53,18 @@ MAPS_PATH = Path(__file__).resolve().parents[1] / "share" / "dart_outcome_maps.j
 WRITE_COMMAND = "python -m ismpc_edu.dart.outcome_maps --write"
 
 PHASES = (0.0, 0.2, 0.4, 0.6, 0.8)
+#: Forces (N) and duration (s) of the live walk's push map.
+LIVE_FORCES = (4.0, 8.0, 12.0, 16.0, 20.0)
+LIVE_PUSH_S = 0.3
 SEEDS = (0, 1, 2, 3, 4)
 #: The loop settings of the gain maps: ``"estimate"`` or a blend gain per tick.
 LOOP_SETTINGS = ("estimate", 0.5, 0.2, 0.1, 0.05, 0.02, 0.01)
+#: The settings of the sensitivity maps: "chosen" or ``--set`` items ``name=value``
+#: (the observer's rate around its 5 m/s^2/sqrt(s); the stabilizer's parts that are off,
+#: at the values of ``ismpc_edu.dart.sensitivity.ON_VALUES`` and ``zmp_feedback`` at its
+#: tuning rule's 0.5).
+SENSITIVITY_SETTINGS = ("chosen", "observer_rate=2.5", "observer_rate=7.5", "dcm_gain=1.5",
+                        "cop_admittance=0.3", "force_admittance=2e-05", "zmp_feedback=0.5")
 
 
 @dataclass(frozen=True)
@@ -63,7 +81,9 @@ class MapSpec:
         ``"push"`` or ``"ramps"``.
     rows, cols : str
         What the rows / columns vary: ``"phase"`` (push phase), ``"noise_seed"``,
-        ``"course_seed"`` or ``"loop"`` (:data:`LOOP_SETTINGS`).
+        ``"course_seed"``, ``"force"`` (N, the live push), ``"loop"``
+        (:data:`LOOP_SETTINGS`) or ``"setting"``
+        (:data:`SENSITIVITY_SETTINGS`).
     row_values, col_values : tuple
         Their values.
     """
@@ -86,6 +106,11 @@ MAP_SPECS: dict[str, MapSpec] = {m.name: m for m in (
     MapSpec("one_gait_ramps_gain", "one_gait", "ramps", "loop", LOOP_SETTINGS,
             "course_seed", SEEDS),
     MapSpec("paper_push", "paper", "push", "phase", PHASES, "noise_seed", SEEDS),
+    MapSpec("live_push", "live", "impulse", "phase", PHASES, "force", LIVE_FORCES),
+    MapSpec("one_gait_push_gains", "one_gait", "push", "setting", SENSITIVITY_SETTINGS,
+            "phase", PHASES),
+    MapSpec("one_gait_ramps_gains", "one_gait", "ramps", "setting", SENSITIVITY_SETTINGS,
+            "course_seed", SEEDS),
 )}
 
 
@@ -107,14 +132,47 @@ class Cell:
 
 def _setting(spec: MapSpec, row, col) -> dict:
     """The run's arguments of :func:`~ismpc_edu.dart.outcomes.run_outcome` for a cell."""
-    kw: dict = {"course_seed": 0, "noise_seed": 0, "phase": None, "loop": None}
+    kw: dict = {"course_seed": 0, "noise_seed": 0, "phase": None, "loop": None,
+                "setting": None}
     for axis, value in ((spec.rows, row), (spec.cols, col)):
         kw[axis] = value
     return kw
 
 
+def run_live_push(controller: str, phase: float, force_n: float, duration: float = 10.0
+                  ) -> tuple[bool, float | None, int]:
+    """The live walk of notebook 07 (:class:`~ismpc_edu.widgets.dart_live.DartLive`'s
+    gait, robust parameters and loop) pushed to the left with ``force_n`` for
+    :data:`LIVE_PUSH_S` from the ``phase`` of the first step cycle after 2 s.  Returns
+    (fell, fall time, infeasible QPs)."""
+    from ismpc_edu.core.params import RobustParams, preset
+    from ismpc_edu.dart.closed_loop import DartClosedLoop
+    from ismpc_edu.dart.options import DartOptions
+    from ismpc_edu.sim.scenarios import DART_DEFAULTS
+
+    gait = preset("nao_dart")
+    robust = RobustParams(delta_max=0.08, restriction="linear", proposition=1)
+    loop = DartClosedLoop("none", controller, gait=gait,
+                          robust=robust if controller == "robust" else None,
+                          duration=duration, options=DartOptions(midrange_source="observer",
+                                                                 record_joints=False))
+    onset = dataclasses.replace(DART_DEFAULTS, push_start=2.0,
+                                push_phase=float(phase)).onset(gait)
+    while not loop.done and loop.t < onset - 1e-9:
+        loop.step()
+    if not loop.done:
+        loop.apply_push((0.0, float(force_n), 0.0), LIVE_PUSH_S)
+    res = loop.run()
+    return bool(res.extra["fell"]), res.extra["fall_time"], int(res.summary()["infeasible_steps"])
+
+
 def run_cell(spec: MapSpec, controller: str, row, col, duration: float = 10.0) -> Cell:
     """Run one cell of ``spec`` (10 s)."""
+    if spec.scenario == "impulse":
+        kw = {spec.rows: row, spec.cols: col}
+        fell, fall, infeasible = run_live_push(controller, kw["phase"], kw["force"], duration)
+        fall = None if fall is None else round(float(fall), 2)
+        return Cell(spec.name, controller, row, col, fell, fall, infeasible)
     from ismpc_edu.dart.outcomes import CONFIGS, run_outcome
     from ismpc_edu.sim.scenarios import DART_DEFAULTS
 
@@ -127,6 +185,11 @@ def run_cell(spec: MapSpec, controller: str, row, col, duration: float = 10.0) -
         else:
             g = float(kw["loop"])
             options = dataclasses.replace(options, feedback="blend", blend_gains=(g, g, g))
+    if kw["setting"] not in (None, "chosen"):
+        from ismpc_edu.dart.loop_sets import apply_loop_sets
+
+        name, value = str(kw["setting"]).split("=")
+        options = apply_loop_sets(CONFIGS[spec.config].options(), {name: value})
     scenario_options = None
     if kw["phase"] is not None:
         scenario_options = dataclasses.replace(DART_DEFAULTS, push_phase=float(kw["phase"]))
@@ -181,9 +244,25 @@ def describe_map(entry: dict) -> list[str]:
         text = (f"{spec['config']}, {spec['scenario']}, {ctrl}: walks {len(walked)}/"
                 f"{len(cells)}, {len(clean)} of them with every QP feasible")
         if falls:
-            text += f"; falls in {len(falls)} at {falls[0]:.2f}-{falls[-1]:.2f} s"
+            span = f"{falls[0]:.2f}" if falls[0] == falls[-1] else \
+                f"{falls[0]:.2f}-{falls[-1]:.2f}"
+            text += f"; falls in {len(falls)} at {span} s"
         lines.append(text)
     return lines
+
+
+def smallest_falling(entry: dict) -> dict[str, dict]:
+    """Per controller and row: the smallest column value (e.g. force) at which the robot
+    fell, None if it walked at every one."""
+    out: dict[str, dict] = {}
+    for ctrl in ("nominal", "robust"):
+        per: dict = {}
+        for row in entry["spec"]["row_values"]:
+            falls = [c["col"] for c in entry["cells"] if c["controller"] == ctrl
+                     and c["row"] == row and c["fell"]]
+            per[row] = min(falls) if falls else None
+        out[ctrl] = per
+    return out
 
 
 def load_maps(path: Path | str = MAPS_PATH) -> dict:
@@ -198,7 +277,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=1, help="processes (1-8)")
     p.add_argument("--write", action="store_true",
                    help=f"write the maps to {MAPS_PATH.name} (the committed file)")
+    p.add_argument("--describe", action="store_true",
+                   help="print what the committed maps show (no run)")
     a = p.parse_args(argv)
+    if a.describe:
+        committed = load_maps()
+        for name in a.maps:
+            print(f"{name}:")
+            for line in describe_map(committed[name]):
+                print(f"  {line}")
+        return 0
     if not 1 <= a.workers <= 8:
         raise ParameterError(f"--workers must be in [1, 8], got {a.workers}")
     maps = {}

@@ -21,9 +21,11 @@ from ismpc_edu.dart.outcomes import CONFIGS, run_outcome
 __all__ = ["GAINS", "ON_VALUES", "settings", "sensitivity", "main"]
 
 #: the loop gains moved (``--set`` names)
-GAINS = ("observer_rate", "blend_gain", "dcm_gain", "cop_admittance", "force_admittance")
+GAINS = ("observer_rate", "blend_gain", "dcm_gain", "cop_admittance", "force_admittance",
+         "zmp_feedback")
 #: the value a gain that is off (0) is tried at
-ON_VALUES = {"dcm_gain": 1.5, "cop_admittance": 0.3, "force_admittance": 2e-5}
+ON_VALUES = {"dcm_gain": 1.5, "cop_admittance": 0.3, "force_admittance": 2e-5,
+             "zmp_feedback": 0.5}
 
 
 def _value(options, name: str) -> float:

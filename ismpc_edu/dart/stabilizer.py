@@ -27,6 +27,18 @@ stabilizer between the pattern generator and the joints, with three parts.
    yields to the estimated external force (the CoM admittance of
    ``wholebody="admittance"``, driven by the measured ZMP through the observer).
 
+1b. **ZMP feedback** from the measured contact ZMP (the feet's force sensors): the
+   command is integrated with ``z_d - k_z e``, ``e = z_meas - z_d`` the contact ZMP's
+   excess over the desired ZMP of the last tick.  Why it acts: the robot tracks the
+   command, so its CoM acceleration is the command's, ``eta^2 (c - z_d + k_z e) + w``,
+   and the contact ZMP of a LIP with that acceleration moves by ``-k_z e``: with one
+   tick of delay ``e <- -k_z e + e_0`` (``e_0`` what the LIP does not model: the swing
+   leg, the slope, ``w_hat - w``), stable for ``k_z < 1``, the steady error
+   ``e_0 / (1 + k_z)``.  Tuning rule: ``k_z = 0.5`` (the pole at -0.5, settled in a few
+   ticks, noise of ``z_meas`` passed at half).  The correction is clipped to
+   ``max_zmp_offset``.  The CoM then leaves the pattern where the contact demands it,
+   and IS-MPC, fed the estimated CoM, sees it and re-plans.
+
 2. **ZMP distribution** in double support (Kajita 2010): the desired ZMP ``z_d`` is split
    between the feet with the ratio ``alpha`` of its projection on the segment between the
    two sole centres (``alpha = 1``: all on the left).  Each foot's desired normal force is
@@ -105,7 +117,11 @@ __all__ = ["StabilizerGains", "Stabilizer", "FootWrench", "foot_wrenches",
 STABILIZER_GAIN_HELP = {
     "dcm_gain": ("1", (0.0, 10.0), "DCM feedback k: z_d = z_mpc + k (xi_hat - xi_ref); "
                  "the DCM error decays at eta (k - 1)"),
-    "max_zmp_offset": ("m", (0.0, 0.1), "largest DCM correction of the ZMP"),
+    "max_zmp_offset": ("m", (0.0, 0.1), "largest DCM (and ZMP feedback) correction of the "
+                       "ZMP"),
+    "zmp_feedback": ("1", (0.0, 0.95), "ZMP feedback k_z: the CoM command is integrated "
+                     "with z_d - k_z (z_measured - z_d), so the contact ZMP error decays by "
+                     "-k_z per tick (0: off)"),
     "cop_admittance": ("rad/(m s)", (0.0, 50.0), "foot damping: sole tilt rate per metre "
                        "of CoP error (0: off)"),
     "foot_return_time": ("s", (0.01, 10.0), "leak time constant of the foot tilt"),
@@ -127,7 +143,11 @@ class StabilizerGains:
         DCM feedback gain ``k`` (dimensionless), in [0, 10].  ``k > 1``: the DCM error
         decays at ``eta (k - 1)``; 0 (default, module docstring) turns it off.
     max_zmp_offset : float
-        Largest DCM correction of the ZMP command per axis, m.
+        Largest DCM correction of the ZMP command per axis, m (and, separately, largest
+        ZMP feedback correction).
+    zmp_feedback : float
+        ZMP feedback gain ``k_z`` in [0, 0.95] (module docstring, part 1b); 0 turns it
+        off.
     cop_admittance : float
         Foot damping (CoP) gain, rad/s of sole tilt per metre of CoP error, >= 0.
     foot_return_time : float
@@ -144,6 +164,7 @@ class StabilizerGains:
 
     dcm_gain: float = 0.0
     max_zmp_offset: float = 0.03
+    zmp_feedback: float = 0.0
     cop_admittance: float = 0.0
     foot_return_time: float = 0.2
     max_foot_tilt: float = 0.05
@@ -314,6 +335,8 @@ class Stabilizer:
         self.pattern_com = np.zeros(2)
         self.pattern_velocity = np.zeros(2)
         self.zmp_desired = np.zeros(2)
+        self.zmp_error = np.zeros(2)
+        self._zmp_applied: np.ndarray | None = None
         self.dcm_error = np.zeros(2)
         self.feet = {"L": FootCommand(), "R": FootCommand()}
 
@@ -329,16 +352,24 @@ class Stabilizer:
         self.com = self.com + np.asarray(offset, dtype=float)
         self.com_velocity = self.com_velocity + np.asarray(velocity_offset, dtype=float)
         self.pattern_com = self.pattern_com + np.asarray(offset, dtype=float)
+        if self._zmp_applied is not None:
+            self._zmp_applied = self._zmp_applied + np.asarray(offset, dtype=float)[:2]
         self.pattern_velocity = self.pattern_velocity + np.asarray(velocity_offset,
                                                                    dtype=float)
 
     def reference(self, com_hat, com_velocity_hat, zmp_command, zmp_velocity,
-                  w) -> np.ndarray:
+                  w, zmp_measured=None) -> np.ndarray:
         """One tick of the CoM reference: DCM feedback on IS-MPC's ZMP ``zmp_command``
-        (2,) at ``t_k``, then the LIP over the tick with IS-MPC's ``zmp_velocity`` (2,)
-        and the disturbance ``w`` (2,).  Returns ``(c, cdot, z)`` (3, 2) at ``t_{k+1}``
-        (``z`` the desired ZMP carried over the tick)."""
+        (2,) at ``t_k``, ZMP feedback from ``zmp_measured`` (2,; the contact ZMP over the
+        last tick, when the last desired ZMP applied), then the LIP over the tick with
+        IS-MPC's ``zmp_velocity`` (2,) and the disturbance ``w`` (2,).  Returns ``(c,
+        cdot, z)`` (3, 2) at ``t_{k+1}`` (``z`` the desired ZMP carried over the tick)."""
         g = self.gains
+        zmp_push = np.zeros(2)
+        if g.zmp_feedback > 0.0 and zmp_measured is not None and self._zmp_applied is not None:
+            self.zmp_error = np.asarray(zmp_measured, dtype=float)[:2] - self._zmp_applied
+            zmp_push = np.clip(-g.zmp_feedback * self.zmp_error, -g.max_zmp_offset,
+                               g.max_zmp_offset)
         zd = np.asarray(zmp_velocity, dtype=float)
         w = np.asarray(w, dtype=float)
         z_mpc = np.asarray(zmp_command, dtype=float)
@@ -350,8 +381,11 @@ class Stabilizer:
         # the pattern: the LIP with IS-MPC's ZMP; the command: with the corrected ZMP
         pat = self.model.step(np.array([self.pattern_com, self.pattern_velocity, z_mpc]),
                               zd, w)
-        nxt = self.model.step(np.array([self.com, self.com_velocity, self.zmp_desired]),
-                              zd, w)
+        # the command is integrated with the desired ZMP less the contact ZMP's excess:
+        # its acceleration changes by eta^2 k_z e, which moves the contact ZMP by -k_z e
+        self._zmp_applied = self.zmp_desired
+        nxt = self.model.step(np.array([self.com, self.com_velocity,
+                                        self.zmp_desired + zmp_push]), zd, w)
         self.pattern_com, self.pattern_velocity = pat[0].copy(), pat[1].copy()
         self.com, self.com_velocity = nxt[0].copy(), nxt[1].copy()
         return nxt

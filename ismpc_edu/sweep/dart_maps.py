@@ -30,7 +30,7 @@ from typing import Any
 
 from ismpc_edu.dart.nao_description import total_mass
 
-__all__ = ["NAO_MASS_KG", "PUSH_ACCELERATIONS", "PUSH_FORCES_N", "PUSH_PHASES",
+__all__ = ["committed_tables", "NAO_MASS_KG", "PUSH_ACCELERATIONS", "PUSH_FORCES_N", "PUSH_PHASES",
            "PUSH_POINTS", "CERTIFIED_METRICS", "MAP_SEEDS", "CERTIFICATE_PUSH_SEEDS",
            "CERTIFICATE_RAMP_SEEDS", "HELD_OUT_PUSH_SEEDS", "HELD_OUT_RAMP_SEEDS",
            "push_map_spec", "ramps_map_spec", "push_seeds_spec", "push_cases", "pass_rates",
@@ -125,6 +125,20 @@ def push_seeds_spec(test: bool = False, preset: str = "certified",
         metrics=[*METRICS, "push_force_n", *_certified_metrics(test)],
         axes={"seed": [seeds[-1]] if test else list(seeds)},
         name="dart_push_seeds" + ("_certified" if preset == "certified" else ""))
+
+
+def committed_tables() -> list[tuple[str, object]]:
+    """``(file name in notebooks/data, spec factory)`` of every committed DART table the
+    notebooks read."""
+    return [
+        ("dart_push_map.parquet", push_map_spec),
+        ("dart_push_map_certified.parquet", lambda: push_map_spec(preset="certified")),
+        ("dart_push_seeds_certified.parquet", push_seeds_spec),
+        ("dart_ramps_map.parquet", ramps_map_spec),
+        ("dart_ramps_map_certified.parquet",
+         lambda: ramps_map_spec(preset="certified",
+                                seeds=MAP_SEEDS + HELD_OUT_RAMP_SEEDS)),
+    ]
 
 
 def in_sample(table) -> list[bool]:

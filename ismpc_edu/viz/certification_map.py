@@ -56,7 +56,7 @@ def plot_certification_map(ax=None, deltas=(0.01, 0.02, 0.05, 0.1),
                        gid="nominal-infeasible",
                        label="nominal infeasible undisturbed (LIP)" if i == 0 else None)
         one = preset("one_gait")
-        ax.axvline(one.control_horizon, color="tab:green", lw=1.2,
+        ax.axvline(one.control_horizon, color="k", ls="-.", lw=1.2,
                    label=f"one_gait preset, T_c = {one.control_horizon:g} s")
     ax.set_xlabel("control horizon T_c (s)")
     ax.set_ylabel("largest band Delta (m/s^2)")

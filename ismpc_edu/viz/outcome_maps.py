@@ -19,7 +19,8 @@ COLOURS = {"clean": "#4caf50", "infeasible": "#fdd835", "fell": "#e53935"}
 #: Axis names as the notebooks say them.
 AXIS_LABELS = {"phase": "push phase (0 lift-off, 0.8 mid double support)",
                "noise_seed": "sensor-noise seed", "course_seed": "ramps course seed",
-               "loop": "loop (estimate, or blend gain per tick)"}
+               "loop": "loop (estimate, or blend gain per tick)",
+               "setting": "loop setting (--set)", "force": "push force (N), 0.3 s"}
 
 
 def _kind(cell: dict) -> str:
@@ -53,8 +54,10 @@ def plot_outcome_map(entry: dict, fig=None, title: str | None = None):
             kind = _kind(c)
             ax.add_patch(Rectangle((j - 0.45, i - 0.45), 0.9, 0.9, color=COLOURS[kind],
                                    gid=f"cell:{ctrl}:{c['row']}:{c['col']}"))
-            text = {"fell": f"{c['fall_time']:.1f}", "infeasible": str(c["infeasible"]),
-                    "clean": ""}[kind]
+            if kind == "fell":
+                text = f"{c['fall_time']:.1f}"
+            else:
+                text = str(c["infeasible"]) if c["infeasible"] else ""
             ax.text(j, i, text, ha="center", va="center", fontsize=8)
         ax.set_xlim(-0.5, len(cols) - 0.5)
         ax.set_ylim(len(rows) - 0.5, -0.5)
