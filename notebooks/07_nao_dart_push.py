@@ -82,10 +82,16 @@ if ok:
     from ismpc_edu.viz.paper_figures import figure3
 
     fig3 = figure3(snap.results["nominal"], snap.results["robust"])
+    eta = push.gait.eta
+    print(f"-w / eta^2 = {-0.71 / eta**2 * 1e3:+.1f} mm (eta = {eta:.2f} 1/s); robust's "
+          f"lateral CoM offset after the push: "
+          f"{snap.summaries['robust']['mean_lateral_com_offset'] * 1e3:+.1f} mm")
 
 # %% [markdown]
-# The robust robot leans to the right, against the push ($-w_m/\eta^2 \approx -19$ mm at
-# $\eta = 6.14$); the nominal one is pushed off its feet and falls. Both controllers run
+# The robust robot leans to the right, against the push, by the printed offset; the
+# nominal one is pushed off its feet and falls. $-w/\eta^2$ (printed) is the lean of a
+# LIP that balances the push with its ZMP at the centre of the feet; the robust robot
+# leans less, its ZMP shifted towards the push within its box. Both controllers run
 # with infeasible QPs (the declared fallback): the robust one with the paper's recipe
 # because its $r$ is above $d/(2T_c)$ (Eq. (20) fails, notebook 06), both because the real
 # robot is not a LIP (the swing leg moves the contact ZMP by about 1 cm).
@@ -107,22 +113,17 @@ push_table = load_or_run(push_map_spec(), cache_path("dart_push_map.parquet"),
                          test_spec=push_map_spec(test=True), progress=False)
 fig_map = plot_map(push_cases(push_table), x="push_force_n", y="case", metric="fell",
                    facet="controller", title="fell within 10 s (1 = fell)")
-pass_rates(push_table)
+from ismpc_edu.sweep.dart_maps import describe_table
+
+print("\n".join(describe_table(push_table)))
 
 # %% [markdown]
-# *History: the committed push map was made at commit 4957137 (2026-12-15), before issue
-# 18's stabilizer and `feedback="estimate"`; the sweep command above re-makes it.
-# Today's outcomes per seed: `docs/dart_outcomes.md`
-# (`python -m ismpc_edu.dart.outcomes --markdown docs/dart_outcomes.md`).*
-#
-# **What the full body shows** (the committed 162-run table): nominal IS-MPC walked 9 of
-# 81 runs, exactly the 0 N ones: it falls at every force from 1 N, at every onset and
-# point. Robust IS-MPC walked 67 of 81 (53 with the earlier LIP-only observer, see
-# notebook 08): every cell up to 3 N, up to 7-8 N at the pelvis and at the whole-body
-# CoM, 3-5 N at the torso's CoM (9 cm higher, whose moment shifts the ZMP 35 % more). At
-# the paper's 3.69 N the paper's outcome holds: nominal falls, robust walks. Two cells
-# are not monotonic (torso's CoM, mid single and mid double support: falls at 4 N, walks
-# at 5 N): near the edge the outcome is sensitive.
+# **What the full body shows** (the committed table, made by the command above from the
+# current code; a test re-runs one of its runs): nominal IS-MPC walks only without a
+# push (the 0 N column); robust IS-MPC walks every onset and point up to the printed
+# force, and at the whole-body CoM (where the paper's 3.69 N push acts) up to 5 N at
+# every onset. Higher on the body (the torso's CoM, 9 cm up) the same force tips it
+# sooner: where the push acts matters more than when.
 #
 # ## One gait for both controllers
 #
@@ -272,14 +273,10 @@ if ok:
                             "infeasibility": cert_run.extra["infeasibility"]})))
 
 # %% [markdown]
-# *Measured at commit a1857dc (2026-12-15); today's: the `certified` rows of
-# `docs/dart_outcomes.md`.*
-#
-# Measured (10 s, `ismpc-edu simulate --plant dart --scenario push|ramps --controller
-# robust --preset certified --json`): **0 infeasible QPs** on the push and on the ramps
-# (both walk the 10 s, 18 steps); over seeds 0-2 (push) and the 5 course seeds (ramps)
-# too (`python -m ismpc_edu.dart.certification`). The band is the largest measured one, not a
-# proven bound on the robot: the certificate is exact given that band.
+# The run prints its infeasible QPs (0 when the certificate holds) and, for any, the
+# digest of why. Per noise seed and for the ramps: the `certified` rows of
+# `docs/dart_outcomes.md`. The band is the largest measured one, times 1.2, not a proven
+# bound on the robot: the certificate is exact given that band.
 
 # %% [markdown]
 # ## Pass/fail maps under the certified preset
@@ -314,7 +311,7 @@ pass_rates(cert_push)
 
 # %%
 onset = infeasibility_onset(cert_push)
-onset["robust"]
+display(HTML(rows_html([{"case": case, **v} for case, v in onset["robust"].items()])))
 
 # %% [markdown]
 # And the push the certificate was measured on, over noise seeds: 0-2 in-sample, 3-7
@@ -324,36 +321,28 @@ onset["robust"]
 cert_seeds = load_or_run(push_seeds_spec(), cache_path("dart_push_seeds_certified.parquet"),
                          test_spec=push_seeds_spec(test=True), progress=False)
 display(HTML(details_html("every run", rows_html(run_rows(cert_seeds).to_dict("records")))))
-outcome_counts(cert_seeds)
+print("map   |", " | ".join(describe_table(cert_push)))
+print("seeds |", " | ".join(describe_table(cert_seeds)))
+from ismpc_edu.sweep.dart_maps import certificate_check
+
+print("robust runs of the map by the band they saw:", certificate_check(cert_push))
 
 # %% [markdown]
-# *History: made at commit 66d8da0 (2026-12-15), before issue 18; today's outcomes per
-# seed: `docs/dart_outcomes.md`.*
+# **What the certified preset shows** (the committed tables, made by the commands above
+# from the current code; a test re-runs one run of each):
 #
-# **What the certified preset shows** (the committed tables, made at the commit in their
-# TOMLs' `[meta]`):
-#
-# * **Robust IS-MPC walked 70 of 81** map runs (67 of 81 under the paper's preset, above),
-#   every one of the 70 with **0 infeasible QPs**; every cell up to 5 N, up to 8 N at the
-#   pelvis and at the CoM in mid double support. It fell in 11: at the whole-body CoM at
-#   8 N (lift-off and mid single support) and at the torso's CoM from 6 N at every onset.
-#   Each of the 11 had infeasible QPs (25-69), starting at a measurement kick (1-2
-#   onsets) 0.24-1.0 s after the push began (once 4.4 s: torso's CoM, 6 N, mid double
-#   support), and fell 0.25-0.75 s later.
-# * **Infeasibility and the band.** In all 45 robust runs whose seen band stayed under
-#   $\Delta^{max}$ = 0.160 m/s² every QP was feasible, as the certificate claims. The
-#   band was exceeded in 36 runs (from 3-5 N on): 25 of them stayed feasible all the
-#   same (seen band up to 0.40 m/s², the certificate is sufficient, not necessary), the
-#   other 11 went infeasible at seen bands of 0.39-0.73 m/s², 2.5-4.5 x $\Delta^{max}$:
-#   those pushes are outside the class. The true $|w - w_m|$ is no guide: it reached
-#   up to 1.6 m/s² in runs that stayed feasible, because the push reaches the model only
-#   through the measurement kick.
-# * **Nominal IS-MPC walked 0 of 81**, also at 0 N: under this preset it falls without
-#   any push (3.79 s, infeasible from 0.84 s on), so the map says nothing about the
-#   push for nominal; under the paper's preset it walked the 9 cells at 0 N.
-# * **The push of the certificate over noise seeds**: robust walks 3 of 3 in-sample and
-#   5 of 5 held-out seeds with 0 infeasible QPs (seen band 0.046-0.135 m/s², under 0.160);
-#   nominal falls on all 8 (2.85-3.51 s).
+# * **Robust IS-MPC** walks most of the map, every run that walked with every QP
+#   feasible, and every onset and point up to the printed force; it falls only at the
+#   largest forces, sooner at the torso's CoM. On the certificate's own push it walks
+#   every noise seed, in-sample and held out.
+# * **The certificate holds where it claims to**: no robust run whose seen band stayed
+#   within $\Delta^{max}$ had an infeasible QP (`within_band_infeasible`); above the
+#   band most runs stayed feasible all the same (`over_band_feasible`): the certificate
+#   is sufficient, not necessary.
+# * **Nominal IS-MPC falls in every run, also at 0 N**: under this preset it falls
+#   without any push, its QPs infeasible on the exact LIP (the map of "One gait" above),
+#   so the map says nothing about the push for nominal. The `one_gait` maps are the fair
+#   comparison.
 
 # %% [markdown]
 # ## Exercise 7.1 — the push force

@@ -105,44 +105,31 @@ from ismpc_edu.sim.tables import details_html, rows_html
 display(HTML(details_html("every run", rows_html(
     ramps_table[["controller", "seed", "fell", "fall_time", "steps_completed",
                  "infeasible_steps"]].to_dict("records")))))
-pass_rates(ramps_table)
+from ismpc_edu.sweep.dart_maps import describe_table
+
+print("\n".join(describe_table(ramps_table)))
 
 # %% [markdown]
-# *History: the committed ramps map was made at commit 4957137 (2026-12-15), before
-# issue 18; this paragraph and the next two are that code's numbers. Today's outcomes
-# per seed: `docs/dart_outcomes.md`.*
-#
-# **What the full body shows** (the committed table): both controllers fall on all 5
-# courses, nominal at 2.9-3.4 s, robust at 3.4-4.5 s, on the first ramps. The paper
-# reports that nominal fails and robust walks; with a walker that does not read the
-# terrain and IS-MPC closed on the measured robot, robust IS-MPC does not walk these
-# ramps either. (The earlier open loop, whose walker read the terrain and whose MPC never
-# saw the robot, walked them with both controllers: the slope never reached the
-# controller.)
+# **What the full body shows** (the committed table, made by the command above from the
+# current code; a test re-runs one of its runs): both controllers fall on all 5 courses,
+# on the first ramps (the printed fall times). The paper reports that nominal fails and
+# robust walks; with a walker that does not read the terrain and IS-MPC closed on the
+# measured robot, robust IS-MPC does not walk these ramps under the paper's preset.
 #
 # **The observer sees the slope.** The LIP leaves out what the full body does: the swing
 # leg's angular momentum, and a normal contact force that is not exactly $m g$. The
 # robot measures both (force sensors under the soles; the centroidal angular momentum
 # from its joint encoders and mass model), and the observer takes the acceleration they
-# account for as a known input (`ismpc_edu/dart/centroidal.py`). Its $\hat w$ then
-# correlates with the slope's $w$ by 0.92 pooled over the 5 seeds (robust; nominal 0.82;
-# the plain LIP observer, which the swing leg swung by about ±0.5 m/s² at each step,
-# gave 0.47 and 0.62). The price is a slower estimate: 63 % of a step of $w$ after
-# 0.09 s. On the push it helps robust IS-MPC: 67 of the 81 push cells walked (53 before).
+# account for as a known input (`ismpc_edu/dart/centroidal.py`); the correlation of
+# $\hat w$ with the slope's $w$ is printed above.
 #
-# **Why it still falls** (measured, `robots/README.md`, "Why it falls on the ramps" and
-# "Contact on slopes"). On flat ground the same blind walker walks 10 s with both
-# controllers. At the course's 1.5-1.6° it falls even when IS-MPC is told the true $w$
-# (oracle $w_m$). IS-MPC plans with $w_m = 0$ (as in the paper), on its fallback (the
-# paper's $r$ is above $d/(2T_c)$), while the CoM reference yields to $\hat w$: the CoM
-# drifts from the fixed footstep plan, 2 cm behind it on an upslope, 5 cm ahead on a
-# downslope, until the capture point leaves the sole. A 0.14 m sole on 0.2 m ramps lies
-# across a kink 7 times in 10, a convex one (the top of a ramp) about 1 time in 3: there
-# only half of the sole touches, and no ankle compliance can lay it flat (turning the
-# longer half, or the half towards the capture point, down was tried: no change). Yet
-# with the certified preset's loop (notebook 07: QPs re-solved every $\delta$, feasible;
-# the reference on $w_m$) the same walker walks all 5 courses with robust IS-MPC, its
-# soles as often half-supported: the loop decides, not the contact.
+# **Why it still falls.** On flat ground the same blind walker walks 10 s with both
+# controllers (`docs/dart_outcomes.md`, scenario `none`). On the ramps IS-MPC plans with
+# $w_m = 0$ (Prop. 2, as in the paper), on its fallback (the paper's $r$ is above
+# $d/(2T_c)$), while the CoM reference yields to $\hat w$: the CoM drifts from the fixed
+# footstep plan until the capture point leaves the sole. A sole lying across a ramp's
+# kink touches with only part of its length. The maps below say what changes the
+# outcome: on this model it is the loop around IS-MPC, not the contact.
 #
 # ## One gait for both controllers on the ramps
 #
@@ -208,7 +195,7 @@ print("\n".join(describe_map(maps["one_gait_ramps_gains"])))
 # data/dart_ramps_map_certified.parquet`).
 
 # %%
-from ismpc_edu.sweep.dart_maps import HELD_OUT_RAMP_SEEDS, MAP_SEEDS, outcome_counts, run_rows
+from ismpc_edu.sweep.dart_maps import HELD_OUT_RAMP_SEEDS, MAP_SEEDS, run_rows
 
 cert_ramps = load_or_run(ramps_map_spec(preset="certified",
                                         seeds=MAP_SEEDS + HELD_OUT_RAMP_SEEDS),
@@ -220,31 +207,19 @@ cert_ramps["course"] = ["in-sample" if s in MAP_SEEDS else "held out"
 fig_cert_map = plot_map(cert_ramps, x="seed", y="course", metric="fell", facet="controller",
                         title="certified preset: fell within 10 s (1 = fell)")
 display(HTML(details_html("every run", rows_html(run_rows(cert_ramps).to_dict("records")))))
-outcome_counts(cert_ramps)
+for part in ("in-sample", "held out"):
+    print(part, "|", " | ".join(describe_table(cert_ramps[cert_ramps["course"] == part])))
 
 # %% [markdown]
-# *History: made at commit 66d8da0 (2026-12-15), before issue 18; today's outcomes per
-# seed: `docs/dart_outcomes.md`, whose `certified` rows also show nominal IS-MPC falling
-# undisturbed (`none`): its falls on the ramps are not the slope's doing.*
-#
-# **What the certified preset shows** (the committed 20-run table, made at the commit in
-# its TOML's `[meta]`): **robust IS-MPC walks all 10 courses** the 10 s (18 steps,
-# 0.70 m) **with 0 infeasible QPs**, the 5 in-sample seeds and the 5 held-out ones alike.
-# The largest band it saw (`seen_band_max`) was 0.33-0.41 m/s² in-sample and 0.37-0.41
-# held out (seed 7: 0.411, a little above the largest in-sample 0.407), all under
-# $\Delta^{max}$ = 0.489. **Nominal IS-MPC falls on all 10**, at 3.74-4.49 s in-sample and
-# 3.37-4.36 s held out, with 213-324 infeasible QPs per run from 0.93-1.58 s on (onsets:
-# measurement kicks, a few the model's own step). Under the certified preset nominal
-# fails and robust walks, which the paper's preset does not show (both fall, above). But
-# this is **not** the paper's outcome: nominal IS-MPC falls under the certified preset on
-# flat ground too, undisturbed (`docs/dart_outcomes.md`, scenario `none`), because its
-# short $T_c$ = 0.15 s leaves the nominal QP infeasible even on the exact LIP. What
-# separates the two controllers here is the restriction repairing a short $T_c$, not the
-# handling of the ramps; a gait on which both walk undisturbed and the bound of (23)
-# covers what the robot feeds IS-MPC was not found (`docs/stabilizer.md`). The
-# certificate is empirical in one
-# place: its band is the largest measured on seeds 0-4 times 1.2, and the held-out
-# courses stayed inside it, the tightest (seed 7) with 16 % to spare.
+# **What the certified preset shows** (the committed table, made by the command above
+# from the current code): robust IS-MPC walks every course, in-sample and held out,
+# with every QP feasible; nominal IS-MPC falls on every one. But this is **not** the
+# paper's outcome: nominal IS-MPC falls under this preset on flat ground too,
+# undisturbed (`docs/dart_outcomes.md`, `certified`, scenario `none`), because its short
+# $T_c$ leaves the nominal QP infeasible even on the exact LIP (notebook 07's map). What
+# separates the controllers here is the restriction repairing a short $T_c$, not the
+# handling of the ramps. On the one gait where nominal can walk (above), robust walks the
+# ramps only with the slow blend.
 #
 # ## Exercise 8.1 — the disturbance of a slope
 #

@@ -72,18 +72,13 @@ stabilizer between the pattern generator and the joints, with three parts.
 
 Measured choice of the defaults
 -------------------------------
-On the ``nao_dart`` gait, ``--scenario none``, 10 s, nominal IS-MPC, noise seeds 0-4
-(``python -m ismpc_edu.dart.outcomes`` prints the same quantities):
-
-* all three parts off (the defaults): 5/5 walk, 0 ticks of contact ZMP outside the
-  support polygon, 12-30 ticks within 1 mm of its edge, 0-6 infeasible QPs per run;
-* DCM feedback ``k = 1.5``: 5/5 walk, up to 72 edge ticks; ``k = 2``: 2/5 fall (5.3 and
-  9.8 s);
-* foot damping ``cop_admittance = 2`` (seed 0): walks, but 285 edge ticks and 30 mm RMS
-  between commanded and measured ZMP (9 mm off); the opposite sign falls within 2.4 s;
-  with ``k = 2`` and ``cop_admittance = 0.3``: 3/5 fall;
-* force difference ``force_admittance = 1e-4`` (seed 0): 76 edge ticks; with ``k = 2``
-  and ``2e-5``: 4/5 fall.
+All active parts are off by default.  The sensitivity maps of
+:mod:`ismpc_edu.dart.outcome_maps` (``one_gait_push_gains``, ``one_gait_ramps_gains``:
+each part turned on at ``dcm_gain=1.5``, ``cop_admittance=0.3``,
+``force_admittance=2e-05``, ``zmp_feedback=0.5``, over five push phases or five ramp
+courses, nominal and robust; ``python -m ismpc_edu.dart.outcome_maps --describe``) show
+that none of them makes a controller walk where it fell with the parts off, and that
+several add infeasible QPs or a fall.
 
 Why: the DART NAO has servo (velocity-controlled) joints and rigid contacts.  The
 damping controls of Kajita 2010 move the centre of pressure through a compliance (the

@@ -30,7 +30,8 @@ from typing import Any
 
 from ismpc_edu.dart.nao_description import total_mass
 
-__all__ = ["committed_tables", "NAO_MASS_KG", "PUSH_ACCELERATIONS", "PUSH_FORCES_N", "PUSH_PHASES",
+__all__ = ["committed_tables", "describe_table", "certificate_check", "NAO_MASS_KG",
+           "PUSH_ACCELERATIONS", "PUSH_FORCES_N", "PUSH_PHASES",
            "PUSH_POINTS", "CERTIFIED_METRICS", "MAP_SEEDS", "CERTIFICATE_PUSH_SEEDS",
            "CERTIFICATE_RAMP_SEEDS", "HELD_OUT_PUSH_SEEDS", "HELD_OUT_RAMP_SEEDS",
            "push_map_spec", "ramps_map_spec", "push_seeds_spec", "push_cases", "pass_rates",
@@ -235,6 +236,44 @@ def pass_rates(table) -> dict[str, dict[str, Any]]:
     return out
 
 
+def describe_table(table) -> list[str]:
+    """One sentence per controller of what a DART table shows: walked / runs (with every
+    QP feasible), the fall times, the infeasible QPs per run and, for push tables, the
+    largest force walked at every onset and point."""
+    lines = []
+    rates = pass_rates(table)
+    for ctrl, rows in table[table["status"] == "ok"].groupby("controller"):
+        walked = ~rows["fell"].astype(bool)
+        inf = rows["infeasible_steps"].astype(int)
+        text = (f"{ctrl}: walks {int(walked.sum())} of {len(rows)}, "
+                f"{int((walked & (inf == 0)).sum())} with every QP feasible")
+        falls = rows.loc[~walked, "fall_time"].astype(float)
+        if len(falls):
+            text += f"; falls at {falls.min():.2f}-{falls.max():.2f} s"
+        text += f"; infeasible QPs per run {int(inf.min())}-{int(inf.max())}"
+        force = rates[str(ctrl)].get("max_force_walked_everywhere_n")
+        if "push_force_n" in table and table["push_force_n"].round(1).nunique() > 1:
+            text += ("; walks at every onset and point up to "
+                     f"{force:g} N" if force is not None else "; no force walked everywhere")
+        lines.append(text)
+    return lines
+
+
+def certificate_check(table) -> dict[str, int]:
+    """Robust runs of a certified table split by whether the band the controller saw
+    (``seen_band_max``) stayed within the certificate's ``delta_max``, and how many of
+    each had an infeasible QP (the certificate claims none within the band)."""
+    r = table[(table["status"] == "ok") & (table["controller"] == "robust")]
+    if "seen_band_max" not in r:  # a reduced test sweep does not compute the band
+        return {}
+    within = r["seen_band_max"] <= r["delta_max"]
+    infeasible = r["infeasible_steps"].astype(int) > 0
+    return {"within_band": int(within.sum()),
+            "within_band_infeasible": int((within & infeasible).sum()),
+            "over_band": int((~within).sum()),
+            "over_band_feasible": int((~within & ~infeasible).sum())}
+
+
 def _round(v: Any) -> float | None:
     return None if v is None or v != v else round(float(v), 4)
 
@@ -246,3 +285,23 @@ def cache_path(name: str) -> Path:
     if here.exists():
         return here
     return Path(__file__).resolve().parents[2] / "notebooks" / "data" / name
+
+
+def describe_committed() -> list[str]:
+    """What each committed DART table shows (:func:`describe_table`, and for the
+    certified push map :func:`certificate_check`), as ``python -m
+    ismpc_edu.sweep.dart_maps`` prints it."""
+    from ismpc_edu.sweep.store import read_table
+
+    lines = []
+    for name, _ in committed_tables():
+        table = read_table(cache_path(name))
+        lines.append(f"{name}:")
+        lines += [f"  {line}" for line in describe_table(table)]
+        if name == "dart_push_map_certified.parquet":
+            lines.append(f"  robust runs by the band they saw: {certificate_check(table)}")
+    return lines
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print("\n".join(describe_committed()))
