@@ -189,7 +189,8 @@ assert any(p.error is not None and p.error < -0.5 for p in drift.points if p.w <
 # *error*): the push is too fast for the controller to do more than chase $x_u$. Near the
 # threshold it fails: there the controller re-plans while the deviation builds up and
 # absorbs most of the push by keeping the ZMP off-centre (the small push above) — until the
-# gait's own sway no longer fits in what is left of the box.
+# gait's own sway no longer fits in what is left of the box. Notebook 07 reads the same
+# times on the DART NAO.
 
 # %% [markdown]
 # **Take-away.** (15) compensates the *known* part $w_m$; the unknown part $\Delta w$ can

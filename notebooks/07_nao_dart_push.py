@@ -125,6 +125,36 @@ print("\n".join(describe_table(push_table)))
 # every onset. Higher on the body (the torso's CoM, 9 cm up) the same force tips it
 # sooner: where the push acts matters more than when.
 #
+# ## How soon nominal fails: Eq. (10) read on the robot
+#
+# Notebook 03 derived the time from the onset of a constant push $w$ to nominal IS-MPC's
+# first infeasible QP, $t = \ln(1 + \eta^2 d / w)/\eta$, and checked it on the LIP. The
+# same pushes on the DART NAO (from 2.5 s, at the whole-body CoM, `nao_dart` gait), next
+# to the LIP with the same gait: the committed `ismpc_edu/share/dart_drift.json`
+# (`python -m ismpc_edu.studies.dart_drift --write`; a test re-runs a row). Times in s
+# after the onset; "-" for none.
+
+# %%
+import pandas as pd
+
+from ismpc_edu.studies.dart_drift import load_drift
+
+drift = pd.DataFrame(load_drift()).rename(columns={
+    "w": "w [m/s²]", "predicted_s": "Eq. (10)", "lip_first_infeasible_s": "LIP: first infeasible",
+    "dart_first_infeasible_s": "DART: first infeasible", "dart_fall_s": "DART: fall"})
+print(drift.to_string(index=False, na_rep="-"))
+gap = (drift["DART: first infeasible"] - drift["LIP: first infeasible"]).abs()
+print(f"from w = 0.1 on, DART's first infeasible QP is within "
+      f"{gap[drift['w [m/s²]'] >= 0.1].max():.2f} s of the LIP's")
+
+# %% [markdown]
+# **Read-out**: well above the threshold the robot goes infeasible when the LIP does
+# (the printed gap), and when Eq. (10) says, to within a tenth of a second; it falls
+# about a second later. Near the threshold the full body does worse than the LIP: at
+# the two smallest pushes the LIP absorbs the push for seconds or for good, while the
+# robot goes infeasible within the first two seconds and falls. What the LIP leaves out
+# (the swing leg, the feet's contact) eats the margin that absorbs a small push.
+#
 # ## One gait for both controllers
 #
 # Under the paper's preset every robust QP is infeasible as posed ($r > d/(2T_c)$, the
