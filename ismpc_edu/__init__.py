@@ -12,7 +12,8 @@ Layers (each imports only the layers above it in this list; ``tests/test_layers.
                  and the bounds of Props. 1-2 (22)-(23), the QP (15)-(18), the IS-MPC
                  controller, the disturbance class (11)-(12), the observer, QP solvers.
                  Needs numpy, scipy, daqp only (matplotlib for ``.plot()``).
-``sim``          the LIP closed loop, its result object (``.plot()``), scenarios, ``--set``
+``sim``          the LIP closed loop, its result object (``.plot()``), scenarios and their
+                 disturbances, ``--set``, the cvxpy reference QP ([reference] extra)
 ``dart``         the NAO in DART: model, world, walker, sensing, closed loop ([dart] extra)
 ``studies``      adversaries and the adversarial study of Props. 1-2, the paper check,
                  the experiments of the notebooks
@@ -37,14 +38,7 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from ismpc_edu.core.disturbances import (
-    ConstantPush,
-    Disturbance,
-    MidrangeDisturbance,
-    RampTerrain,
-    RandomClassDisturbance,
-    check_membership,
-)
+from ismpc_edu.core.disturbances import Disturbance, RandomClassDisturbance, check_membership
 from ismpc_edu.core.exceptions import MissingExtraError, ParameterError
 from ismpc_edu.core.feasibility import (
     FeasibilityRegion,
@@ -68,6 +62,7 @@ from ismpc_edu.core.restriction import (
     make_restriction,
 )
 from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.sim.scenario_disturbances import ConstantPush, MidrangeDisturbance, RampTerrain
 from ismpc_edu.sim.scenarios import make_scenario
 from ismpc_edu.sim.simulate import LoopOptions, run_scenario, simulate_lip
 

@@ -1,11 +1,12 @@
 import numpy as np
 import pytest
 
-from ismpc_edu.core.disturbances import ConstantPush, Disturbance
+from ismpc_edu.core.disturbances import Disturbance
 from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.core.ismpc import ISMPC
 from ismpc_edu.core.params import RobustParams, preset
+from ismpc_edu.sim.scenario_disturbances import ConstantPush
 from ismpc_edu.sim.simulate import LoopOptions, run_scenario, simulate_lip
 
 
@@ -248,7 +249,7 @@ def test_readable_step_and_fast_step_are_equal_to_the_last_bit(case):
     """``ISMPC.step`` (the QP of Eqs. (15), (18) written as the paper states it) and the
     latency-tuned ``FastStep`` give the same numbers: max abs difference 0.0, the same
     feasibility, tick bounds and events, on feasible, fallback and soft-constraint ticks."""
-    from ismpc_edu.core.disturbances import RampTerrain
+    from ismpc_edu.sim.scenario_disturbances import RampTerrain
 
     g = preset("paper")
     plan = FootstepPlan.generate(g)

@@ -5,14 +5,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.core.disturbances import (
-    ConstantPush,
-    RampTerrain,
-    RandomClassDisturbance,
-    check_membership,
-)
+from ismpc_edu.core.disturbances import RandomClassDisturbance, check_membership
 from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.core.params import preset
+from ismpc_edu.sim.scenario_disturbances import ConstantPush, RampTerrain
 from ismpc_edu.sim.scenarios import make_scenario
 
 DT = 0.01

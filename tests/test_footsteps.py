@@ -6,6 +6,7 @@ from hypothesis import strategies as st
 from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.core.params import preset
+from ismpc_edu.sim.result import support_polygon
 
 
 @pytest.fixture
@@ -67,5 +68,5 @@ def test_zmp_centre_inside_real_support_polygon(t):
     from scipy.spatial import Delaunay
 
     plan = FootstepPlan.generate(preset("paper"))
-    poly = plan.support_polygon(t)
+    poly = support_polygon(plan, t)
     assert Delaunay(poly).find_simplex(plan.zmp_centre(t)) >= 0

@@ -162,11 +162,11 @@ def test_the_detector_sees_a_function_level_cycle(tmp_path):
 @pytest.mark.parametrize("layer", ["core"])
 def test_core_imports_only_numpy_scipy_daqp(layer):
     """The core installs alone: outside the standard library it needs numpy, scipy, daqp
-    (matplotlib only lazily, for ``.plot()``; cvxpy only in the reference backend, lazily)."""
+    (matplotlib only lazily, for ``.plot()``); the cvxpy reference backend is in ``sim``."""
     import sys
 
-    allowed = {"numpy", "scipy", "daqp", "ismpc_edu", "matplotlib", "cvxpy", "clarabel"}
-    lazy_only = {"matplotlib", "cvxpy", "clarabel"}
+    allowed = {"numpy", "scipy", "daqp", "ismpc_edu", "matplotlib"}
+    lazy_only = {"matplotlib"}
     wrong = []
     for path in (PACKAGE / layer).rglob("*.py"):
         tree = ast.parse(path.read_text())

@@ -6,13 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ismpc_edu.core.disturbances import ConstantPush
 from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.core.ismpc import ISMPC
 from ismpc_edu.core.params import RobustParams, preset
 from ismpc_edu.core.qp import HorizonBuilder
 from ismpc_edu.sim.result import SERIES
+from ismpc_edu.sim.scenario_disturbances import ConstantPush
 from ismpc_edu.sim.simulate import LoopOptions, loop_prefix, simulate_lip
 
 GAIT = preset("paper")

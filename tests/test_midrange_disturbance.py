@@ -1,4 +1,4 @@
-"""core.disturbances.MidrangeDisturbance: w = w_m^k + Delta w, with the push's onset ramp."""
+"""sim.scenario_disturbances.MidrangeDisturbance: w = w_m^k + Delta w, with the onset ramp."""
 
 from __future__ import annotations
 
@@ -7,11 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from ismpc_edu.core.disturbances import (
-    MidrangeDisturbance,
-    RandomClassDisturbance,
-    check_membership,
-)
+from ismpc_edu.core.disturbances import RandomClassDisturbance, check_membership
+from ismpc_edu.sim.scenario_disturbances import MidrangeDisturbance
 
 
 def _push(d: MidrangeDisturbance, t: float) -> np.ndarray:

@@ -3,11 +3,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ismpc_edu.core.disturbances import ConstantPush
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.core.ismpc import ISMPC
 from ismpc_edu.core.observer import DisturbanceObserver
 from ismpc_edu.core.params import RobustParams, preset
+from ismpc_edu.sim.scenario_disturbances import ConstantPush
 from ismpc_edu.sim.simulate import LoopOptions, simulate_lip
 
 

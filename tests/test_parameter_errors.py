@@ -16,13 +16,13 @@ import pytest
 from ismpc_edu.bench.browser_session import jupyter_server
 from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.core.solvers.base import QPProblem
-from ismpc_edu.core.solvers.cvxpy_backend import CvxpyBackend
 from ismpc_edu.dart.kinematic import KinematicController
 from ismpc_edu.dart.model import load_nao
 from ismpc_edu.dart.plan import Footstep, WalkPlan
 from ismpc_edu.dart.swing import SwingTrajectory
 from ismpc_edu.dart.walker import DartWalker
 from ismpc_edu.dart.world import PhysicsOptions, RampTerrain, make_collision_detector
+from ismpc_edu.sim.reference_qp import CvxpyBackend
 from ismpc_edu.viz import meshcat_overlays as ov
 from ismpc_edu.viz.meshcat_scene import MeshcatScene
 from ismpc_edu.viz.recording import RecordedRun, recorded_scene

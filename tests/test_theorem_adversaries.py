@@ -1,4 +1,4 @@
-"""The adversaries of ismpc_edu.core.disturbances stay inside the class (11)-(12)."""
+"""The adversaries of ismpc_edu.studies.adversaries stay inside the class (11)-(12)."""
 
 import numpy as np
 import pytest

@@ -21,7 +21,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from ismpc_edu.core.exceptions import OptionError, ParameterError
+from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.core.params import GaitParams, RobustParams
 from ismpc_edu.sim.overrides import (
     PARAMETER_HELP,
@@ -31,6 +31,12 @@ from ismpc_edu.sim.overrides import (
     parse_assignments,
 )
 from ismpc_edu.sim.scenarios import MIDRANGE_SOURCES, ScenarioOptions
+
+
+class OptionError(ParameterError, argparse.ArgumentTypeError):
+    """A command-line option's value is invalid (raised by the argparse types below):
+    argparse reports its message after the option's name and exits with code 2."""
+
 
 #: largest seed numpy's generators accept from the command line
 SEED_MAX = 2**32 - 1

@@ -2,23 +2,14 @@
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import importlib.util
 import types
 
 
 class ParameterError(ValueError):
-    """A parameter is outside its allowed range.
-
-    The message always names the parameter, the allowed range and the value given.
-    """
-
-
-class OptionError(ParameterError, argparse.ArgumentTypeError):
-    """A command-line option's value is invalid (raised by the argparse types of
-    :mod:`ismpc_edu.cli.args`): argparse reports its message after the option's name and
-    exits with code 2."""
+    """A parameter is outside its allowed range; the message names the parameter, the
+    range and the value given."""
 
 
 def check_range(
@@ -31,18 +22,15 @@ def check_range(
     high_open: bool = False,
     unit: str = "",
 ) -> float:
-    """Return ``value`` if it lies in the interval, else raise :class:`ParameterError`.
+    """Return ``value`` as a float if it lies in the interval, else raise
+    :class:`ParameterError`.
 
     Parameters
     ----------
     name : str
-        Name of the parameter, as the user spells it (e.g. ``"delta_max"``).
-    value : float
-        Value to check.
+        The parameter as the user spells it (e.g. ``"delta_max"``).
     low, high : float or None
-        Interval ends; ``None`` means unbounded on that side.
-    low_open, high_open : bool
-        Whether the corresponding end is excluded.
+        Interval ends (None: unbounded); ``low_open``/``high_open`` exclude them.
     unit : str
         Unit appended to the message.
     """
@@ -81,10 +69,8 @@ class MissingExtraError(ImportError):
 
 
 def require_installed(modules: tuple[str, ...], extra: str, what: str) -> None:
-    """Raise :class:`MissingExtraError` unless every module in ``modules`` is installed.
-
-    Looks the modules up without importing them, so that a package's ``__init__`` can
-    check its extra and stay cheap to import."""
+    """Raise :class:`MissingExtraError` unless every module in ``modules`` is installed
+    (looked up, not imported: a package's ``__init__`` stays cheap to import)."""
     for module in modules:
         try:
             found = importlib.util.find_spec(module) is not None
@@ -95,17 +81,8 @@ def require_installed(modules: tuple[str, ...], extra: str, what: str) -> None:
 
 
 def require(module: str, extra: str, what: str) -> types.ModuleType:
-    """Import ``module`` or raise :class:`MissingExtraError` naming ``extra``.
-
-    Parameters
-    ----------
-    module : str
-        Module to import (e.g. ``"dartpy"``).
-    extra : str
-        The package extra that installs it (e.g. ``"dart"``).
-    what : str
-        The part of ``ismpc_edu`` that needs it, for the message.
-    """
+    """Import ``module`` (e.g. ``"dartpy"``) or raise :class:`MissingExtraError` naming the
+    ``extra`` that installs it (e.g. ``"dart"``) and ``what`` part of the package needs it."""
     try:
         return importlib.import_module(module)
     except ModuleNotFoundError as exc:

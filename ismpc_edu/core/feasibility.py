@@ -1,24 +1,19 @@
 """Feasibility region (8), its robust version (21), and the bounds of Props. 1-2.
 
-Two forms of the region are provided:
+* :func:`feasibility_region` is exact for the QP as implemented (ZMP sampled on the
+  prediction grid, ``x_z^k`` fixed by the state): Eq. (8)/(21) for the piecewise-linear ZMP
+  that starts at ``x_z^k``.
+* :func:`feasibility_region_paper` is Eq. (8)/(21) as printed (the ZMP at t_k anywhere in
+  the box); it differs by ``(1 - (1 - e^{-eta delta}) / (eta delta)) (bound(t_k) - x_z^k)``
+  (12.47 % of that distance with the paper's values).
 
-* :func:`feasibility_region` is exact for the QP as implemented (ZMP constraint sampled
-  on the prediction grid, current ZMP ``x_z^k`` fixed by the state); it is Eq. (8)/(21)
-  evaluated for the piecewise-linear ZMP that starts at ``x_z^k``.
-* :func:`feasibility_region_paper` is Eq. (8)/(21) as printed: integrals of the bounds
-  from t_k on (the ZMP at t_k may be anywhere in the box). It differs from the exact one
-  by ``(1 - (1 - e^{-eta delta}) / (eta delta)) * (bound(t_k) - x_z^k)`` (12.47 % of that
-  distance with the paper's values).
+The bounds of Props. 1-2 come as ``"paper"`` (Eqs. (22)-(23) as printed) or ``"exact"``
+(the sufficient condition for the QP as posed: sampled constraints, x_z^k a state, sampled
+tail; Eq. (A12) of ``docs/theorem_derivation.md``), :data:`BOUND_FORMS`.
 
-The bounds of Props. 1-2 come in two forms (:data:`BOUND_FORMS`): ``"paper"``, Eqs.
-(22)-(23) as printed, and ``"exact"``, the sufficient condition re-derived for the QP as
-posed (sampled constraints, x_z^k a state, sampled anticipative tail), Eq. (A12) of
-``docs/theorem_derivation.md``; :mod:`ismpc_edu.studies.adversarial_study` puts it against
-adversaries.
-
-Note on Eq. (21): as printed, the restriction integral has no factor eta, but it comes
-from the eta-weighted integral of (8) and must carry it (R is in m, the region in m).
-We include eta; see ``docs/paper_check.md`` for the numbers.
+Eq. (21) as printed has no factor eta on the restriction integral, but it comes from the
+eta-weighted integral of (8) and must carry it (R and the region are in m): we include it
+(``docs/paper_check.md``).
 """
 
 from __future__ import annotations
@@ -29,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.core.params import GaitParams
 from ismpc_edu.core.qp import HorizonBuilder, HorizonData, stability_lhs_range
 from ismpc_edu.core.restriction import LinearRestriction, Restriction
@@ -112,14 +108,10 @@ def mu_max(gait: GaitParams, v_max: float, form: str = "paper") -> float:
     """Bound on the tail mismatch mu (proof of Prop. 1).
 
     ``"paper"``: ``mu^max = e^{-eta T_p} (1 - e^{-eta delta}) / eta * v_z^max`` as printed.
-
-    ``"exact"``: for the tail as the QP poses it (box-centre velocities of the samples
-    ``C .. P-1``, zero after ``T_p``) the shifted tail of t_k and the tail of t_{k+1}
-    differ only in the one velocity that enters the preview at t_{k+1}, at sample
-    ``P - 1``: ``mu = e^{-(P-1) eta delta} (1 - e^{-eta delta}) / eta * v``, so
-    ``mu^max = e^{-eta (T_p - delta)} (1 - e^{-eta delta}) / eta * v_z^max``: the printed
-    bound times ``e^{eta delta}`` (1.313 with the paper's values). Eq. (A9) of
-    ``docs/theorem_derivation.md``.
+    ``"exact"``: the shifted tail of t_k and the tail of t_{k+1} (box-centre velocities of
+    samples ``C .. P-1``) differ only in the velocity entering at sample ``P - 1``, so
+    ``mu^max = e^{-eta (T_p - delta)} (1 - e^{-eta delta}) / eta * v_z^max``, the printed
+    bound times ``e^{eta delta}`` (Eq. (A9) of ``docs/theorem_derivation.md``).
     """
     eta, d = gait.eta, gait.delta
     if form == "paper":
@@ -133,13 +125,9 @@ def mu_max(gait: GaitParams, v_max: float, form: str = "paper") -> float:
 def gamma_max(gait: GaitParams, delta_max: float, proposition: int) -> float:
     """Bound on gamma (proofs of Props. 1-2).
 
-    Prop. 1: ``Delta e^{eta delta} / eta^2``, as in Eq. (22) and its proof.
-
-    Prop. 2: ``Delta (e^{eta delta} - 1) / eta^2``, as in Eq. (23). The proof of Prop. 2
-    prints ``Delta e^{eta delta} (e^{eta delta} - 1) / eta^2``, but integrating
-    ``(1/eta) int_{t_k}^{t_{k+1}} e^{eta (t_{k+1} - tau)} Delta^max dtau`` gives
-    ``Delta (e^{eta delta} - 1) / eta^2``: the extra factor ``e^{eta delta}`` (1.313 with
-    the paper's values) is a typo of the proof; Eq. (23) is right.
+    Prop. 1: ``Delta e^{eta delta} / eta^2``, Eq. (22). Prop. 2: ``Delta (e^{eta delta} -
+    1) / eta^2``, Eq. (23); the proof of Prop. 2 prints an extra factor ``e^{eta delta}``,
+    but ``(1/eta) int_{t_k}^{t_{k+1}} e^{eta (t_{k+1} - tau)} Delta^max dtau`` has none.
     """
     eta, d = gait.eta, gait.delta
     if proposition == 1:
@@ -156,22 +144,18 @@ class RestrictionBounds:
     Attributes
     ----------
     r_min, r_max : float
-        Left and right sides of (22)/(23) (m/s). ``r_max = d / (2 T_c)`` is Eq. (20).
+        Left and right sides of (22)/(23) (m/s); ``r_max = d / (2 T_c)`` is Eq. (20).
     satisfiable : bool
         ``r_min <= r_max``.
     delta_max_tolerable : float
-        Largest Delta^max for which (22)/(23) can hold (remark after Prop. 2), from
-        ``r_min = r_max``.
-    mu_max : float
-        Tail-mismatch bound used.
+        Largest Delta^max for which (22)/(23) can hold, from ``r_min = r_max`` (remark
+        after Prop. 2).
+    mu_max, gamma_max, beta_per_r : float
+        The bounds used and beta / r (s, :func:`beta_per_unit_slope`).
     proposition : int
         1 or 2.
-    gamma_max : float
-        Bound on gamma used (m).
-    beta_per_r : float
-        beta / r (s), :func:`beta_per_unit_slope`.
     form : str
-        ``"paper"`` or ``"exact"`` (:data:`BOUND_FORMS`).
+        One of :data:`BOUND_FORMS`.
     """
 
     r_min: float
@@ -199,16 +183,11 @@ def beta_per_unit_slope(gait: GaitParams, form: str = "paper") -> float:
     """beta / r for the linear restriction (19).
 
     ``"paper"``: ``delta (1 - e^{-eta T_c})`` as printed in the proof of Prop. 1.
-
-    ``"exact"``: what the recursion gives for the QP as posed, where the ZMP is
-    constrained at the samples ``t_k + i delta`` (i = 1..C) and the ZMP at t_k is a
-    *state* of the extended model (4)/(16), not a free point of the box:
-    ``delta (1 - e^{-eta (T_c - delta)}) * (1 - e^{-eta delta}) / (eta delta)``
-    (Eq. (A8) of ``docs/theorem_derivation.md``). The first factor is the proof's own
-    integral over ``[t_{k+1}, t_{k+C}]`` (the printed closed form integrates over
-    ``[t_k, t_{k+C}]``); the second is the share of x_u that the samples after t_{k+1}
-    can still move once ``x_z^{k+1}`` is fixed (0.8753 with the paper's values). It is
-    :func:`beta_sampled` of ``R(t) = t``.
+    ``"exact"``: for the QP as posed (ZMP constrained at ``t_k + i delta``, i = 1..C, and
+    the ZMP at t_k a state of (4)/(16)), ``delta (1 - e^{-eta (T_c - delta)}) (1 - e^{-eta
+    delta}) / (eta delta)`` (Eq. (A8) of ``docs/theorem_derivation.md``): the proof's own
+    integral over ``[t_{k+1}, t_{k+C}]`` times the share of x_u the samples after t_{k+1}
+    can still move once ``x_z^{k+1}`` is fixed. It is :func:`beta_sampled` of ``R(t) = t``.
     """
     eta, d, Tc = gait.eta, gait.delta, gait.control_horizon
     if form == "paper":
@@ -220,14 +199,10 @@ def beta_per_unit_slope(gait: GaitParams, form: str = "paper") -> float:
 
 def beta_sampled(gait: GaitParams, restriction: Restriction) -> float:
     """beta of the proof for the sampled QP and any restriction R, Eq. (A7) of
-    ``docs/theorem_derivation.md``:
-
-    ``beta = sum_{i=1}^{C-1} (1 - e^{-eta delta})^2 / (eta delta) e^{-(i-1) eta delta}
-    (R((i+1) delta) - R(i delta))``,
-
-    the gain of the region's edge at t_{k+1} over the shifted plan of t_k when every
-    sample sits on its restricted bound. For ``R(t) = r t`` it is
-    ``r * beta_per_unit_slope(gait, "exact")``.
+    ``docs/theorem_derivation.md``: ``sum_{i=1}^{C-1} (1 - e^{-eta delta})^2 / (eta delta)
+    e^{-(i-1) eta delta} (R((i+1) delta) - R(i delta))``, the gain of the region's edge at
+    t_{k+1} over the shifted plan of t_k (``r * beta_per_unit_slope(gait, "exact")`` for
+    ``R(t) = r t``).
     """
     eta, d, C = gait.eta, gait.delta, gait.C
     a = math.exp(-eta * d)
@@ -237,23 +212,24 @@ def beta_sampled(gait: GaitParams, restriction: Restriction) -> float:
     return float(weights @ np.diff(R))
 
 
+def _plan_speed(gait: GaitParams) -> float:
+    """v_z^max of the generated plan: its largest box-centre speed (m/s)."""
+    return float(FootstepPlan.generate(gait).max_centre_speed().max())
+
+
 def restriction_slope_bounds(
     gait: GaitParams, delta_max: float, proposition: int = 1, v_max: float | None = None,
     form: str = "paper",
 ) -> RestrictionBounds:
     """Prop. 1 (Eq. 22) or Prop. 2 (Eq. 23) bounds on r for the linear restriction (19).
 
-    ``r_min = (gamma^max + mu^max) / (delta (1 - e^{-eta T_c}))``, ``r_max = d / (2 T_c)``.
-    ``v_max`` is the largest ZMP velocity of the anticipative tail; by default the
-    largest box-centre speed of the generated plan. ``form="exact"`` is the sufficient
-    condition for the QP as posed (Eq. (A12) of ``docs/theorem_derivation.md``): the
-    denominator is :func:`beta_per_unit_slope` ``(gait, "exact")`` and mu^max is
-    :func:`mu_max` ``(..., "exact")``; gamma^max is the same in both forms (it is exact).
+    ``r_min = (gamma^max + mu^max) / (delta (1 - e^{-eta T_c}))``, ``r_max = d / (2 T_c)``;
+    ``v_max`` (the tail's largest ZMP velocity) defaults to the plan's largest box-centre
+    speed. ``form="exact"`` (Eq. (A12) of ``docs/theorem_derivation.md``) takes beta / r
+    and mu^max of that form; gamma^max is the same in both.
     """
     if v_max is None:
-        from ismpc_edu.core.footsteps import FootstepPlan
-
-        v_max = float(FootstepPlan.generate(gait).max_centre_speed().max())
+        v_max = _plan_speed(gait)
     beta_per_r = beta_per_unit_slope(gait, form)
     mu = mu_max(gait, v_max, form)
     g = gamma_max(gait, delta_max, proposition)
@@ -285,16 +261,12 @@ def restriction_margin(
 ) -> RestrictionMargin:
     """Check the proof's inequality (24) numerically for a general restriction R(t).
 
-    ``form="paper"``: beta is the proof's integral (:meth:`Restriction.beta`) and mu^max
-    as printed; ``form="exact"``: beta for the sampled QP (:func:`beta_sampled`) and the
-    exact mu^max (Eq. (A12) of ``docs/theorem_derivation.md``). The tolerable Delta^max
-    is the one with ``beta = gamma^max + mu^max``. Eq. (17) is checked separately
-    (``respects_17``).
+    ``form="paper"``: beta is the proof's integral (:meth:`Restriction.beta`), mu^max as
+    printed; ``"exact"``: :func:`beta_sampled` and the exact mu^max (Eq. (A12)). The
+    tolerable Delta^max has ``beta = gamma^max + mu^max``; Eq. (17) is ``respects_17``.
     """
     if v_max is None:
-        from ismpc_edu.core.footsteps import FootstepPlan
-
-        v_max = float(FootstepPlan.generate(gait).max_centre_speed().max())
+        v_max = _plan_speed(gait)
     if form == "exact":
         beta = beta_sampled(gait, restriction)
     elif form == "paper":

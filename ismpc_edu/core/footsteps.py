@@ -1,17 +1,12 @@
 """Footstep plan with constant orientation, its timing, and the ZMP bounds of Eq. (5).
 
-Timeline of a plan with support feet ``s_0 .. s_N`` (``s_0`` is one of the two initial
-feet) and initial feet ``L0, R0``:
-
-* initial double support ``[0, T_ids)``: the ZMP box centre moves linearly from the
-  midpoint of ``L0, R0`` to ``s_0`` (the *moving constraint* of [5]);
-* for each j: single support on ``s_j`` for ``T_ss``, then double support of ``T_ds`` in
-  which the box centre moves linearly from ``s_j`` to ``s_{j+1}``;
-* after the single support on ``s_N``: a final double support ``T_fds`` that moves the
-  box to the midpoint between ``s_{N-1}`` and ``s_N``, where it stays.
-
-So the box centre is a continuous piecewise-linear function of time and the box has the
-constant size d of Eq. (5) (``x_z^M - x_z^m = d``). It is evaluated with ``np.interp``.
+Timeline with initial feet ``L0, R0`` and support feet ``s_0 .. s_N`` (``s_0`` one of
+the initial feet): an initial double support ``[0, T_ids)`` moves the ZMP box centre
+linearly from the midpoint of ``L0, R0`` to ``s_0`` (the *moving constraint* of [5]); then
+for each j a single support on ``s_j`` (``T_ss``) and a double support (``T_ds``) moving
+the centre to ``s_{j+1}``; a final double support (``T_fds``) moves it to the midpoint of
+``s_{N-1}, s_N``, where it stays. The centre is continuous and piecewise linear
+(``np.interp``); the box has the constant size d of Eq. (5).
 """
 
 from __future__ import annotations
@@ -39,12 +34,9 @@ class Footstep:
 
 @dataclass(frozen=True)
 class Phase:
-    """One phase of the plan: ``kind`` is ``"ss"`` or ``"ds"``, on ``[t_start, t_end)``.
-
-    ``support`` is the index of the support foot in ``FootstepPlan.supports`` for a single
-    support; for a double support ``support`` is the foot being left and ``target`` the
-    next one (``-1`` stands for the initial/final midpoint).
-    """
+    """One phase, ``kind`` ``"ss"`` or ``"ds"``, on ``[t_start, t_end)``: ``support`` indexes
+    ``FootstepPlan.supports`` (in a double support the foot left, ``target`` the next;
+    ``-1``: the initial/final midpoint)."""
 
     kind: str
     t_start: float
@@ -91,10 +83,8 @@ class FootstepPlan:
     # ------------------------------------------------------------------ construction
     @classmethod
     def generate(cls, gait: GaitParams, first_support: str = "R") -> FootstepPlan:
-        """Straight walk: ``gait.n_steps`` steps of ``step_length``, feet ``step_width`` apart.
-
-        The last step brings the feet side by side.
-        """
+        """Straight walk: ``gait.n_steps`` steps of ``step_length``, feet ``step_width``
+        apart; the last step brings the feet side by side."""
         half = gait.step_width / 2.0
         left = Footstep(0.0, half, "L")
         right = Footstep(0.0, -half, "R")
@@ -174,68 +164,14 @@ class FootstepPlan:
         return np.stack([cx, cy], axis=-1)
 
     def zmp_bounds(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """ZMP bounds ``(x_z^m, x_z^M)`` of Eq. (5) for both axes at time(s) t.
-
-        Returns two arrays of shape ``t.shape + (2,)``; their difference is always d.
-        """
+        """ZMP bounds ``(x_z^m, x_z^M)`` of Eq. (5), each of shape ``t.shape + (2,)``."""
         c = self.zmp_centre(t)
         h = self.gait.zmp_box / 2.0
         return c - h, c + h
 
-    def phase_at(self, t: float) -> Phase:
-        """The phase containing time t (the last one after the end of the plan)."""
-        for ph in self.phases:
-            if t < ph.t_end:
-                return ph
-        return self.phases[-1]
-
-    def foot_positions(self, t: float) -> dict[str, np.ndarray]:
-        """Planned (x, y) of the stance feet at time t (the swing foot is omitted)."""
-        ph = self.phase_at(t)
-        feet: dict[str, np.ndarray] = {}
-        # Feet on the ground: the current support and the one before it (or initial feet).
-        idx = ph.support if ph.kind == "ss" else ph.support
-        if idx < 0:
-            idx = 0
-        cur = self.supports[idx]
-        feet[cur.side] = np.array([cur.x, cur.y])
-        if ph.kind == "ds":
-            other = self.supports[ph.target] if ph.target >= 0 else None
-            if other is None or ph.target == idx:
-                prev = self._previous_foot(idx)
-                feet[prev.side] = np.array([prev.x, prev.y])
-            else:
-                feet[other.side] = np.array([other.x, other.y])
-        return feet
-
-    def _previous_foot(self, idx: int) -> Footstep:
-        if idx >= 1:
-            return self.supports[idx - 1]
-        s0 = self.supports[0]
-        return self.initial_left if s0.side == "R" else self.initial_right
-
-    def support_polygon(self, t: float) -> np.ndarray:
-        """Vertices (k, 2) of the real support polygon at t (sole rectangles of the
-        stance feet, convex hull in double support)."""
-        from scipy.spatial import ConvexHull
-
-        hl, hw = self.gait.sole_length / 2, self.gait.sole_width / 2
-        pts = []
-        for p in self.foot_positions(t).values():
-            pts.extend(
-                [p + [-hl, -hw], p + [hl, -hw], p + [hl, hw], p + [-hl, hw]]
-            )
-        pts_arr = np.array(pts)
-        hull = ConvexHull(pts_arr)
-        return pts_arr[hull.vertices]
-
     def zmp_velocity_tail(self, t_k: float, C: int, P: int, delta: float) -> np.ndarray:
-        """Anticipative tail: conjectured ZMP velocities ``i = C .. P-1`` from the plan.
-
-        The velocity of sample i is the slope of the box centre over
-        ``[t_k + i delta, t_k + (i+1) delta]``; after the preview horizon they are zero
-        (Sect. II-B). Returns an array of shape ``(P - C, 2)``.
-        """
+        """Anticipative tail (Sect. II-B): the conjectured ZMP velocities ``i = C .. P-1``,
+        (P - C, 2), slopes of the box centre over ``[t_k + i delta, t_k + (i+1) delta]``."""
         tau = t_k + delta * np.arange(C, P + 1)
         c = self.zmp_centre(tau)
         return np.diff(c, axis=0) / delta

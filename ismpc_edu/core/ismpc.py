@@ -1,35 +1,29 @@
 """The IS-MPC controller, nominal (Sect. II-B) or robust (Sect. III), both axes.
 
-One object, one method: :meth:`ISMPC.step` takes the state ``(x_c, xdot_c, x_z)`` of
-both axes and the mid-range disturbance ``w_m`` and returns the ZMP velocity to apply.
-Per axis it builds the QP of Eqs. (15) and (18) in one function, :meth:`ISMPC.axis_qp`,
-solves it and reports. :mod:`ismpc_edu.sim.fast_step` is the same computation tuned for
-latency (a test keeps the two equal to the last bit).
+:meth:`ISMPC.step` takes the state ``(x_c, xdot_c, x_z)`` of both axes and the mid-range
+disturbance ``w_m`` and returns the ZMP velocity to apply: per axis it builds the QP of
+Eqs. (15) and (18) in one function, :meth:`ISMPC.axis_qp`, solves it and reports.
+:mod:`ismpc_edu.sim.fast_step` is the same computation tuned for latency (a test keeps the
+two equal to the last bit).
 
 Infeasibility
 -------------
-Before solving, the controller checks feasibility exactly (the QP is feasible iff the
-restricted box is non-empty at every sample and x_u lies in the feasibility region (21),
-see :mod:`ismpc_edu.core.feasibility`). If the QP is infeasible, or the solver does not report
-an optimal solution, an :class:`InfeasibilityEvent` is recorded (time, axis, reason,
-x_u and the region's limits) and the declared **fallback** applies:
+Feasibility is decided exactly before solving: the restricted box is non-empty at every
+sample and x_u lies in the region (21) (:mod:`ismpc_edu.core.feasibility`). An infeasible
+QP, or one the solver reports no optimum for, is recorded as an :class:`InfeasibilityEvent`
+and the declared **fallback** applies:
 
-    1. samples where the restricted box is empty (R > d/2, Eq. (17) violated) are
-       shrunk to their midpoint: the smallest per-sample relaxation, which is the same
-       as saturating R at d/2;
-    2. if x_u is still outside the (thus modified) region, the ZMP bounds of the whole
-       control horizon are relaxed by the *smallest* uniform margin ``s`` that makes the
-       QP feasible (closed form, plus 1e-7 m), and that QP is solved;
-    3. the relaxation is capped at ``fallback_margin`` (by default up to the edge of
-       the real sole: the ZMP cannot leave the support polygon). If more would be needed,
-       the bounds are relaxed by the cap and the stability constraint becomes a penalty
-       (weight 1e6): the CoM is then free to diverge, as it would on a robot.
+1. samples where the restricted box is empty (R > d/2, Eq. (17) violated) are shrunk to
+   their midpoint: the smallest per-sample relaxation, the same as saturating R at d/2;
+2. if x_u is still outside the region, the ZMP bounds of the whole control horizon are
+   relaxed by the smallest uniform margin ``s`` that makes the QP feasible: relaxing the
+   sampled bounds by ``s`` widens ``[b_min, b_max]`` by ``s / delta`` on each side (the
+   weights telescope), so ``s = max(delta (b_min - b), delta (b - b_max), 0)`` (+ 1e-7 m);
+3. ``s`` is capped at ``fallback_margin`` (by default the edge of the real sole, which the
+   ZMP cannot leave); beyond it the stability constraint becomes a penalty (weight 1e6)
+   and the CoM is free to diverge, as on a robot.
 
-A uniform relaxation of the sampled bounds by ``s`` widens ``[b_min, b_max]`` by
-``s / delta`` on each side (the weights telescope), so ``s = max(delta (b_min - b),
-delta (b - b_max), 0)``. The closed loop goes on and its outcome (how far the ZMP leaves
-the box, whether the CoM diverges) can be seen. Nothing a failed solver returned is
-ever applied.
+The closed loop goes on and shows the outcome. Nothing a failed solver returned is applied.
 """
 
 from __future__ import annotations
@@ -50,30 +44,24 @@ from ismpc_edu.core.solvers import QPProblem, make_backend
 
 AXES = ("x", "y")
 
-#: Tolerance on x_u when deciding feasibility (m): 1 micrometre; within it the right-hand
-#: side of (15) is clipped to the attainable range. It is far above the numerical noise on
-#: x_u's margin and far below the adversaries' real violations of the printed bound
-#: (both measured in docs/theorem_derivation.md, Eq. (A14)); the theorem checks use their
-#: own tolerance, not this one.
+#: Tolerance on x_u when deciding feasibility (m); within it the right-hand side of (15) is
+#: clipped to the attainable range. Far above the numerical noise on x_u's margin, far
+#: below the adversaries' violations of the printed bound (docs/theorem_derivation.md,
+#: Eq. (A14)).
 FEAS_TOL_XU = 1e-6
 
 
 @dataclass(slots=True)
 class InfeasibilityEvent:
-    """An infeasible (or unsolved) QP at time ``t`` on ``axis``.
+    """An infeasible (or unsolved) QP at time ``t`` (s) on ``axis`` (``"x"`` or ``"y"``).
 
-    A plain record (not frozen: a robust run with the paper's r creates two per tick, and
-    a frozen dataclass is slower to build).
+    Not frozen: a robust run with the paper's r creates two per tick, and a frozen
+    dataclass is slower to build.
 
     Attributes
     ----------
-    t : float
-        Time t_k (s).
-    axis : str
-        ``"x"`` or ``"y"``.
     reason : str
-        ``"x_u above region"``, ``"x_u below region"``, ``"restricted box empty"`` or
-        ``"solver: <status>"``.
+        What failed: ``"x_u above region"``, ``"restricted box empty (...)"``, ...
     x_u, x_u_lower, x_u_upper : float
         The divergent component and the limits of the (robust) feasibility region.
     relaxation : float
@@ -91,28 +79,26 @@ class InfeasibilityEvent:
 
 @dataclass
 class StepOutput:
-    """What :meth:`ISMPC.step` returns.
+    """What :meth:`ISMPC.step` returns; (2,) arrays are per axis (x, y).
 
     Attributes
     ----------
     zmp_velocity : (2,) ndarray
-        First sample ``xdot_z^k`` of the solution on (x, y).
+        First sample ``xdot_z^k`` of the solution.
     feasible : (2,) bool ndarray
-        Whether the QP of each axis was feasible as posed (no fallback).
+        The QP was feasible as posed (no fallback).
     relaxation : (2,) ndarray
-        Fallback margin s per axis (0 when feasible).
+        Fallback margin s (0 when feasible).
     x_u, x_u_lower, x_u_upper : (2,) ndarray
         Divergent component and (robust) feasibility-region limits, Eq. (21).
     horizon : HorizonData
         The QP data used (restricted bounds, tail).
     solution : (C, 2) ndarray
-        The full optimal ZMP-velocity sequence per axis.
+        The optimal ZMP-velocity sequence.
     events : list of InfeasibilityEvent
-        The events of this step (also appended to :attr:`ISMPC.events`).
+        This step's events (also appended to :attr:`ISMPC.events`).
     tick_bound : (2,) bool ndarray
-        Whether the ZMP was also bounded at the next control tick (see
-        :meth:`ISMPC.axis_qp`); False where that bound would have made the QP infeasible,
-        or the QP was infeasible anyway.
+        The ZMP was also bounded at the next control tick (:meth:`ISMPC.axis_qp`).
     """
 
     zmp_velocity: np.ndarray
@@ -131,27 +117,21 @@ class StepOutput:
 class AxisQP:
     """The QP of one axis at t_k, Eqs. (15) and (18), as :meth:`ISMPC.axis_qp` poses it:
     ``min ||u||^2`` s.t. ``a u = b`` and ``lower <= G u <= upper``, with ``u`` the ZMP
-    velocities over the control horizon, ``a_i = e^{-i eta delta}`` and
-    ``G = delta tril(ones)`` (the ZMP displacements from ``x_z^k`` at the samples).
+    velocities over the control horizon, ``a_i = e^{-i eta delta}``, ``G = delta
+    tril(ones)`` (the ZMP displacements from ``x_z^k`` at the samples).
 
     Attributes
     ----------
     b : float
-        Right-hand side of (15); within the tolerance of the region, moved onto the range
-        ``[b_min, b_max]`` that ``a u`` can reach.
+        Right-hand side of (15), within the region's tolerance moved onto ``[b_min, b_max]``,
+        the range of ``a u`` over the box.
     lower, upper : (C,) ndarray
-        Bounds on the ZMP displacements at ``t_k + i delta``, Eq. (18) minus ``x_z^k``
-        (the first one at the next control tick when :attr:`tick_bound`).
+        Eq. (18) minus ``x_z^k`` at ``t_k + i delta`` (the first at the next control tick
+        when ``tick_bound``).
     x_u, x_u_lower, x_u_upper : float
         The divergent component (2) and the feasibility region (21).
-    b_min, b_max : float
-        The range of ``a u`` over the box.
-    box_ok : bool
-        The restricted box is non-empty at every sample (Eq. 17).
-    feasible : bool
-        The QP is feasible as posed.
-    tick_bound : bool
-        The first bound is the next control tick's.
+    box_ok, feasible : bool
+        The restricted box is non-empty at every sample (Eq. 17); the QP is feasible.
     """
 
     b: float
@@ -175,29 +155,22 @@ class ISMPC:
     gait : GaitParams
         LIP, timing and horizons.
     plan : FootstepPlan
-        Footsteps; the ZMP bounds (5) and the anticipative tail come from it.
+        Footsteps: the ZMP bounds (5) and the anticipative tail.
     robust : RobustParams or None
-        None: nominal IS-MPC (stability constraint (7), ZMP constraint (5)). Otherwise
-        robust IS-MPC: constraint (15) with w_m (if ``robust.robust_stability``) and the
-        restricted ZMP constraint (18) with the restriction it names.
+        None: nominal IS-MPC (constraints (7) and (5)). Otherwise robust IS-MPC: (15) with
+        w_m (if ``robust.robust_stability``) and the restricted ZMP constraint (18).
     solver : str
         ``"daqp"`` (default) or ``"cvxpy"`` (reference).
     restriction : Restriction or None
         Overrides the restriction built from ``robust``.
     tick_constraint : bool
-        Also bound the ZMP at the next control tick (see :meth:`_solve_feasible`).
+        Also bound the ZMP at the next control tick (:meth:`axis_qp`).
     fallback_margin : (2,) floats or None
-        Largest relaxation of the ZMP bounds the fallback may use per axis (m); by
-        default the margin between the ZMP box and the real sole,
-        ``((sole_length - d)/2, (sole_width - d)/2)``. Beyond it the ZMP cannot go on a
-        real robot, so the stability constraint is softened instead and the CoM may
-        diverge, which the closed loop then shows.
+        Largest relaxation of the ZMP bounds the fallback may use per axis (m); by default
+        the margin to the real sole, ``((sole_length - d)/2, (sole_width - d)/2)``.
     builder : HorizonBuilder or None
-        The horizon data (bounds (5)/(18), tail) to use instead of building them: another
-        controller's, for the same ``gait`` and ``plan`` and a restriction with the same
-        samples R(i delta) (checked; a ParameterError otherwise). Its horizons, computed
-        when first asked, are then shared (a dashboard re-running a loop for another
-        disturbance recomputes none).
+        Another controller's horizon data (bounds (5)/(18), tail), shared instead of
+        built: for the same ``gait``, ``plan`` and samples R(i delta) (else ParameterError).
     """
 
     def __init__(
@@ -252,11 +225,6 @@ class ISMPC:
         self._fallback_caps = [float(m) for m in fallback_margin]
         self.model = DiscreteLIP.build(gait.eta, gait.control_dt)
 
-    @property
-    def fallback_margin(self) -> np.ndarray:
-        """Largest relaxation of the ZMP bounds the fallback may use, per axis (m)."""
-        return np.array(self._fallback_caps)
-
     def _restriction_from(self, robust: RobustParams | None) -> Restriction:
         if robust is None or robust.restriction == "none":
             return NoRestriction()
@@ -273,21 +241,17 @@ class ISMPC:
         return self.robust is not None
 
     def problem_key(self) -> tuple:
-        """What fixes the QPs of a tick and their solutions: two controllers with equal
-        keys, as built, answer the same ticks with the same numbers."""
+        """Two controllers with equal keys, as built, answer the same ticks with the same
+        numbers."""
         return (self.gait, id(self.plan), self.use_midrange, self.builder.R.tobytes(),
                 self.solver_name, self.tick_constraint, tuple(self._fallback_caps))
 
     def replay_solver_calls(self, calls: list[tuple[int, np.ndarray, np.ndarray]]) -> None:
         """Repeat recorded calls of the persistent solvers (:attr:`solver_log`).
 
-        The solvers are warm-started (DAQP keeps its working set from one solve to the
-        next), so a solution depends, in its last digits (measured: up to 8e-12 on the
-        QPs of a 6 s walk), on the solves before it. Replaying the calls of a loop's
-        first ticks on a controller as built leaves its solvers exactly as that loop left
-        them, without the rest of the loop's work (what
-        :func:`~ismpc_edu.sim.simulate.simulate_lip` does to continue a
-        :class:`~ismpc_edu.sim.simulate.LoopPrefix`).
+        The solvers are warm-started, so a solution depends in its last digits (8e-12 on a
+        6 s walk) on the solves before it: the replay leaves a controller as built exactly
+        as a loop's first ticks left theirs (:class:`~ismpc_edu.sim.simulate.LoopPrefix`).
         """
         for j, lower, upper in calls:
             self._call_solver(j, lower, upper)
@@ -316,9 +280,7 @@ class ISMPC:
 
         For each axis: build the QP of Eqs. (15) and (18) (:meth:`axis_qp`), solve it when
         it is feasible as posed, else apply the declared fallback (module docstring) and
-        record an :class:`InfeasibilityEvent`. The closed loop of
-        :func:`~ismpc_edu.sim.simulate.simulate_lip` runs the same computation through
-        :mod:`ismpc_edu.sim.fast_step` (a test keeps the two exactly equal).
+        record an :class:`InfeasibilityEvent`.
 
         Parameters
         ----------

@@ -18,10 +18,8 @@ def natural_frequency(com_height: float, gravity: float = 9.81) -> float:
 
 
 def com_acceleration(x_c, x_z, eta: float, w=0.0):
-    """CoM acceleration of the (perturbed) LIP, Eq. (1) and Eq. (9).
-
-    ``xddot_c = eta^2 (x_c - x_z) + w``; with ``w = 0`` this is Eq. (1).
-    """
+    """CoM acceleration of the perturbed LIP, ``eta^2 (x_c - x_z) + w``, Eq. (9) (Eq. (1)
+    for w = 0)."""
     return eta**2 * (np.asarray(x_c) - np.asarray(x_z)) + w
 
 

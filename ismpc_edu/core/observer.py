@@ -47,17 +47,8 @@ class ObserverParams:
 
 
 class DisturbanceObserver:
-    """Steady-state Kalman observer of (x_c, xdot_c, w) on both axes.
-
-    Parameters
-    ----------
-    eta : float
-        LIP natural frequency.
-    dt : float
-        Update period (s), the control period.
-    params : ObserverParams
-        Noise intensities.
-    """
+    """Steady-state Kalman observer of (x_c, xdot_c, w) on both axes, for the LIP natural
+    frequency ``eta``, updated every ``dt`` (s, the control period)."""
 
     def __init__(self, eta: float, dt: float, params: ObserverParams | None = None) -> None:
         self.params = params or ObserverParams()
@@ -89,10 +80,8 @@ class DisturbanceObserver:
         self._initialised = True
 
     def update(self, com, com_velocity, zmp) -> np.ndarray:
-        """Predict over the last period with the mean measured ZMP, correct with the CoM.
-
-        Returns the disturbance estimate ``w_hat`` on (x, y).
-        """
+        """Predict over the last period with the mean measured ZMP, correct with the CoM;
+        returns the disturbance estimate ``w_hat`` on (x, y)."""
         if not self._initialised:
             self.reset(com, com_velocity, zmp)
             return self._stacked[2].copy()
@@ -149,11 +138,9 @@ class StateObserverParams:
         Std of the ZMP's deviation from the commanded ZMP velocity, per sqrt(s) (m/sqrt(s)).
     disturbance_rate : float
         Std of the disturbance random walk per sqrt(s) (m/s^2/sqrt(s)); larger is faster.
-        The default 0.5 is a slow disturbance model: to a step of ``w`` the estimate
-        rises to 63 % in 0.09 s and to 90 % in 0.17 s at 100 Hz on the ``nao_dart``
-        gait (3.0, the earlier default: 0.03 s and 0.05 s).  With the whole-body input
-        of the DART loop it is what made ``w_hat`` follow the ramps' slope best
-        (robots/README.md, "Observer options on the ramps").
+        The default 0.5 is slow (to a step of ``w`` the estimate rises to 63 % in 0.09 s
+        at 100 Hz on ``nao_dart``): with the DART loop's whole-body input it follows the
+        ramps' slope best (robots/README.md, "Observer options on the ramps").
     """
 
     com_noise: float = 1e-3
@@ -176,7 +163,7 @@ class StateObserver:
     """Steady-state Kalman observer of ``(x_c, xdot_c, x_z, w)`` per axis, from the
     measured CoM position and velocity and the measured ZMP.
 
-    The model is the extended LIP (4) with the disturbance of Eq. (9) as a random walk,
+    The model is the extended LIP (4) with the disturbance of Eq. (9) as a random walk and
     the ZMP velocity commanded by IS-MPC as its known input::
 
         s = (x_c, xdot_c, x_z, w),   s_dot = [[0, 1, 0, 0], [eta^2, 0, -eta^2, 1],
@@ -185,25 +172,11 @@ class StateObserver:
                                              + noise
         y = (x_c, xdot_c, x_z) + noise
 
-    ``a`` is an optional *known* CoM acceleration: what the robot's own measurements say
-    the LIP leaves out (on the DART NAO the swing leg's angular-momentum rate and the
-    vertical CoM acceleration, :mod:`ismpc_edu.dart.centroidal`), so that ``w`` is left
-    with the external part only (the push, or the slope's ``-g sin(theta)``).  Without it
-    (``a = 0``) ``w`` is everything the LIP does not explain.
-
-    It is the observer of [28] (state and disturbance from CoM and ZMP measurements;
-    [34] is its ZMP-based force-observer relative), discretised exactly
-    (``scipy.linalg.expm``, zero-order hold on ``xdot_z``) with the steady-state gain of
-    ``scipy.linalg.solve_discrete_are``.
-
-    Parameters
-    ----------
-    eta : float
-        LIP natural frequency.
-    dt : float
-        Update period (s), the control period.
-    params : StateObserverParams
-        Noise intensities.
+    ``a`` is an optional *known* CoM acceleration, what the robot's measurements say the
+    LIP leaves out (on the DART NAO: :mod:`ismpc_edu.dart.centroidal`), so that ``w`` is
+    the external part only; with ``a = 0``, ``w`` is everything the LIP does not explain.
+    It is the observer of [28], discretised exactly (zero-order hold on ``xdot_z``) with
+    the steady-state Kalman gain, for ``eta``, updated every ``dt`` (s).
     """
 
     def __init__(self, eta: float, dt: float, params: StateObserverParams | None = None
@@ -228,15 +201,14 @@ class StateObserver:
 
     def update(self, com, com_velocity, zmp, zmp_velocity=(0.0, 0.0),
                zmp_is_mean: bool = True, acceleration=None) -> np.ndarray:
-        """Predict over the last period with the ZMP velocity that was commanded over it
-        (and the known CoM acceleration ``acceleration`` (2,) over it, if given), correct
-        with the new measurements; returns the estimate (4, 2).
+        """Predict over the last period with the ZMP velocity commanded over it (and the
+        known CoM acceleration (2,), if given), correct with the new measurements; returns
+        the estimate (4, 2).
 
         With ``zmp_is_mean`` the measured ZMP is the mean over the last period (a force
-        sensor filtered at the control rate): it is compared with the model's mean ZMP
-        over the period, ``x_z(t_k) - xdot_z dt / 2``.  (Compared with ``x_z(t_k)``
-        instead, the estimate lags by half of each tick's ZMP motion, and IS-MPC, which
-        restarts from it, realises only about half of the ZMP velocity it commands.)
+        sensor filtered at the control rate), compared with the model's mean
+        ``x_z(t_k) - xdot_z dt / 2``: compared with ``x_z(t_k)``, the estimate would lag
+        by half of each tick's ZMP motion and IS-MPC realise about half its command.
         """
         y = np.array([com, com_velocity, zmp], dtype=float)
         if zmp_is_mean:
@@ -257,15 +229,20 @@ class StateObserver:
         self._s[2] += offset
 
 
+def _state_input_expm(eta: float, dt: float, row: int) -> np.ndarray:
+    """``expm`` over dt of the model of :class:`StateObserver` augmented with a held input
+    entering state ``row`` (2: the ZMP velocity, 1: a CoM acceleration, like w)."""
+    M = np.zeros((5, 5))
+    M[:4, :4] = [[0.0, 1.0, 0.0, 0.0], [eta**2, 0.0, -(eta**2), 1.0],
+                 [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
+    M[row, 4] = 1.0
+    return sla.expm(M * dt)
+
+
 @lru_cache(maxsize=32)
 def _state_observer_matrices(eta: float, dt: float, params: StateObserverParams):
     """Exact discretisation and steady-state Kalman gain of :class:`StateObserver`."""
-    A = np.array([[0.0, 1.0, 0.0, 0.0], [eta**2, 0.0, -(eta**2), 1.0],
-                  [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
-    M = np.zeros((5, 5))
-    M[:4, :4] = A
-    M[2, 4] = 1.0
-    E = sla.expm(M * dt)
+    E = _state_input_expm(eta, dt, 2)
     F, G = E[:4, :4], E[:4, 4]
     H = np.eye(3, 4)
     Q = np.diag([1e-10, 1e-8, params.zmp_process**2 * dt, params.disturbance_rate**2 * dt])
@@ -277,11 +254,6 @@ def _state_observer_matrices(eta: float, dt: float, params: StateObserverParams)
 
 @lru_cache(maxsize=32)
 def _acceleration_input(eta: float, dt: float) -> np.ndarray:
-    """Exact zero-order-hold input column of a known CoM acceleration in the model of
-    :class:`StateObserver` (it enters like ``w``, Eq. (9))."""
-    A = np.array([[0.0, 1.0, 0.0, 0.0], [eta**2, 0.0, -(eta**2), 1.0],
-                  [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
-    M = np.zeros((5, 5))
-    M[:4, :4] = A
-    M[1, 4] = 1.0
-    return sla.expm(M * dt)[:4, 4]
+    """Exact zero-order-hold input column of a known CoM acceleration (it enters like
+    ``w``, Eq. (9))."""
+    return _state_input_expm(eta, dt, 1)[:4, 4]

@@ -1,35 +1,18 @@
-"""Gait and controller parameters, their validation, and presets.
+"""Gait and controller parameters, their validation, and presets (Sect. IV).
 
 Every field is checked in ``__post_init__``; a bad value raises
-:class:`~ismpc_edu.core.exceptions.ParameterError` naming the field and its allowed range, or
-the relation between two fields that failed, naming both (``control_dt <= delta``,
-``delta <= T_c <= T_p``, ``d <= sole_length``, horizons integer multiples of ``delta``).
-Named overrides (``--set``, with the paper's symbols) are in :mod:`ismpc_edu.sim.overrides`.
-
-Presets
--------
-``paper``
-    The values of Sect. IV of the paper: NAO with CoM height 0.33 m, square ZMP
-    constraint of side d = 0.05 m, single/double support 0.3/0.2 s, delta = 0.05 s,
-    T_c = 1 s, T_p = 2 s, controller at 100 Hz.  Step length and width are not given in
-    the paper; we use 0.06 m and 0.10 m (NAO's hips are 0.10 m apart).
-``nao_dart``
-    Values consistent with the project's DART NAO model (``robots/nao``): with straight
-    legs its CoM is only ~0.298 m above the soles, so 0.33 m is unreachable; we walk
-    with bent knees at 0.26 m.
-``certified``
-    ``nao_dart`` re-solved every ``delta = control_dt = 0.01`` s with T_c = 0.15 s
-    (C = 15), T_p = 1.15 s: with the loop options of
-    :func:`ismpc_edu.dart.certification.certified_dart_options`, Eq. (20) and the exact
-    lower bounds of (22)/(23) hold for the band of disturbance measured in DART
-    (``ismpc_edu.dart.certification``).
+:class:`~ismpc_edu.core.exceptions.ParameterError` naming the field and its range, or the
+two fields whose relation failed (``control_dt <= delta <= T_c <= T_p``, ``d <=`` sole,
+horizons integer multiples of ``delta``). ``--set`` names: :mod:`ismpc_edu.sim.overrides`.
+The presets (:data:`PRESETS`) say what they are in their descriptions; the paper gives no
+step length and width, ``paper`` uses 0.06 m and 0.10 m (NAO's hips are 0.10 m apart).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -62,7 +45,7 @@ class GaitParams:
     initial_double_support : float
         Duration of the first double support, in which the ZMP box moves from between the
         feet to the first support foot (s). It must be long enough for the first QPs to be
-        feasible: see :func:`ismpc_edu.core.feasibility.minimum_initial_double_support`.
+        feasible: see :func:`ismpc_edu.sim.simulate.minimum_initial_double_support`.
     final_double_support : float
         Duration of the last double support, ending between the feet (s).
     delta : float
@@ -252,7 +235,6 @@ class Preset:
     name: str
     gait: GaitParams
     description: str = ""
-    extra: dict[str, float] = field(default_factory=dict)
 
 
 PRESETS: dict[str, Preset] = {
@@ -268,9 +250,8 @@ PRESETS: dict[str, Preset] = {
         "Consistent with robots/nao: CoM at 0.26 m with bent knees (0.298 m with straight "
         "legs), shorter steps; other values as in the paper.",
     ),
-    # ismpc_edu.dart.certification: the controller re-solved every delta (the recursion of
-    # Props. 1-2 is proven only then), T_c with the largest tolerable band whose first
-    # QP is feasible; r from the band measured in DART (share/certification_measured.json)
+    # re-solved every delta: the recursion of Props. 1-2 is proven only then; T_c: the one
+    # with the largest tolerable band whose first QP is feasible (dart.certification)
     "certified": Preset(
         "certified",
         GaitParams(com_height=0.26, step_length=0.04, step_width=0.10, delta=0.01,
@@ -284,7 +265,7 @@ PRESETS: dict[str, Preset] = {
 
 
 def preset(name: str) -> GaitParams:
-    """Return the gait parameters of a named preset (see module docstring)."""
+    """Return the gait parameters of a named preset (one of :data:`PRESETS`)."""
     if name not in PRESETS:
         raise ParameterError(f"preset must be one of {sorted(PRESETS)}, got {name!r}")
     return PRESETS[name].gait

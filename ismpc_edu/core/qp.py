@@ -15,14 +15,12 @@ Cost ``||Xdot_z^k||^2``. Constraints, on one axis:
       x_z^m(t_k + i delta) + R(i delta) <= x_z^k + delta sum_{j<i} xdot_z^{k+j}
                                        <= x_z^M(t_k + i delta) - R(i delta)
 
-  The current ZMP ``x_z^k`` is part of the state and is not constrained (footnote 3:
-  the bound at t_k is never restricted). Between samples the predicted ZMP is linear
-  and so are the bounds except where a phase changes inside the interval; with the
-  paper's timing (multiples of 0.1 s) and a 100 Hz controller that happens in at most
-  one interval per prediction and the closed loop measures the resulting violation
-  (``max_zmp_violation``), which is how this sampling choice is documented and checked.
+  The current ZMP ``x_z^k`` is a state, not constrained (footnote 3: the bound at t_k is
+  never restricted). Between samples the predicted ZMP and the bounds are linear except
+  where a phase changes inside an interval (at most one per prediction with the paper's
+  timing); the closed loop measures what that lets through (``max_zmp_violation``).
 
-Everything per axis is vectorised over the two axes: arrays have a trailing axis of 2.
+Arrays have a trailing axis of 2 (x, y).
 """
 
 from __future__ import annotations
@@ -44,18 +42,16 @@ class HorizonMatrices:
 
     Attributes
     ----------
-    weights : (C,) ndarray
-        ``e^{-i eta delta}``, i = 0..C-1: left side of Eq. (7)/(15).
-    tail_weights : (P-C,) ndarray
-        ``e^{-i eta delta}``, i = C..P-1: weights of the anticipative tail.
+    weights, tail_weights : (C,), (P-C,) ndarray
+        ``e^{-i eta delta}`` for i = 0..C-1 (left side of (7)/(15)) and i = C..P-1 (tail).
     gain : float
         ``eta / (1 - e^{-eta delta})`` of Eq. (7)/(15).
     integrator : (C, C) ndarray
-        ``delta * tril(ones)``: maps velocities to ZMP displacements at samples 1..C.
+        ``delta * tril(ones)``: ZMP velocities to displacements at samples 1..C.
     zmp_weights : (C,) ndarray
-        Weights of the ZMP samples z_1..z_C in the left side of (7)/(15) written in
-        positions: ``(e^{-(i-1) eta delta} - e^{-i eta delta}) / delta``, last
-        ``e^{-(C-1) eta delta} / delta``.
+        The left side of (7)/(15) in the ZMP samples z_1..z_C:
+        ``(e^{-(i-1) eta delta} - e^{-i eta delta}) / delta``, last ``e^{-(C-1) eta delta} /
+        delta``.
     """
 
     eta: float
@@ -86,12 +82,7 @@ class HorizonMatrices:
 
 
 class AxisHorizon(NamedTuple):
-    """The scalars of one axis's horizon at t_k (see :class:`HorizonData` for each).
-
-    ``weighted_lower - x_z^k / delta`` and ``weighted_upper - x_z^k / delta`` are the range
-    of the left side of (7)/(15) over the sampled (restricted) box, which decides the
-    feasibility region (21).
-    """
+    """The scalars of one axis's horizon at t_k (each described in :class:`HorizonData`)."""
 
     tail: float
     weighted_lower: float
@@ -114,9 +105,6 @@ _BOOL_SCALARS = ("box_ok", "crossed")
 #: Ticks per block of horizons that :class:`HorizonBuilder` computes at once (a 5 s
 #: closed loop at 100 Hz needs 4 of the 12 blocks of the default 11.8 s plan).
 HORIZON_BLOCK = 128
-#: Per-axis (2, C) arrays of a horizon (see :class:`HorizonData`).
-HORIZON_ARRAYS = ("lower_by_axis", "upper_by_axis", "midpoint_lower_by_axis",
-                  "midpoint_upper_by_axis")
 
 
 class HorizonData:
@@ -128,38 +116,29 @@ class HorizonData:
     t : float
         Current time t_k.
     lower, upper : (C, 2) ndarray
-        Restricted ZMP bounds at samples 1..C (Eq. 18).
+        Restricted ZMP bounds at samples 1..C (Eq. 18); ``lower_by_axis``,
+        ``upper_by_axis``: the same (2, C), contiguous per axis (what a solver is given).
     nominal_lower, nominal_upper : (2,) ndarray
         Unrestricted bounds at t_k (Eq. 5), for reporting.
     tail : (2,) ndarray
         ``sum_{i=C}^{P-1} e^{-i eta delta} xdot~_z^{k+i}`` (anticipative tail term).
     tick_lower, tick_upper : (2,) ndarray
         Unrestricted bounds at the next control tick ``t_k + control_dt``.
-    box_ok : (2,) bool ndarray
-        Whether ``lower <= upper`` at every sample (the restricted box is non-empty).
-    lower_by_axis, upper_by_axis : (2, C) ndarray
-        ``lower.T`` and ``upper.T``, contiguous per axis (what a solver is given).
+    box_ok, crossed : (2,) bool ndarray
+        ``lower <= upper`` at every sample; ``lower > upper`` at some (Eq. (17) violated).
     weighted_lower, weighted_upper : (2,) ndarray
-        ``zmp_weights @ lower`` and ``zmp_weights @ upper``: with ``z0 / delta``
-        subtracted, the range of the left side of (7)/(15) (see
-        :func:`stability_lhs_range`).
-    crossed : (2,) bool ndarray
-        Whether ``lower > upper`` at some sample (R > d/2 there: Eq. (17) violated).
+        ``zmp_weights @ lower``, ``zmp_weights @ upper``: minus ``z0 / delta``, the range
+        of the left side of (7)/(15) (:func:`stability_lhs_range`).
     midpoint_lower_by_axis, midpoint_upper_by_axis : (2, C) ndarray
-        The bounds per axis with every crossed sample shrunk to its midpoint (the first
-        step of the controller's fallback); equal to ``lower_by_axis``/``upper_by_axis``
-        where nothing is crossed.
-    midpoint_weighted_lower, midpoint_weighted_upper : (2,) ndarray
-        ``zmp_weights`` times those.
+        The bounds with every crossed sample shrunk to its midpoint (the fallback's first
+        step); ``midpoint_weighted_lower``, ``midpoint_weighted_upper``: weighted as above.
     first_lower, first_upper : (2,) ndarray
-        ``lower[0]`` and ``upper[0]``: the (restricted) bounds at the first sample.
+        ``lower[0]``, ``upper[0]``.
 
     Notes
     -----
-    The readable controller reads :meth:`axis` (one axis's scalars by name), the
-    latency-tuned one :meth:`axis_scalars` (both axes as two lists, in the order of
-    :class:`AxisHorizon`); every other scalar is :meth:`scalar` by name. Nothing is
-    copied per tick.
+    The readable controller reads :meth:`axis`, the latency-tuned one
+    :meth:`axis_scalars`; other scalars are :meth:`scalar` by name. Nothing is copied.
     """
 
     __slots__ = ("t", "_store", "_k")
@@ -256,10 +235,9 @@ class HorizonBuilder:
         self._precompute()
 
     def _precompute(self) -> None:
-        """Set up the horizons on the tick grid, computed vectorised in blocks of
-        :data:`HORIZON_BLOCK` ticks when first asked for (:meth:`_block`): O(1)
-        :meth:`at`, and a controller whose run covers part of the plan computes only
-        that part (every tick's data is the same as when all are computed at once)."""
+        """Horizons on the tick grid are computed vectorised in blocks of
+        :data:`HORIZON_BLOCK` ticks when first asked for (:meth:`_block`): O(1) :meth:`at`,
+        and a run over part of the plan computes only that part (with the same numbers)."""
         P, s = self.mats.P, self._stride
         self._n_pre = max(self._n_grid - s * P - 1, 0)
         self._offsets_grid = s * np.arange(P + 1)[None, :]
@@ -360,11 +338,11 @@ def stability_rhs(mats: HorizonMatrices, x_u, x_z, w_m, tail) -> np.ndarray:
 
 def stability_lhs_range(mats: HorizonMatrices, z0, lower, upper) -> tuple[np.ndarray, np.ndarray]:
     """Range ``[b_min, b_max]`` of the left side of (7)/(15) over ZMP trajectories that
-    start at ``z0`` and satisfy the sampled (restricted) ZMP constraint.
+    start at ``z0`` and satisfy the sampled (restricted) ZMP constraint (18).
 
-    With ``z_i`` the ZMP at sample i, ``sum_i e^{-i eta delta} (z_{i+1} - z_i) / delta``
-    has positive weights on ``z_1..z_C``, so its extremes are attained at the bounds.
-    The QP is feasible iff ``lower <= upper`` and ``b_min <= b <= b_max``.
+    In the ZMP samples, ``sum_i e^{-i eta delta} (z_{i+1} - z_i) / delta`` has positive
+    weights on ``z_1..z_C``: its extremes are at the bounds. The QP is feasible iff
+    ``lower <= upper`` and ``b_min <= b <= b_max``.
     """
     w = mats.zmp_weights
     z0 = np.asarray(z0)

@@ -37,12 +37,9 @@ class Restriction:
         return float(self(np.array([control_horizon]))[0])
 
     def check(self, zmp_box: float, control_horizon: float, *, strict: bool = False) -> float:
-        """Check Eq. (17), ``R(t) <= d/2`` on ``[0, T_c]``, and monotonicity.
-
-        Returns the peak value. If (17) fails, raises :class:`ParameterError` when
-        ``strict`` else warns with :class:`RestrictionWarning` (the QP will then be
-        infeasible wherever the restricted bounds cross).
-        """
+        """Check Eq. (17), ``R(t) <= d/2`` on ``[0, T_c]``, and monotonicity; returns the
+        peak. If (17) fails: :class:`ParameterError` when ``strict``, else a
+        :class:`RestrictionWarning` (the QP is infeasible where the bounds cross)."""
         t = np.linspace(0.0, control_horizon, 201)
         values = self(t)
         if abs(float(values[0])) > 1e-12:
@@ -69,25 +66,16 @@ class Restriction:
         return float(t[over[0]]) if over.size else math.inf
 
     def weighted_integral(self, eta: float, control_horizon: float, n: int = 4001) -> float:
-        """``eta * int_0^{T_c} e^{-eta tau} R(tau) d tau``: the shrinkage of the robust
-        feasibility region (21) in metres.
-
-        Note: Eq. (21) as printed has no factor eta in front of this integral, while
-        Eq. (8), whose bounds are restricted, has it. Dimensionally (R in m, the region in
-        m) the factor must be there; we use it and say so in ``docs``.
-        """
+        """``eta * int_0^{T_c} e^{-eta tau} R(tau) d tau``: the shrinkage (m) of the robust
+        feasibility region (21), with the factor eta that (21) as printed lacks
+        (:mod:`ismpc_edu.core.feasibility`)."""
         tau = np.linspace(0.0, control_horizon, n)
         return float(eta * np.trapezoid(np.exp(-eta * tau) * self(tau), tau))
 
     def beta(self, eta: float, delta: float, control_horizon: float, n: int = 4001) -> float:
-        """beta of the proof of Prop. 1, Eq. (24):
-
-        ``beta = eta * int_{delta}^{T_c} e^{-eta (s - delta)} (R(s) - R(s - delta)) ds``
-        (times measured from t_k). Computed numerically; for the linear restriction the
-        paper gives ``r delta (1 - e^{-eta T_c})``, while the integral over
-        ``[delta, T_c]`` is exactly ``r delta (1 - e^{-eta (T_c - delta)})``
-        (see :meth:`LinearRestriction.beta_paper`).
-        """
+        """beta of the proof of Prop. 1, Eq. (24), numerically:
+        ``eta * int_{delta}^{T_c} e^{-eta (s - delta)} (R(s) - R(s - delta)) ds`` (times from
+        t_k); for the linear restriction see :meth:`LinearRestriction.beta_paper`."""
         s = np.linspace(delta, control_horizon, n)
         integrand = np.exp(-eta * (s - delta)) * (self(s) - self(s - delta))
         return float(eta * np.trapezoid(integrand, s))

@@ -6,18 +6,19 @@ from __future__ import annotations
 import numpy as np
 
 from ismpc_edu.core.disturbances import Disturbance
-from ismpc_edu.core.disturbances import RampTerrain as LipRamps
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.dart.nao_description import SOLE_OFFSET_X
 from ismpc_edu.dart.plan import Footstep as DartFootstep
 from ismpc_edu.dart.plan import WalkPlan
 from ismpc_edu.dart.world import RampTerrain as DartRamps
+from ismpc_edu.sim.scenario_disturbances import RampTerrain as LipRamps
 
 
 def terrain_from_disturbance(disturbance: Disturbance) -> DartRamps | None:
-    """The DART ramps of a core :class:`~ismpc_edu.core.disturbances.RampTerrain` (else None).
+    """The DART ramps of a LIP :class:`~ismpc_edu.sim.scenario_disturbances.RampTerrain`
+    (else None).
 
-    The core's first and last ramps are the flat ground before and after; the ramps in
+    The LIP's first and last ramps are the flat ground before and after; the ramps in
     between become contiguous sloped boxes.
     """
     if not isinstance(disturbance, LipRamps):

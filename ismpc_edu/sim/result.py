@@ -79,6 +79,34 @@ def fill_derived_series(rec: dict[str, np.ndarray], eta: float, plan: FootstepPl
     rec["zmp_upper"][:n] = centre + zmp_box / 2.0
 
 
+def stance_feet(plan: FootstepPlan, t: float) -> dict[str, np.ndarray]:
+    """Planned (x, y) of the stance feet at time t, by side (the swing foot is omitted)."""
+    ph = next((p for p in plan.phases if t < p.t_end), plan.phases[-1])
+    idx = max(ph.support, 0)
+    cur = plan.supports[idx]
+    feet = {cur.side: np.array([cur.x, cur.y])}
+    if ph.kind == "ds":
+        if ph.target >= 0 and ph.target != idx:
+            other = plan.supports[ph.target]
+        elif idx >= 1:
+            other = plan.supports[idx - 1]
+        else:  # leaving the initial stance: the initial foot that is not s_0
+            other = plan.initial_left if cur.side == "R" else plan.initial_right
+        feet[other.side] = np.array([other.x, other.y])
+    return feet
+
+
+def support_polygon(plan: FootstepPlan, t: float) -> np.ndarray:
+    """Vertices (k, 2) of the real support polygon at t: the sole rectangles
+    (``gait.sole_length x gait.sole_width``) of the stance feet, their convex hull."""
+    from scipy.spatial import ConvexHull
+
+    hl, hw = plan.gait.sole_length / 2, plan.gait.sole_width / 2
+    pts = np.array([p + corner for p in stance_feet(plan, t).values()
+                    for corner in ([-hl, -hw], [hl, -hw], [hl, hw], [-hl, hw])])
+    return pts[ConvexHull(pts).vertices]
+
+
 @dataclass
 class SimulationResult:
     """Time series and events of one closed-loop run (LIP or DART plant).
@@ -139,7 +167,7 @@ class SimulationResult:
         idx = np.minimum(idx, len(phases) - 1)
         for i in np.unique(idx):
             if i not in cache:
-                poly = self.plan.support_polygon(0.5 * (phases[i].t_start + phases[i].t_end))
+                poly = support_polygon(self.plan, 0.5 * (phases[i].t_start + phases[i].t_end))
                 cache[i] = ConvexHull(poly).equations
             eq = cache[i]
             sel = idx == i

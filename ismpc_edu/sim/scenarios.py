@@ -20,14 +20,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ismpc_edu.core.disturbances import (
-    ConstantPush,
-    Disturbance,
-    RampTerrain,
-    RandomClassDisturbance,
-)
+from ismpc_edu.core.disturbances import Disturbance, RandomClassDisturbance
 from ismpc_edu.core.exceptions import ParameterError, check_range
 from ismpc_edu.core.params import GaitParams, RobustParams
+from ismpc_edu.sim.scenario_disturbances import ConstantPush, RampTerrain
 
 SCENARIOS = ("none", "push", "ramps", "random")
 CONTROLLERS = ("nominal", "robust")

@@ -5,7 +5,7 @@ The exact condition (Eq. (A12) of ``docs/theorem_derivation.md``, form ``"exact"
 when the MPC is re-solved every delta. Here it is attacked in closed loop:
 
 * :func:`run_adversary` -- one LIP closed loop, MPC re-solved every delta, an
-  adversary of :mod:`ismpc_edu.core.disturbances` choosing the class member interval by
+  adversary of :mod:`ismpc_edu.studies.adversaries` choosing the class member interval by
   interval; records x_u, the region's limits, the margin and the *explained noise*
   (below).
 * :func:`theorem_cell` / :func:`theorem_sweep` -- a grid over (T_c, T_p, delta,

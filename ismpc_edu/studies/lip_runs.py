@@ -22,13 +22,14 @@ from typing import Any
 
 import numpy as np
 
-from ismpc_edu.core.disturbances import Disturbance, MidrangeDisturbance
+from ismpc_edu.core.disturbances import Disturbance
 from ismpc_edu.core.exceptions import ParameterError, check_range
 from ismpc_edu.core.feasibility import restriction_slope_bounds
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.core.ismpc import ISMPC
 from ismpc_edu.core.params import GaitParams, RobustParams, preset
 from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.sim.scenario_disturbances import MidrangeDisturbance
 from ismpc_edu.sim.simulate import LoopOptions, simulate_lip
 
 
@@ -436,7 +437,7 @@ def nominal_drift(gait: GaitParams | None = None, pushes: Sequence[float] = DRIF
     -------
     NominalDrift
     """
-    from ismpc_edu.core.disturbances import ConstantPush
+    from ismpc_edu.sim.scenario_disturbances import ConstantPush
 
     gait = gait or preset("paper")
     check_range("onset", onset, 0.0, None, unit="s")

@@ -222,7 +222,7 @@ def worst_case_study(seeds: int = 12, duration: float = 8.0) -> list[dict]:
 
 
 def adversary_study(duration: float = 6.0) -> list[dict]:
-    """The three adversaries of :mod:`ismpc_edu.core.disturbances` against r from the printed
+    """The three adversaries of :mod:`ismpc_edu.studies.adversaries` against r from the printed
     bound and from the exact one (Eq. (A12)), MPC re-solved every delta, in a few cells
     of the theorem grid (:func:`ismpc_edu.studies.adversarial_study.theorem_cell`)."""
     from ismpc_edu.studies.adversarial_study import CellSpec, theorem_cell

@@ -17,7 +17,6 @@ import ipywidgets as widgets
 import numpy as np
 
 from ismpc_edu.core.disturbances import (
-    ConstantPush,
     MembershipReport,
     RandomClassDisturbance,
     check_membership,
@@ -28,6 +27,7 @@ from ismpc_edu.core.params import GaitParams, RobustParams, preset
 from ismpc_edu.core.qp import HorizonBuilder
 from ismpc_edu.sim.plots import COLOURS
 from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.sim.scenario_disturbances import ConstantPush
 from ismpc_edu.sim.simulate import LoopOptions, LoopPrefix, loop_prefix, simulate_lip
 from ismpc_edu.widgets.dashboard import (
     CONTROLS_WIDTH,

@@ -23,7 +23,6 @@ from typing import Any
 import ipywidgets as widgets
 import numpy as np
 
-from ismpc_edu.core.disturbances import MidrangeDisturbance
 from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.core.feasibility import (
     RestrictionBounds,
@@ -37,6 +36,7 @@ from ismpc_edu.core.ismpc import ISMPC
 from ismpc_edu.core.params import GaitParams, RobustParams, preset
 from ismpc_edu.sim.plots import COLOURS
 from ismpc_edu.sim.result import SimulationResult
+from ismpc_edu.sim.scenario_disturbances import MidrangeDisturbance
 from ismpc_edu.sim.simulate import LoopOptions, simulate_lip
 from ismpc_edu.widgets.dashboard import (
     CONTROLS_WIDTH,

@@ -1,31 +1,30 @@
 """QP backends behind one interface (:class:`~ismpc_edu.core.solvers.base.QPBackend`).
 
-``daqp`` (default, fast dual active-set) and ``cvxpy`` (reference: the paper's
-formulation in cvxpy, solved by Clarabel).
+``daqp``, the default (a fast dual active-set solver); ``cvxpy``, the paper's formulation
+in cvxpy solved by Clarabel, a cross-check that :mod:`ismpc_edu.sim.reference_qp` adds
+(``import ismpc_edu`` loads it; it needs the ``[reference]`` extra only when built).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ismpc_edu.core.exceptions import ParameterError
-from ismpc_edu.core.solvers.base import QPBackend, QPProblem, QPSolution, constraint_violation
+from ismpc_edu.core.solvers.base import QPBackend, QPProblem, QPSolution
+from ismpc_edu.core.solvers.daqp_backend import DaqpBackend
 
-BACKENDS = ("daqp", "cvxpy")
+#: Backend name -> class (or factory) ``(n, a, G) -> QPBackend``.
+BACKENDS: dict[str, Callable[[int, np.ndarray, np.ndarray], QPBackend]] = {
+    "daqp": DaqpBackend}
 
 
 def make_backend(name: str, n: int, a: np.ndarray, G: np.ndarray) -> QPBackend:
-    """Create the backend called ``name`` (one of :data:`BACKENDS`)."""
-    if name == "daqp":
-        from ismpc_edu.core.solvers.daqp_backend import DaqpBackend
-
-        return DaqpBackend(n, a, G)
-    if name == "cvxpy":
-        from ismpc_edu.core.solvers.cvxpy_backend import CvxpyBackend
-
-        return CvxpyBackend(n, a, G)
-    raise ParameterError(f"solver must be one of {BACKENDS}, got {name!r}")
+    """Create the backend called ``name`` (a key of :data:`BACKENDS`)."""
+    if name not in BACKENDS:
+        raise ParameterError(f"solver must be one of {tuple(BACKENDS)}, got {name!r}")
+    return BACKENDS[name](n, a, G)
 
 
-__all__ = ["BACKENDS", "QPBackend", "QPProblem", "QPSolution", "constraint_violation",
-           "make_backend"]
+__all__ = ["BACKENDS", "QPBackend", "QPProblem", "QPSolution", "make_backend"]

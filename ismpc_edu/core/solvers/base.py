@@ -7,7 +7,7 @@ The IS-MPC QP on one axis is::
                 l <= G u <= h                (ZMP constraint, Eq. (5)/(18))
 
 with ``u`` the C ZMP velocities, ``G = delta * tril(ones)`` and ``l, h`` the bounds minus
-the current ZMP. Backends differ only in how they solve it.
+the current ZMP.
 """
 
 from __future__ import annotations
@@ -30,17 +30,8 @@ class QPProblem:
 
 @dataclass
 class QPSolution:
-    """Result of a backend.
-
-    Attributes
-    ----------
-    x : ndarray or None
-        The minimiser, or None when the backend did not report success.
-    ok : bool
-        True only if the backend reported an optimal solution.
-    status : str
-        The backend's own status text/code.
-    """
+    """Result of a backend: the minimiser ``x`` (None unless ``ok``, the backend reported
+    an optimal solution) and the backend's own ``status``."""
 
     x: np.ndarray | None
     ok: bool
@@ -64,11 +55,3 @@ class QPBackend:
         """Minimise ``||u||^2 + weight (a^T u - b)^2`` under the inequalities only (used by
         the controller's last-resort fallback)."""
         raise NotImplementedError
-
-
-def constraint_violation(problem: QPProblem, x: np.ndarray) -> float:
-    """Largest violation of the equality and the inequalities by x (for status checks)."""
-    eq = abs(float(problem.a @ x) - problem.b)
-    z = problem.G @ x
-    ineq = max(float((problem.lower - z).max()), float((z - problem.upper).max()), 0.0)
-    return max(eq, ineq)

@@ -1,4 +1,4 @@
-"""cvxpy reference backend, solved by Clarabel.
+"""cvxpy reference QP backend, solved by Clarabel: a cross-check of the DAQP default.
 
 The problem is written as in the paper (Sect. II-B), once, with cvxpy ``Parameter``s for
 the data that change at each t_k, so each solve only re-binds values:
@@ -16,10 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ismpc_edu.core.exceptions import ParameterError, require
-from ismpc_edu.core.solvers.base import QPBackend, QPProblem, QPSolution
-
-cp = require("cvxpy", "reference", "the cvxpy reference QP backend")
-require("clarabel", "reference", "the cvxpy reference QP backend")
+from ismpc_edu.core.solvers import BACKENDS, QPBackend, QPProblem, QPSolution
 
 
 class CvxpyBackend(QPBackend):
@@ -28,6 +25,10 @@ class CvxpyBackend(QPBackend):
     name = "cvxpy"
 
     def __init__(self, n: int, a: np.ndarray, G: np.ndarray, delta: float | None = None) -> None:
+        # imported when built, so that the package imports without the [reference] extra
+        cp = require("cvxpy", "reference", "the cvxpy reference QP backend")
+        require("clarabel", "reference", "the cvxpy reference QP backend")
+        self._cp = cp
         super().__init__(n, a, G)
         self.delta = float(G[0, 0]) if delta is None else delta
         self.u = cp.Variable(n, name="zmp_velocity")
@@ -63,7 +64,8 @@ class CvxpyBackend(QPBackend):
                                  f"(fixed when the problem is built), got {weight!r}")
         return self._run(self.soft_problem)
 
-    def _run(self, prob: cp.Problem) -> QPSolution:
+    def _run(self, prob) -> QPSolution:
+        cp = self._cp
         try:
             prob.solve(solver=cp.CLARABEL, warm_start=True,
                                tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10)
@@ -72,3 +74,6 @@ class CvxpyBackend(QPBackend):
         status = str(prob.status)
         ok = status == cp.OPTIMAL and self.u.value is not None
         return QPSolution(x=np.array(self.u.value) if ok else None, ok=ok, status=status)
+
+
+BACKENDS["cvxpy"] = CvxpyBackend
