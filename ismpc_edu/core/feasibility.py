@@ -187,7 +187,8 @@ def beta_per_unit_slope(gait: GaitParams, form: str = "paper") -> float:
     the ZMP at t_k a state of (4)/(16)), ``delta (1 - e^{-eta (T_c - delta)}) (1 - e^{-eta
     delta}) / (eta delta)`` (Eq. (A8) of ``docs/theorem_derivation.md``): the proof's own
     integral over ``[t_{k+1}, t_{k+C}]`` times the share of x_u the samples after t_{k+1}
-    can still move once ``x_z^{k+1}`` is fixed. It is :func:`beta_sampled` of ``R(t) = t``.
+    can still move once ``x_z^{k+1}`` is fixed (0.8753 with the paper's values). It is
+    :func:`beta_sampled` of ``R(t) = t``.
     """
     eta, d, Tc = gait.eta, gait.delta, gait.control_horizon
     if form == "paper":
