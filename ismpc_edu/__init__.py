@@ -51,7 +51,7 @@ from ismpc_edu.core.feasibility import (
 from ismpc_edu.core.footsteps import Footstep, FootstepPlan
 from ismpc_edu.core.ismpc import ISMPC, InfeasibilityEvent, StepOutput
 from ismpc_edu.core.lip import DiscreteLIP, divergent_component, natural_frequency
-from ismpc_edu.core.observer import DisturbanceObserver, StateObserver
+from ismpc_edu.core.observer import DisturbanceObserver
 from ismpc_edu.core.params import PRESETS, GaitParams, RobustParams, preset
 from ismpc_edu.core.restriction import (
     ExponentialRestriction,
@@ -65,6 +65,7 @@ from ismpc_edu.sim.result import SimulationResult
 from ismpc_edu.sim.scenario_disturbances import ConstantPush, MidrangeDisturbance, RampTerrain
 from ismpc_edu.sim.scenarios import make_scenario
 from ismpc_edu.sim.simulate import LoopOptions, run_scenario, simulate_lip
+from ismpc_edu.sim.state_observer import StateObserver
 
 try:
     __version__ = version("ismpc_edu")

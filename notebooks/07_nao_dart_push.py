@@ -16,7 +16,7 @@
 #
 # 1. the sensors give the CoM position and velocity (DART's, plus seeded noise: 0.5 mm,
 #    5 mm/s) and the ZMP of the contact forces (mean over the tick, plus 3 mm noise);
-# 2. the observer (`ismpc_edu.core.observer.StateObserver`, a Kalman filter on
+# 2. the observer (`ismpc_edu.sim.state_observer.StateObserver`, a Kalman filter on
 #    $(x_c, \dot x_c, x_z, w)$ as in [28]) estimates $\hat w$; for the push
 #    $w_m^k = \hat w(t_k)$, as in the paper;
 # 3. IS-MPC is fed the robot's state as the observer estimates it: the CoM position and

@@ -10,7 +10,6 @@ import pytest
 
 from ismpc_edu.cli.main import main
 from ismpc_edu.core.feasibility import gamma_max
-from ismpc_edu.core.observer import StateObserverParams
 from ismpc_edu.core.params import RobustParams, preset
 from ismpc_edu.dart.certification import (
     MARGIN,
@@ -27,6 +26,7 @@ from ismpc_edu.dart.certification import (
 from ismpc_edu.dart.closed_loop import DartClosedLoop
 from ismpc_edu.dart.infeasibility import diagnose, seen_disturbance
 from ismpc_edu.dart.options import DartOptions
+from ismpc_edu.sim.state_observer import StateObserverParams
 
 pytestmark = pytest.mark.dart
 

@@ -58,7 +58,7 @@ def _lip_with_input(eta, dt, n, w, accel):
 def test_state_observer_known_acceleration_leaves_w_with_the_external_part():
     """A swing-like known acceleration (0.7 m/s^2 at 2 Hz) on top of a constant w = -0.27:
     fed as the observer's known input, w_hat settles on w; left out, w_hat swings with it."""
-    from ismpc_edu.core.observer import StateObserver
+    from ismpc_edu.sim.state_observer import StateObserver
 
     g = preset("nao_dart")
     n = 150
@@ -82,8 +82,8 @@ def test_state_observer_known_acceleration_leaves_w_with_the_external_part():
 
 def test_state_observer_default_lag_is_the_documented_one():
     """StateObserverParams' docstring: to a step of w the default estimate reaches 63 % in
-    0.09 s and 90 % in 0.17 s at 100 Hz (nao_dart); the earlier 3.0 in 0.03 / 0.05 s."""
-    from ismpc_edu.core.observer import StateObserver, StateObserverParams
+    0.09 s and 90 % in 0.17 s at 100 Hz (nao_dart); 3.0 in 0.03 / 0.05 s."""
+    from ismpc_edu.sim.state_observer import StateObserver, StateObserverParams
 
     g = preset("nao_dart")
     n = 60

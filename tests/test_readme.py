@@ -26,7 +26,10 @@ def test_readme_example_runs_and_prints_the_bounds(capsys):
 
 
 def test_core_size_is_what_readme_says():
+    """The core reads in one sitting: under the README's bound, which is at most issue 19's
+    2,500 lines."""
     limit = int(re.search(r"math in under ([\d,]+) lines", README).group(1).replace(",", ""))
+    assert limit <= 2500
     core = (ROOT / "ismpc_edu" / "core").rglob("*.py")
     lines = sum(len(p.read_text().splitlines()) for p in core)
     assert lines < limit

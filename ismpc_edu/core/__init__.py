@@ -14,7 +14,7 @@ module                  what (equations of the paper)
 ``feasibility``         the region (8)/(21), the bounds of Props. 1-2 (22)-(23), mu^max
 ``solvers``             QP backends: DAQP (the cvxpy reference is in ``sim.reference_qp``)
 ``ismpc``               :class:`ISMPC`: one step = the QP of each axis, solved or the fallback
-``observer``            the disturbance / state observers that estimate w
+``observer``            the disturbance observer that estimates w (the role of [34])
 ``exceptions``          :class:`ParameterError`, :class:`MissingExtraError`
 ======================  =================================================================
 """

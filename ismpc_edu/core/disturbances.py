@@ -118,13 +118,11 @@ class MembershipReport:
     Attributes
     ----------
     member : bool
-        Whether the sampled signal satisfies (11) and (12) within ``tol``.
-    max_deviation : float
-        ``max |w(t) - w_m^k|`` over all samples (Eq. 11's left side).
-    max_midrange_jump : float
-        ``max |w_m^{k+1} - w_m^k|`` (Eq. 12's left side).
+        The sampled signal satisfies (11) and (12) within ``tol``.
+    max_deviation, max_midrange_jump : float
+        ``max |w(t) - w_m^k|`` and ``max |w_m^{k+1} - w_m^k|``: the left sides of (11), (12).
     first_violation_time : float or None
-        Time of the first sample that breaks (11) or interval start that breaks (12).
+        The first sample that breaks (11) or interval start that breaks (12).
     """
 
     member: bool

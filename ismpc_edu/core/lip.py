@@ -17,12 +17,6 @@ def natural_frequency(com_height: float, gravity: float = 9.81) -> float:
     return math.sqrt(gravity / com_height)
 
 
-def com_acceleration(x_c, x_z, eta: float, w=0.0):
-    """CoM acceleration of the perturbed LIP, ``eta^2 (x_c - x_z) + w``, Eq. (9) (Eq. (1)
-    for w = 0)."""
-    return eta**2 * (np.asarray(x_c) - np.asarray(x_z)) + w
-
-
 def divergent_component(x_c, xdot_c, eta: float):
     """Unstable (divergent) component x_u = x_c + xdot_c / eta, Eq. (2)."""
     return np.asarray(x_c) + np.asarray(xdot_c) / eta

@@ -34,37 +34,29 @@ class GaitParams:
 
     Attributes
     ----------
-    com_height : float
-        Constant CoM height z_c of the LIP (m), Eq. (1).
-    gravity : float
-        Gravity acceleration g (m/s^2).
+    com_height, gravity : float
+        Constant CoM height z_c of the LIP (m) and g (m/s^2), Eq. (1).
     zmp_box : float
         Side d of the square ZMP constraint (m), Eq. (5).
     single_support, double_support : float
         Phase durations (s).
-    initial_double_support : float
-        Duration of the first double support, in which the ZMP box moves from between the
-        feet to the first support foot (s). It must be long enough for the first QPs to be
-        feasible: see :func:`ismpc_edu.sim.simulate.minimum_initial_double_support`.
-    final_double_support : float
-        Duration of the last double support, ending between the feet (s).
+    initial_double_support, final_double_support : float
+        The first double support, moving the ZMP box from between the feet to the first
+        support foot (long enough for the first QPs to be feasible:
+        :func:`ismpc_edu.sim.simulate.minimum_initial_double_support`), and the last (s).
     delta : float
         Sampling interval of the prediction grid (s).
     control_horizon, preview_horizon : float
-        T_c = C delta and T_p = P delta (s). Both must be integer multiples of delta.
+        T_c = C delta and T_p = P delta (s), integer multiples of delta.
     control_dt : float
-        Period at which the controller runs (s); 0.01 s (100 Hz) in the paper.
-    step_length, step_width : float
-        Generated plan: forward displacement per step, lateral distance between the feet
-        centres (m).
-    n_steps : int
-        Number of steps of the generated plan.
+        Period of the controller (s); 0.01 s (100 Hz) in the paper.
+    step_length, step_width, n_steps : float, float, int
+        The generated plan: forward step, lateral distance of the feet centres (m), steps.
     sole_length, sole_width : float
-        The real sole rectangle (m), centred on the footstep, used to judge whether the
-        ZMP left the real foot (not only the ZMP constraint box).
+        The real sole rectangle (m) centred on the footstep, to judge whether the ZMP left
+        the real foot.
     divergence_threshold : float
-        Internal stability criterion: a run is internally stable if
-        ``max |x_u - x_z| <= divergence_threshold`` on both axes (m).
+        A run is internally stable if ``max |x_u - x_z| <= divergence_threshold`` (m).
     """
 
     com_height: float = 0.33
@@ -173,24 +165,17 @@ class RobustParams:
     delta_max : float
         Range amplitude Delta^max of the disturbance, Eq. (11) (m/s^2).
     restriction : str
-        Restriction function kind: ``"none"``, ``"linear"`` (Eq. 19), ``"saturated"``
-        (linear up to ``saturation`` then constant) or ``"exponential"``
-        (``saturation * (1 - exp(-t / time_constant))``).
+        One of :data:`RESTRICTION_KINDS` (:mod:`ismpc_edu.core.restriction`; linear: Eq. 19).
     r : float or None
-        Slope of the linear/saturated restriction (m/s). ``None`` takes the lower bound
-        of Prop. 1 (``proposition=1``) or Prop. 2 (``proposition=2``).
-    saturation : float or None
-        Saturation level of the saturated/exponential restriction (m); ``None`` means d/2.
-    time_constant : float
-        Time constant of the exponential restriction (s).
-    proposition : int
-        1 (time-varying mid-range, Eq. 22) or 2 (constant mid-range, Eq. 23): which bound
-        sets ``r`` when ``r`` is None.
+        Slope of the linear/saturated restriction (m/s); None: the lower bound of
+        ``proposition`` 1 (time-varying mid-range, Eq. 22) or 2 (constant, Eq. 23), in the
+        ``bound_form`` ``"paper"`` (as printed) or ``"exact"``.
+    proposition, bound_form : int, str
+        Which bound sets r when it is None (above).
+    saturation, time_constant : float or None, float
+        Of the saturated/exponential restriction (m, None: d/2; s).
     robust_stability : bool
         Use the robust stability constraint (15) with w_m; otherwise (7).
-    bound_form : str
-        ``"paper"`` (Eqs. 22-23 as printed) or ``"exact"`` (see
-        :func:`ismpc_edu.core.feasibility.beta_per_unit_slope`): how r is computed when None.
     """
 
     delta_max: float = 0.0

@@ -230,16 +230,12 @@ class HorizonBuilder:
         n = int(math.ceil((plan.duration + gait.preview_horizon + 1.0) / dt)) + 1
         self._dt = dt
         self._grid_centres = plan.zmp_centre(dt * np.arange(n))  # (n, 2)
-        self._stride = gait.ticks_per_sample
+        self._stride = s = gait.ticks_per_sample
         self._n_grid = n
-        self._precompute()
-
-    def _precompute(self) -> None:
-        """Horizons on the tick grid are computed vectorised in blocks of
-        :data:`HORIZON_BLOCK` ticks when first asked for (:meth:`_block`): O(1) :meth:`at`,
-        and a run over part of the plan computes only that part (with the same numbers)."""
-        P, s = self.mats.P, self._stride
-        self._n_pre = max(self._n_grid - s * P - 1, 0)
+        # horizons on the tick grid, computed vectorised in blocks of HORIZON_BLOCK ticks
+        # when first asked for (_block): O(1) at(), and a run over part of the plan
+        # computes only that part (with the same numbers)
+        self._n_pre = max(n - s * P - 1, 0)
         self._offsets_grid = s * np.arange(P + 1)[None, :]
         self._blocks: dict[int, dict[str, np.ndarray]] = {}
 

@@ -21,7 +21,7 @@ difference is :func:`lip_residual`, the acceleration the LIP leaves out::
     a_x = (F_n / (m c_z) - eta^2) (x_c - x_z) - L_dot_y / (m c_z)
     a_y = (F_n / (m c_z) - eta^2) (y_c - y_z) + L_dot_x / (m c_z)
 
-Fed to the observer as a known input (:meth:`ismpc_edu.core.observer.StateObserver.update`,
+Fed to the observer as a known input (:meth:`ismpc_edu.sim.state_observer.StateObserver.update`,
 ``acceleration``), it leaves the disturbance estimate with the external part only.  On the
 DART NAO walking the ramps the ``L_dot`` term is the swing leg's reaction, which moves the
 LIP-sense disturbance by about +-0.7 m/s^2 (std) at each step, against a slope's

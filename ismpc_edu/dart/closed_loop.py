@@ -52,7 +52,6 @@ import numpy as np
 from ismpc_edu.core.exceptions import ParameterError
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.core.ismpc import ISMPC, StepOutput
-from ismpc_edu.core.observer import StateObserver, StateObserverParams
 from ismpc_edu.core.params import GaitParams, RobustParams
 from ismpc_edu.dart.blind_walker import BlindWalker
 from ismpc_edu.dart.centroidal import MomentumSensor, lip_residual
@@ -71,6 +70,7 @@ from ismpc_edu.sim.scenarios import (
     ScenarioOptions,
     make_scenario,
 )
+from ismpc_edu.sim.state_observer import StateObserver, StateObserverParams
 
 __all__ = ["DartTick", "DartClosedLoop", "PUSH_POINTS", "TickCallback"]
 

@@ -63,7 +63,7 @@ def _number(name: str, text: str, lo: float, hi: float, unit: str) -> float:
 
 def apply_loop_sets(options, values: dict[str, str]):
     """``options`` (a ``DartOptions``) with the loop gains ``values`` (name -> text)."""
-    from ismpc_edu.core.observer import StateObserverParams
+    from ismpc_edu.sim.state_observer import StateObserverParams
 
     changes: dict = {}
     gains: dict[str, float] = {}
@@ -91,8 +91,8 @@ def apply_loop_sets(options, values: dict[str, str]):
 
 def loop_sets_epilog() -> str:
     """The loop-gain ``--set`` names for ``--help``: name = default, range, unit, meaning."""
-    from ismpc_edu.core.observer import StateObserverParams
     from ismpc_edu.dart.options import DartOptions
+    from ismpc_edu.sim.state_observer import StateObserverParams
 
     opt = DartOptions()
     defaults = {"feedback": opt.feedback, "blend_gain": opt.blend_gains[0],

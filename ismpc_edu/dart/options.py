@@ -7,7 +7,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ismpc_edu.core.exceptions import ParameterError, check_range
-from ismpc_edu.core.observer import StateObserverParams
 from ismpc_edu.core.params import GaitParams
 from ismpc_edu.dart.blind_walker import BlindOptions
 from ismpc_edu.dart.sensing import SensorNoise
@@ -15,6 +14,7 @@ from ismpc_edu.dart.stabilizer import StabilizerGains
 from ismpc_edu.dart.walker import DEFAULT_WALKING_HEIGHT
 from ismpc_edu.dart.world import PhysicsOptions
 from ismpc_edu.sim.scenarios import MIDRANGE_SOURCES
+from ismpc_edu.sim.state_observer import StateObserverParams
 
 FEEDBACKS = ("estimate", "blend", "observer", "measured", "model")
 WHOLEBODY = ("admittance", "stiff")
@@ -36,7 +36,7 @@ class DartOptions:
         scenario's (push: observer, ramps: zero).
     feedback : str
         The state IS-MPC is fed at every tick: ``"estimate"`` (default: the CoM position
-        and velocity of the :class:`~ismpc_edu.core.observer.StateObserver`, the ZMP
+        and velocity of the :class:`~ismpc_edu.sim.state_observer.StateObserver`, the ZMP
         state its own last commanded ZMP; the
         :class:`~ismpc_edu.dart.stabilizer.Stabilizer` keeps the CoM reference of the
         kinematic layer and answers for commanded vs measured ZMP), ``"blend"`` (the
@@ -62,7 +62,8 @@ class DartOptions:
     noise_seed : int or None
         Seed of the noise (None: the scenario seed).
     observer : StateObserverParams or None
-        Observer noise intensities (default: :class:`~ismpc_edu.core.observer.StateObserverParams`).
+        Observer noise intensities (default:
+        :class:`~ismpc_edu.sim.state_observer.StateObserverParams`).
     observer_model : str
         ``"whole_body"`` (default): the acceleration the LIP leaves out, measured on the
         robot (normal contact force, CoM height, centroidal angular momentum:

@@ -27,7 +27,7 @@ ON_VALUES = {"dcm_gain": 1.5, "cop_admittance": 0.3, "force_admittance": 2e-5}
 
 
 def _value(options, name: str) -> float:
-    from ismpc_edu.core.observer import StateObserverParams
+    from ismpc_edu.sim.state_observer import StateObserverParams
 
     if name == "observer_rate":
         return (options.observer or StateObserverParams()).disturbance_rate

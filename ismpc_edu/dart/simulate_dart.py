@@ -6,7 +6,7 @@ Each control tick ``t_k = k * control_dt`` (100 Hz), in
 1. the sensors give the CoM position and velocity and the contact-force ZMP (mean wrench
    over the last tick), with seeded noise (:mod:`ismpc_edu.dart.sensing`), in the frame of
    the support sole (:mod:`ismpc_edu.dart.blind_walker`);
-2. the state observer (:class:`~ismpc_edu.core.observer.StateObserver`, a Kalman filter on
+2. the state observer (:class:`~ismpc_edu.sim.state_observer.StateObserver`, a Kalman filter on
    ``(x_c, xdot_c, x_z, w)``) is updated with these measurements and, as a known input,
    the acceleration the LIP leaves out measured on the robot
    (:mod:`ismpc_edu.dart.centroidal`, ``DartOptions.observer_model``): the controller
@@ -44,13 +44,13 @@ import numpy as np
 
 from ismpc_edu.core.footsteps import FootstepPlan
 from ismpc_edu.core.ismpc import ISMPC
-from ismpc_edu.core.observer import StateObserver
 from ismpc_edu.core.params import GaitParams, RobustParams
 from ismpc_edu.dart.closed_loop import DartClosedLoop, DartTick, TickCallback
 from ismpc_edu.dart.options import DartOptions, check_dart_gait
 from ismpc_edu.dart.scene import terrain_from_disturbance, walk_plan_from_footsteps
 from ismpc_edu.sim.result import SimulationResult
 from ismpc_edu.sim.scenarios import Scenario, ScenarioOptions
+from ismpc_edu.sim.state_observer import StateObserver
 
 __all__ = ["DartOptions", "simulate_dart", "run_dart_scenario", "walk_plan_from_footsteps",
            "terrain_from_disturbance", "check_dart_gait", "DartClosedLoop", "save_dart_npz",

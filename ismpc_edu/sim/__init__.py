@@ -4,7 +4,8 @@
 (the latency-tuned :meth:`ISMPC.step <ismpc_edu.core.ismpc.ISMPC.step>` the loop uses),
 ``result`` (:class:`SimulationResult`: series, events, metrics, ``.plot()``, export),
 ``scenarios`` (push, ramps, random), ``scenario_disturbances`` (the push, the ramps,
-known mid-range members), ``overrides`` (``--set`` names and the paper's
+known mid-range members), ``state_observer`` (the DART loop's observer), ``reference_qp``
+(the cvxpy cross-check), ``overrides`` (``--set`` names and the paper's
 symbols), ``plots`` (the figures), ``tables`` (plain HTML tables), ``safe_files`` (output
 files checked before the work, written atomically, kept in a fallback when a write fails).
 """
