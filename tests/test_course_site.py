@@ -75,7 +75,8 @@ def test_dashboard_rendered_as_it_stood(site):
     dash = body[body.index("ismpc-dashboard"):]
     assert "Δmax [m/s²] = <b>" in dash and "r_min (Eq. 22" in dash
     # the controls read as their readouts do (r: 3 decimals), not as raw floats
-    values = re.findall(r"[^<>]* = <b>([^<]*)</b>", dash)
+    # no leading [^<>]*: on the page's long base64 runs it made this search quadratic
+    values = re.findall(r" = <b>([^<]*)</b>", dash)
     assert values and not [v for v in values if re.fullmatch(r"-?\d+\.\d{5,}", v)], values
     assert re.search(r"r \[m/s\] = <b>\d\.\d{3}</b>", dash), values
     # (24) and the guarantee agree: both green or both red (the same beta judges both)
