@@ -68,6 +68,19 @@ def _budget(frame) -> dict:
                           "renders: meshcatBudget.renders, frameMs: meshcatBudget.frameMs})")
 
 
+def _wait_for_renders(page, frame, ms: float, renders: int) -> dict:
+    """The page's record after ``ms`` of rendering, or later once it holds ``renders``
+    renders with their cost measured: a loaded machine renders fewer per second, and the
+    assertions read the page's own record, not the clock (at most 60 s more)."""
+    page.wait_for_timeout(ms)
+    for _ in range(120):
+        b = _budget(frame)
+        if len(_renders(b)[0]) >= renders:
+            break
+        page.wait_for_timeout(500)
+    return b
+
+
 def _renders(b: dict) -> tuple[np.ndarray, np.ndarray]:
     """Starts of the renders recorded since the reset and their costs (ms), each render
     followed by another (its cost measured)."""
@@ -86,8 +99,7 @@ def test_slow_renders_are_spaced_to_the_budget_when_embedded(browser):
     # every render made 80 ms slower (busy-waiting in the page's main thread)
     frame.evaluate("() => { meshcatBudget.slowMs = 80; meshcatBudget.times = [];"
                    " meshcatBudget.costs = []; }")
-    page.wait_for_timeout(3500)
-    b = _budget(frame)
+    b = _wait_for_renders(page, frame, 3500, 4)
     page.close()
     assert b["share"] == EMBEDDED_RENDER_SHARE
     times, costs = _renders(b)
@@ -99,7 +111,7 @@ def test_slow_renders_are_spaced_to_the_budget_when_embedded(browser):
     # after a render of cost c the next starts no sooner than c + (c - frame) (1 - s) / s
     want = costs[:n] + (costs[:n] - b["frameMs"]) * (1 - s) / s
     print(f"render costs p50 {np.median(costs):.0f} ms, gaps p50 {np.median(gaps):.0f} ms, "
-          f"{len(times)} renders in 3.5 s")
+          f"{len(times)} renders")
     assert np.all(gaps >= want - 1.0), (gaps, want)
     # the renders' share of the page's time (beyond one frame each) stays within budget
     assert (costs[:n] - b["frameMs"]).sum() / (times[n] - times[0]) <= s + 0.005
@@ -113,8 +125,7 @@ def test_a_page_of_its_own_is_not_spaced(browser):
     page.wait_for_function("window.meshcatReady === true", timeout=30_000)
     page.evaluate("() => { meshcatBudget.slowMs = 80; meshcatBudget.times = [];"
                   " meshcatBudget.costs = []; }")
-    page.wait_for_timeout(1200)
-    b = _budget(page.main_frame)
+    b = _wait_for_renders(page, page.main_frame, 1200, 4)
     page.close()
     assert not errors, errors
     assert b["share"] == 1.0
@@ -142,8 +153,14 @@ def test_input_on_the_embedding_page_holds_the_renders(browser):
         page.keyboard.press("ArrowRight")
     t1 = frame.evaluate("() => performance.now()")
     during = [t for t in _budget(frame)["times"] if t0 < t < t1]
+    # the hold ends INPUT_HOLD_MS after the last key; then the replay renders again
     page.wait_for_timeout(INPUT_HOLD_MS + 500)
     after = _budget(frame)["renders"]
+    for _ in range(120):  # a loaded machine may take longer to the next render
+        if after > before:
+            break
+        page.wait_for_timeout(500)
+        after = _budget(frame)["renders"]
     page.close()
     assert not errors, errors
     assert during == []            # nothing rendered while the student pressed keys
