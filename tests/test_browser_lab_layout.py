@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 from browser_support import MARKS
 
-from ismpc_edu.bench.browser_session import jupyter_server, run_all_cells
+from ismpc_edu.bench.browser_session import jupyter_server, open_in_lab, run_all_cells
 
 pytestmark = MARKS
 
@@ -67,15 +67,7 @@ def lab(tmp_path_factory):
 
 def _open(browser, lab, name: str):
     page = browser.new_page(viewport=VIEWPORT)
-    # a workspace of its own, reset: only this notebook open (a shared one would restore
-    # the tabs of the notebooks opened before)
-    page.goto(lab.page(f"lab/workspaces/w{abs(hash(name)) % 10**8}/tree/{name}.ipynb?reset"),
-              timeout=120_000)
-    page.wait_for_selector(".jp-NotebookPanel .jp-Cell", timeout=90_000)
-    # the file browser open, as a fresh ./dev lab shows it
-    if not page.locator(".jp-FileBrowser").first.is_visible():
-        page.locator("[data-id='filebrowser']").first.click()
-    page.locator(".jp-FileBrowser").first.wait_for(state="visible", timeout=30_000)
+    open_in_lab(page, lab, f"{name}.ipynb", f"w{abs(hash(name)) % 10**8}")
     return page
 
 

@@ -44,6 +44,10 @@ WebSocket traffic): ``to_kernel`` (key -> the slider's message leaves the page),
 ``kernel_and_wire`` (-> the last message received before the figure's last repaint:
 compute, rendering/encoding in the kernel, transport) and ``front_end`` (-> that repaint).
 
+``lab_nb04`` (in the default set) is notebook 04 itself as the student opens it:
+JupyterLab at 1280 x 720 with the file browser open, key press -> the first changed
+figure frame drawn and shown (:mod:`ismpc_edu.bench.browser_lab`), under ``lab_nb04``.
+
 It is a benchmark (numbers to read, on a machine whose load is reported beside them),
 not a test.
 """
@@ -79,6 +83,9 @@ DASHBOARDS: dict[str, tuple[str, str, str]] = {
     "dart_push_no3d": ("dart_dashboard", "DartComparison",
                        '"push", duration=10.0, show_3d=False'),
 }
+
+#: notebook 04 as the student opens it (ismpc_edu.bench.browser_lab), not a generated one
+LAB = "lab_nb04"
 
 #: the DART dashboards: the sliders whose key presses are timed (those that enter the
 #: Props. 1-2 status: w_m does not) and those dragged and released (re-run timed); the
@@ -270,7 +277,7 @@ class BrowserBench:
     """Settings of the benchmark (see the module docstring)."""
 
     dashboards: tuple[str, ...] = ("restriction", "lip", "nominal", "disturbance",
-                                   "paper_check", "sweep")
+                                   "paper_check", "sweep", LAB)
     presses: int = 8
     drags: int = 3
     drag_steps: int = 16
@@ -278,6 +285,10 @@ class BrowserBench:
     timeout_ms: float = 6000.0
     viewport: tuple[int, int] = (1600, 1000)
     modes: tuple[str, ...] = ("canvas", "ipympl")
+    #: lab_nb04: pages opened per tree (each: ``presses`` per slider), and a git revision
+    #: measured the same way, page for page (before/after)
+    lab_rounds: int = 2
+    lab_against: str | None = None
     raw: dict[str, list[float]] = field(default_factory=dict)
     rerun: dict[str, list[float | None]] = field(default_factory=dict)
     rerun_kernel: dict[str, list[float]] = field(default_factory=dict)
@@ -288,11 +299,11 @@ class BrowserBench:
     def run(self) -> dict[str, Any]:
         from ismpc_edu.bench.browser_session import chromium, jupyter_server
 
-        unknown = set(self.dashboards) - set(DASHBOARDS)
+        unknown = set(self.dashboards) - set(DASHBOARDS) - {LAB}
         if unknown:
             from ismpc_edu.core.exceptions import ParameterError
 
-            raise ParameterError(f"dashboards must be among {sorted(DASHBOARDS)}, "
+            raise ParameterError(f"dashboards must be among {sorted([*DASHBOARDS, LAB])}, "
                                  f"got {sorted(unknown)}")
         from ismpc_edu.widgets.dashboard import FIGURE_MODES
 
@@ -307,17 +318,19 @@ class BrowserBench:
         t_start = time.perf_counter()
         per_mode: dict[str, dict[str, Any]] = {}
         notes: dict[str, str] = {}
+        lab: dict[str, Any] | None = None
+        generated = [n for n in self.dashboards if n != LAB]
         shots: Path | None = None
         with tempfile.TemporaryDirectory(prefix="ismpc-bench-") as tmp:
             root = Path(tmp) / "nb"
             root.mkdir()
             for mode in self.modes:
-                for name in self.dashboards:
+                for name in generated:
                     nbformat.write(_notebook(*DASHBOARDS[name], mode=mode,
                                              setup=DART_SETUP if name in DART else ""),
                                    root / f"bench_{name}_{mode}.ipynb")
             with jupyter_server(root, "lab") as server, chromium() as browser:
-                for name in self.dashboards:
+                for name in generated:
                     # the modes one after the other per dashboard: same machine state
                     for mode in self.modes:
                         slider_ms, drag_ms = per_mode.setdefault(mode, ({}, {}))
@@ -340,6 +353,14 @@ class BrowserBench:
                         finally:
                             page.close()
                             server.shutdown_kernels()
+                if LAB in self.dashboards:
+                    from ismpc_edu.bench.browser_lab import measure_lab_nb04
+
+                    try:
+                        lab = measure_lab_nb04(browser, self.presses, self.lab_rounds,
+                                               self.lab_against)
+                    except Exception as exc:  # noqa: BLE001 - reported with the rest
+                        notes[LAB] = f"failed: {type(exc).__name__}: {str(exc)[:300]}"
         first = self.modes[0]
         slider_ms, drag_ms = per_mode.get(first, ({}, {}))
         self.raw = {f"{kind}:{m}:{k}": v for m, (sl, dr) in per_mode.items()
@@ -360,6 +381,8 @@ class BrowserBench:
                              for k, parts in self.parts.items()},
             # figure repaints per key press (1 = one frame per update, nothing redrawn twice)
             "frames_per_press": {k: statistics.median(v) for k, v in self.frames.items()},
+            # notebook 04 in JupyterLab as the student opens it (module docstring)
+            LAB: lab,
             "presses_per_slider": self.presses,
             "drags_per_slider": self.drags,
             "load_avg_1min": {"start": round(load0[0], 2),
@@ -509,14 +532,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--modes", help="comma-separated figure modes (canvas, ipympl, image)")
     p.add_argument("--presses", type=int)
     p.add_argument("--drags", type=int)
+    p.add_argument("--lab-rounds", type=int, help="lab_nb04: pages opened per tree")
+    p.add_argument("--against", metavar="REV",
+                   help="lab_nb04: also git revision REV's package, page for page")
     args = p.parse_args(argv)
     kwargs: dict[str, Any] = {}
     for k in ("dashboards", "modes"):
         if getattr(args, k):
             kwargs[k] = tuple(v.strip() for v in getattr(args, k).split(",") if v.strip())
-    for k in ("presses", "drags"):
+    for k in ("presses", "drags", "lab_rounds"):
         if getattr(args, k) is not None:
             kwargs[k] = getattr(args, k)
+    if args.against:
+        kwargs["lab_against"] = args.against
     print(json.dumps(run_browser_bench(**kwargs), indent=2))
     return 0
 

@@ -196,6 +196,18 @@ def _accept_dialogs(page: Any) -> None:
         page.wait_for_timeout(300)
 
 
+def open_in_lab(page: Any, server: JupyterServer, notebook: str, workspace: str) -> None:
+    """Open ``notebook`` (a path under the server's root) in a JupyterLab workspace of its
+    own, reset (only this notebook open: a shared one would restore the tabs opened
+    before), with the file browser open, as a fresh ``./dev lab`` shows it."""
+    page.goto(server.page(f"lab/workspaces/{workspace}/tree/{notebook}?reset"),
+              timeout=120_000)
+    page.wait_for_selector(".jp-NotebookPanel .jp-Cell", timeout=90_000)
+    if not page.locator(".jp-FileBrowser").first.is_visible():
+        page.locator("[data-id='filebrowser']").first.click()
+    page.locator(".jp-FileBrowser").first.wait_for(state="visible", timeout=30_000)
+
+
 def run_all_cells(page: Any, timeout_ms: int = 180_000, tries: int = 4) -> None:
     """In an open JupyterLab notebook: wait for the kernel, Run > Run All Cells, and wait
     until the kernel is idle again. A click that did not start the run (the menu can be
