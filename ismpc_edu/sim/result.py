@@ -156,14 +156,24 @@ class SimulationResult:
         end = self.t[-1] if self.diverged_at is None else self.diverged_at
         return int(sum(1 for p in self.plan.phases if p.kind == "ss" and p.t_end <= end + 1e-9))
 
+    def _finite(self) -> bool:
+        return bool(np.all(np.isfinite(self.com)) and np.all(np.isfinite(self.zmp)))
+
+    def internally_stable(self) -> bool:
+        """Finite, and ``|x_u - x_z|`` never above the gait's divergence threshold (the
+        ``internally_stable`` of :meth:`summary`, without the rest of it: a dashboard
+        shows this one per update)."""
+        return self._finite() and float(np.nanmax(self.divergence())) <= \
+            self.gait.divergence_threshold
+
     def summary(self) -> dict[str, Any]:
         """The metrics above as a plain dict (what the CLI prints with ``--json``)."""
         infeas_ticks = ~self.feasible.all(axis=1)
         n_inf = int(infeas_ticks.sum())
         first = float(self.t[np.argmax(infeas_ticks)]) if n_inf else None
         div = self.divergence()
-        finite = bool(np.all(np.isfinite(self.com)) and np.all(np.isfinite(self.zmp)))
-        stable = finite and float(np.nanmax(div)) <= self.gait.divergence_threshold
+        finite = self._finite()
+        stable = self.internally_stable()
         viol = self.zmp_box_violation()
         sole = self.outside_real_foot_distance()
         tick = self.tick_bound

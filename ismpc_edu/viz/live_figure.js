@@ -120,10 +120,14 @@ function render({ model, el }) {
   el.style.display = "block";
   el.style.minWidth = "0";
   el.style.width = "100%";
+  // the element's width as the ResizeObserver last reported it: reading clientWidth in
+  // paint() would force a layout of the whole page (JupyterLab's, after the status text
+  // changed) before the frame is drawn
+  let avail = -1;
   function shown() {
     const w = model.get("width");
-    el.style.maxWidth = w + "px";
-    const avail = el.clientWidth;
+    if (el.style.maxWidth !== w + "px") { el.style.maxWidth = w + "px"; avail = -1; }
+    if (avail < 0) avail = el.clientWidth;
     return avail > 0 && avail < w ? avail : w;
   }
   let scale = 1;
@@ -242,6 +246,7 @@ function render({ model, el }) {
   let lastWidth = -1;
   function onResize() {
     queueSnap();
+    avail = el.clientWidth;  // layout is up to date in a ResizeObserver callback
     const cw = shown();
     if (cw !== lastWidth) {
       lastWidth = cw;

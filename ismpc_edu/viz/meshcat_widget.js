@@ -54,7 +54,21 @@ function render({ model, el }) {
   const onFigureFrame = () => { figureFrame = performance.now(); };
   window.addEventListener("ismpc-figure-frame", onFigureFrame);
   let renders = 0;
+  // A view out of sight (notebook 04's sits below the 720 px fold while its sliders are
+  // used; scrolled away; a hidden tab) neither renders nor asks for animation frames:
+  // its software WebGL frame is composited with the page's next frame, so it delayed
+  // the figure's frame on the screen (measured: ismpc-edu bench --browser, lab_nb04).
+  // Commands still apply; the view renders the latest scene when it comes into view.
+  let inView = true, looping = true;
+  const seen = new IntersectionObserver((entries) => {
+    inView = entries[entries.length - 1].isIntersecting;
+    wrapper.dataset.inView = String(inView);
+    if (inView && !looping) viewer.animate();
+  });
+  seen.observe(wrapper);
   viewer.animate = () => {
+    if (!inView) { looping = false; return; }
+    looping = true;
     requestAnimationFrame(() => viewer.animate());
     viewer.animator.update();
     const now = performance.now();
@@ -91,6 +105,7 @@ function render({ model, el }) {
 
   return () => {
     observer.disconnect();
+    seen.disconnect();
     window.removeEventListener("ismpc-figure-frame", onFigureFrame);
     model.off("msg:custom", onMessage);
     model.off("change:height", onHeight);

@@ -553,9 +553,13 @@ class Dashboard:
         t0 = time.perf_counter()
         self.compute()
         t1 = time.perf_counter()
-        self.draw()
-        t2 = time.perf_counter()
-        self.pane.redraw()
+        # the status text leaves the kernel after the figure's frame: the page draws the
+        # figure first, and the text's layout (in JupyterLab, of the whole notebook) goes
+        # into the same rendering update
+        with self.status.hold_sync():
+            self.draw()
+            t2 = time.perf_counter()
+            self.pane.redraw()
         self.after_redraw()
         t3 = time.perf_counter()
         self.timing = UpdateTiming((t1 - t0) * 1e3, (t2 - t1) * 1e3, (t3 - t2) * 1e3)

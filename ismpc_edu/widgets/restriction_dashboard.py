@@ -428,7 +428,7 @@ class RestrictionDashboard(Dashboard):
         set_limits(self.pane, self.axes[1, 1], ylim=nice_limits(-wabs, wabs, 0.5))
         # status
         b = s.bounds
-        summ = self.summary_of(res)
+        stable = res.internally_stable()  # the rest of summary() costs its convex hulls
         eq = "22" if b.proposition == 1 else "23"
         self.status.value = html_status([
             (f"r_min (Eq. {eq}, {self.form.value})", f"{b.r_min:.4f} m/s", None),
@@ -447,8 +447,7 @@ class RestrictionDashboard(Dashboard):
                                             else ", constant: Prop. 2)"), None),
             ("infeasible QPs", f"{s.infeasible_steps} of {res.t.size}",
              s.infeasible_steps == 0),
-            ("internally stable", str(summ["internally_stable"]),
-             bool(summ["internally_stable"])),
+            ("internally stable", str(stable), stable),
             ("update", f"{self.timing.total_ms:.0f} ms (previous)", None),
         ])
         if self.VIEW_3D_FIRST:
