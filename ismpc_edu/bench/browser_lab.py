@@ -21,7 +21,8 @@ WebSocket (JupyterLab's binary protocol, decoded in the page; the kernel's heade
 are wall-clock times of the same machine): ``to_kernel`` (keydown -> the kernel's "busy"),
 ``kernel`` (-> the kernel created the figure's frame message), ``to_page`` (-> drawn:
 the message's trip through the server and the page's handling of it) and ``to_screen``
-(-> shown).
+(-> shown). ``layout_px`` is where the figure and the 3D view were while the keys were
+pressed (viewport pixels: the 3D view lies below the 720 px fold).
 
 ``against`` (a git revision) measures that revision's package the same way, on a second
 JupyterLab server (its package first on ``PYTHONPATH``), one page of each tree after the
@@ -147,6 +148,21 @@ FIND = r"""
 """
 
 
+#: where the figure and the 3D view are while the sliders are pressed (viewport pixels)
+LAYOUT = r"""
+() => {
+  const box = (sel) => {
+    const e = document.querySelector(sel);
+    if (!e) return null;
+    const b = e.getBoundingClientRect();
+    return [b.left, b.top, b.right, b.bottom].map(Math.round);
+  };
+  return {figure: box('.ismpc-live-figure-canvas'), view3d: box('.ismpc-meshcat'),
+          viewport: [window.innerWidth, window.innerHeight]};
+}
+"""
+
+
 def stats(values: list[float | None]) -> dict[str, Any]:
     """p50 / p90 / max / n of the values that are not None (ms, one decimal)."""
     vals = sorted(v for v in values if v is not None)
@@ -165,6 +181,7 @@ class LabPresses:
     shown: dict[str, list[float | None]] = field(default_factory=dict)
     parts: dict[str, dict[str, list[float]]] = field(default_factory=dict)
     frames: dict[str, list[int]] = field(default_factory=dict)
+    layout: dict[str, Any] = field(default_factory=dict)
 
     def add(self, slider: str, out: dict[str, Any]) -> None:
         """One press's figures (the PRESS script's result)."""
@@ -189,6 +206,7 @@ class LabPresses:
             "breakdown_ms": {k: {p: round(statistics.median(v), 1) for p, v in parts.items()}
                              for k, parts in self.parts.items()},
             "frames_per_press": {k: statistics.median(v) for k, v in self.frames.items()},
+            "layout_px": self.layout,
         }
 
 
@@ -257,6 +275,7 @@ def press_sliders(page: Any, presses: int, into: LabPresses, quiet_ms: float = 3
         handle.scroll_into_view_if_needed()
         handle.focus()
         page.wait_for_timeout(300)
+        into.layout = page.evaluate(LAYOUT)
         for j in range(presses):
             handle.press("ArrowRight" if j < presses // 2 else "ArrowLeft")
             into.add(name, page.evaluate(PRESS, [quiet_ms, timeout_ms]))
