@@ -37,6 +37,8 @@ def test_lab_nb04_measures_both_sliders():
     assert lab is not None, out["notes"]
     assert not lab["notes"], lab["notes"]
     assert lab["front_end"].startswith("JupyterLab at 1280x720")
+    update = lab["dashboard_update_ms"]
+    assert update["n"] >= 2 and update["p50"] > 0, update  # read from the status line
     for name in SLIDERS:
         shown, drawn = lab["shown_ms"][name], lab["drawn_ms"][name]
         assert shown["n"] == drawn["n"] == 2, (name, shown, drawn)

@@ -21,7 +21,9 @@ WebSocket (JupyterLab's binary protocol, decoded in the page; the kernel's heade
 are wall-clock times of the same machine): ``to_kernel`` (keydown -> the kernel's "busy"),
 ``kernel`` (-> the kernel created the figure's frame message), ``to_page`` (-> drawn:
 the message's trip through the server and the page's handling of it) and ``to_screen``
-(-> shown). ``layout_px`` is where the figure and the 3D view were while the keys were
+(-> shown). ``dashboard_update_ms`` is the dashboard's own time per update in the
+kernel (what its status line prints), the rest of ``kernel`` is the kernel's messaging
+and its wait for a CPU. ``layout_px`` is where the figure and the 3D view were while the keys were
 pressed (viewport pixels: the 3D view lies below the 720 px fold).
 
 ``against`` (a git revision) measures that revision's package the same way, on a second
@@ -128,7 +130,11 @@ async ([quiet, timeout]) => {
     const a = xs.filter((t) => t > ref);
     return a.length ? a[0] - ref : null;
   };
+  // the dashboard's own time of the previous update, as its status line prints it
+  const status = Array.from(document.querySelectorAll('.jp-NotebookPanel .widget-html-content'))
+    .map((e) => /update: ([0-9.]+) ms \(previous\)/.exec(e.textContent)).find(Boolean);
   return {drawn: first(L.drawn), shown: first(L.shown), busy,
+          update: status ? Number(status[1]) : null,
           frame_made: frame && frame.made,
           frames: L.drawn.filter((t) => t > ref).length};
 }
@@ -181,6 +187,7 @@ class LabPresses:
     shown: dict[str, list[float | None]] = field(default_factory=dict)
     parts: dict[str, dict[str, list[float]]] = field(default_factory=dict)
     frames: dict[str, list[int]] = field(default_factory=dict)
+    updates: list[float] = field(default_factory=list)
     layout: dict[str, Any] = field(default_factory=dict)
 
     def add(self, slider: str, out: dict[str, Any]) -> None:
@@ -188,6 +195,8 @@ class LabPresses:
         self.drawn.setdefault(slider, []).append(out["drawn"])
         self.shown.setdefault(slider, []).append(out["shown"])
         self.frames.setdefault(slider, []).append(out["frames"])
+        if out.get("update") is not None:
+            self.updates.append(out["update"])
         # the message's arrival is seen after JupyterLab's own handler, which draws: the
         # trip and the drawing are one part
         marks = (0.0, out["busy"], out["frame_made"], out["drawn"], out["shown"])
@@ -206,6 +215,9 @@ class LabPresses:
             "breakdown_ms": {k: {p: round(statistics.median(v), 1) for p, v in parts.items()}
                              for k, parts in self.parts.items()},
             "frames_per_press": {k: statistics.median(v) for k, v in self.frames.items()},
+            # the dashboard's update in the kernel (its status line's "update ... ms",
+            # Python's clock): the part of ``kernel`` that is the dashboard's own work
+            "dashboard_update_ms": stats(self.updates),
             "layout_px": self.layout,
         }
 
