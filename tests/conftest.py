@@ -28,9 +28,13 @@ def pytest_collection_modifyitems(config, items):
         item.add_marker(pytest.mark.xdist_group(_GROUP_OF.get(module, module)))
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser():
-    """Debian chromium driven by playwright (system binary: nothing is downloaded)."""
+    """Debian chromium driven by playwright (system binary: nothing is downloaded).
+
+    One per module, closed with it: a playwright left open for the session would make
+    every later module on the same xdist worker that starts its own (``bench --browser``
+    in test_browser_bench_lab) run inside its event loop, which playwright refuses."""
     from playwright import sync_api  # required (test extra): a missing one fails
 
     with sync_api.sync_playwright() as p:
