@@ -49,6 +49,7 @@ import numpy as np
 
 from ismpc_edu.core.feasibility import beta_per_unit_slope, mu_max, restriction_slope_bounds
 from ismpc_edu.core.params import GaitParams, RobustParams
+from ismpc_edu.sim.safe_files import write_json
 
 __all__ = ["PAPER_DISTURBANCES", "MIDRANGE_RATE", "BLEND_GAIN", "MARGIN", "R_FRACTION",
            "CertificationRow", "certify", "gamma_split", "r_min_split",
@@ -442,7 +443,7 @@ def measure(seeds=(0, 1, 2), ramp_seeds=(0, 1, 2, 3, 4), duration: float = 10.0,
            "band_ramps": max(r["band_max"] for r in runs if r["scenario"] == "ramps"),
            "runs": runs}
     if path is not None:
-        Path(path).write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
+        write_json(path, out)
     return out
 
 

@@ -42,9 +42,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ismpc_edu.core.exceptions import ParameterError
+from ismpc_edu.sim.safe_files import write_json
 
 __all__ = ["MapSpec", "MAP_SPECS", "MAPS_PATH", "WRITE_COMMAND", "Cell", "map_cells",
-           "run_cell", "run_map", "describe_map", "smallest_falling", "load_maps",
+           "run_cell", "run_map", "cell_kind", "outcome_counts", "describe_map",
+           "smallest_falling", "load_maps",
            "run_live_push", "main"]
 
 #: The committed maps.
@@ -232,17 +234,33 @@ def run_map(name: str, workers: int = 1, duration: float = 10.0, echo=None) -> d
     return {"spec": dataclasses.asdict(spec), "duration": duration, "cells": cells}
 
 
+def cell_kind(cell: dict) -> str:
+    """``"fell"``, ``"infeasible"`` (walked with some QP infeasible) or ``"clean"``."""
+    if cell["fell"]:
+        return "fell"
+    return "infeasible" if cell["infeasible"] else "clean"
+
+
+def outcome_counts(entry: dict, controller: str) -> dict[str, int]:
+    """Number of runs of each :func:`cell_kind` for ``controller`` in the map ``entry``."""
+    out = {"clean": 0, "infeasible": 0, "fell": 0}
+    for c in entry["cells"]:
+        if c["controller"] == controller:
+            out[cell_kind(c)] += 1
+    return out
+
+
 def describe_map(entry: dict) -> list[str]:
     """One sentence per controller of what the map ``entry`` shows (its numbers are the
     file's): walked / runs, with every QP feasible, and the range of fall times."""
     spec, lines = entry["spec"], []
     for ctrl in ("nominal", "robust"):
-        cells = [c for c in entry["cells"] if c["controller"] == ctrl]
-        walked = [c for c in cells if not c["fell"]]
-        clean = [c for c in walked if c["infeasible"] == 0]
-        falls = sorted(c["fall_time"] for c in cells if c["fell"])
-        text = (f"{spec['config']}, {spec['scenario']}, {ctrl}: walks {len(walked)}/"
-                f"{len(cells)}, {len(clean)} of them with every QP feasible")
+        n = outcome_counts(entry, ctrl)
+        falls = sorted(c["fall_time"] for c in entry["cells"]
+                       if c["controller"] == ctrl and c["fell"])
+        text = (f"{spec['config']}, {spec['scenario']}, {ctrl}: walks "
+                f"{n['clean'] + n['infeasible']}/{sum(n.values())}, {n['clean']} of them "
+                "with every QP feasible")
         if falls:
             span = f"{falls[0]:.2f}" if falls[0] == falls[-1] else \
                 f"{falls[0]:.2f}-{falls[-1]:.2f}"
@@ -298,8 +316,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.write:
         old = load_maps() if MAPS_PATH.exists() else {}
         old.update(maps)
-        MAPS_PATH.write_text(json.dumps({"command": WRITE_COMMAND, "maps": old}, indent=1)
-                             + "\n", encoding="utf-8")
+        write_json(MAPS_PATH, {"command": WRITE_COMMAND, "maps": old})
         print(f"wrote {MAPS_PATH}")
     return 0
 

@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import tempfile
 from collections.abc import Callable, Iterator
@@ -131,6 +132,14 @@ def atomic_file(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def write_json(path: str | os.PathLike[str], data: object) -> Path:
+    """Write ``data`` as indented JSON (a committed measurement file) through
+    :func:`atomic_file`: an interrupted run leaves the old file whole."""
+    with atomic_file(path) as fh:
+        fh.write((json.dumps(data, indent=1) + "\n").encode("utf-8"))
+    return Path(path)
 
 
 def fallback_path(path: str | os.PathLike[str]) -> Path:

@@ -17,6 +17,8 @@ import dataclasses
 import json
 from pathlib import Path
 
+from ismpc_edu.sim.safe_files import write_json
+
 __all__ = ["DRIFT_PATH", "WRITE_COMMAND", "PUSHES", "ONSET", "dart_drift_row", "drift_rows",
            "load_drift", "main"]
 
@@ -77,8 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     for r in rows:
         print(r, flush=True)
     if a.write:
-        DRIFT_PATH.write_text(json.dumps({"command": WRITE_COMMAND, "rows": rows}, indent=1)
-                              + "\n", encoding="utf-8")
+        write_json(DRIFT_PATH, {"command": WRITE_COMMAND, "rows": rows})
         print(f"wrote {DRIFT_PATH}")
     return 0
 

@@ -12,7 +12,9 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 from matplotlib.patches import Rectangle
 
-__all__ = ["plot_outcome_map", "outcome_counts", "COLOURS", "AXIS_LABELS"]
+from ismpc_edu.dart.outcome_maps import cell_kind, outcome_counts
+
+__all__ = ["plot_outcome_map", "COLOURS", "AXIS_LABELS"]
 
 #: Square colours: walked clean, walked with infeasible QPs, fell.
 COLOURS = {"clean": "#4caf50", "infeasible": "#fdd835", "fell": "#e53935"}
@@ -21,21 +23,6 @@ AXIS_LABELS = {"phase": "push phase (0 lift-off, 0.8 mid double support)",
                "noise_seed": "sensor-noise seed", "course_seed": "ramps course seed",
                "loop": "loop (estimate, or blend gain per tick)",
                "setting": "loop setting (--set)", "force": "push force (N), 0.3 s"}
-
-
-def _kind(cell: dict) -> str:
-    if cell["fell"]:
-        return "fell"
-    return "infeasible" if cell["infeasible"] else "clean"
-
-
-def outcome_counts(entry: dict, controller: str) -> dict[str, int]:
-    """Number of squares of each kind (:data:`COLOURS`) for ``controller``."""
-    out = dict.fromkeys(COLOURS, 0)
-    for c in entry["cells"]:
-        if c["controller"] == controller:
-            out[_kind(c)] += 1
-    return out
 
 
 def plot_outcome_map(entry: dict, fig=None, title: str | None = None):
@@ -51,7 +38,7 @@ def plot_outcome_map(entry: dict, fig=None, title: str | None = None):
             if c["controller"] != ctrl:
                 continue
             i, j = rows.index(c["row"]), cols.index(c["col"])
-            kind = _kind(c)
+            kind = cell_kind(c)
             ax.add_patch(Rectangle((j - 0.45, i - 0.45), 0.9, 0.9, color=COLOURS[kind],
                                    gid=f"cell:{ctrl}:{c['row']}:{c['col']}"))
             if kind == "fell":
